@@ -1,0 +1,41 @@
+# kinegen: one TimeGAN per object class on transport velocity profiles.
+# Compose: python run.py class=W2-C profile=paper; sweep: python run.py -m class=W1-NC,W2-C
+defaults:
+  - _self_
+  - paths: default
+  - class: W1-NC
+  - data: surrogate
+  - model: timegan
+  - trainer: default
+  - logger: mlflow
+  - profile: quick
+
+stage: train          # prepare | train
+seed: 0
+profile_name: ???     # set by the profile
+
+# Training length and batches (kinegen.data.batches.Schedule).
+train:
+  unit: iterations    # iterations (reference code) | epochs (passes over the class)
+  embedding: 2000     # per phase, in `unit`
+  supervised: 2000
+  joint: 2000
+  batch_size: 15
+  generator_steps: ${model.generator_steps}
+
+generation:
+  n: null             # profiles to write; null = as many as the class has real trials
+  lengths: copy       # copy (reference) | empirical; used only by models trained with masked losses
+  threshold: 0.005    # m/s; values under it are dropped to restore each profile's length (paper)
+
+hydra:
+  run:
+    dir: ${paths.outputs}/hydra/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: ${paths.outputs}/hydra/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  callbacks:
+    mlflow_parent:
+      _target_: kinegen.tracking.sweep.MlflowSweepCallback
+  job:
+    chdir: false

@@ -1,0 +1,27 @@
+# Any recordings listed in a manifest CSV (path, subject, weight, carefulness, extras...).
+# python run.py data=manifest data.manifest=/path/manifest.csv data.reader.units=m
+defaults:
+  - preprocessing: default
+
+name: manifest
+manifest: ???
+processed: ${paths.outputs}/data/${data.name}/processed.npz
+surrogate: null
+reader:
+  _target_: kinegen.data.readers.ManifestReader
+  manifest: ${data.manifest}
+  path_column: path
+  subject_column: subject
+  weight_column: weight
+  careful_column: carefulness
+  direction_column: null
+  header: true          # false: columns below are 0-based indices
+  time: time
+  position: [x, y, z]   # or null and set velocity: [vx, vy, vz]
+  velocity: null
+  units: mm             # m | cm | mm (velocities: unit per second)
+  time_units: s         # s | ms | us
+on_bad_trial: drop
+outliers: keep
+outlier_std: 3.0
+min_trials: 10

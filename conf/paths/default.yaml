@@ -1,0 +1,3 @@
+# run.py sets KINEGEN_ROOT to the project root; tests point it (or these keys) elsewhere.
+root: ${oc.env:KINEGEN_ROOT,.}
+outputs: ${paths.root}/outputs

@@ -1,0 +1,12 @@
+# @package _global_
+# Seconds: for tests and for checking a set-up.
+profile_name: smoke
+train:
+  unit: iterations
+  embedding: 3
+  supervised: 3
+  joint: 2
+  batch_size: 8
+trainer:
+  enable_progress_bar: false
+  log_every_n_steps: 1

@@ -1,0 +1,1 @@
+"""Data: surrogate recordings, readers of real recordings, preprocessing, the processed dataset."""

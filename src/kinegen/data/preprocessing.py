@@ -1,0 +1,164 @@
+"""Preprocessing steps from hand samples to the study's velocity profile, one function each.
+
+Order (PAPER.md, Data): fill short dropouts -> uniform grid -> low-pass -> differentiate ->
+velocity norm -> resample to 22 Hz -> segment at 5 % of the peak. Class-level steps (padding,
+outlier flags, min-max scaling) work on many profiles at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import butter, filtfilt
+
+from kinegen.data.trial import Trial, TrialRejected
+
+
+def check_time_increasing(time: np.ndarray, source: str = "") -> None:
+    """Reject time stamps that repeat or go back: differentiation would divide by <= 0."""
+    steps = np.diff(time)
+    bad = np.flatnonzero(~(steps > 0))
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise TrialRejected(f"{source}: time not increasing at sample {k} "
+                            f"({time[k - 1]:.6g} -> {time[k]:.6g} s)")
+
+
+def fill_gaps(time: np.ndarray, values: np.ndarray, max_gap_s: float, source: str = "") -> np.ndarray:
+    """Linearly interpolate missing samples (NaN rows) in runs no longer than max_gap_s."""
+    missing = np.isnan(values).any(axis=1)
+    if not missing.any():
+        return values
+    if missing.all():
+        raise TrialRejected(f"{source}: no valid samples")
+    edges = np.diff(np.concatenate([[0], missing.astype(int), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    for start, stop in zip(starts, stops):
+        before = time[start - 1] if start > 0 else time[start]
+        after = time[stop] if stop < len(time) else time[stop - 1]
+        if after - before > max_gap_s:
+            raise TrialRejected(f"{source}: NaN gap of {after - before:.3f} s at t={time[start]:.3f} s "
+                                f"exceeds the gap-fill limit of {max_gap_s} s")
+    valid = ~missing
+    filled = values.copy()
+    for col in range(values.shape[1]):
+        filled[missing, col] = np.interp(time[missing], time[valid], values[valid, col])
+    return filled
+
+
+def to_uniform_grid(time: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, float]:
+    """Interpolate jittered samples onto a uniform grid at the median sampling rate."""
+    dt = float(np.median(np.diff(time)))
+    n = int(np.floor((time[-1] - time[0]) / dt + 1e-9)) + 1
+    grid = time[0] + dt * np.arange(n)
+    out = np.column_stack([np.interp(grid, time, values[:, c]) for c in range(values.shape[1])])
+    return out, 1.0 / dt
+
+
+def lowpass(values: np.ndarray, fs: float, cutoff_hz: float, order: int = 4) -> np.ndarray:
+    """Zero-phase Butterworth low-pass, so smoothing does not shift the velocity peak in time."""
+    if cutoff_hz >= fs / 2:
+        raise ValueError(f"low-pass cutoff {cutoff_hz} Hz must be below Nyquist ({fs / 2} Hz)")
+    b, a = butter(order, cutoff_hz / (fs / 2))
+    padlen = min(3 * max(len(a), len(b)), len(values) - 1)
+    return filtfilt(b, a, values, axis=0, padlen=padlen)
+
+
+def differentiate(values: np.ndarray, fs: float) -> np.ndarray:
+    """Central-difference derivative along time (one-sided at the ends)."""
+    return np.gradient(values, 1.0 / fs, axis=0)
+
+
+def velocity_norm(velocity: np.ndarray) -> np.ndarray:
+    """V(t) = sqrt(Vx^2 + Vy^2 + Vz^2), the study's only feature."""
+    return np.sqrt(np.sum(velocity ** 2, axis=1))
+
+
+def resample(signal: np.ndarray, fs_in: float, fs_out: float) -> np.ndarray:
+    """Linear resampling of a uniformly sampled (already low-passed) signal to fs_out."""
+    duration = (len(signal) - 1) / fs_in
+    n_out = int(np.floor(duration * fs_out + 1e-9)) + 1
+    return np.interp(np.arange(n_out) / fs_out, np.arange(len(signal)) / fs_in, signal)
+
+
+def segment_at_peak_fraction(speed: np.ndarray, fraction: float = 0.05) -> slice:
+    """The contiguous run around the global peak where speed stays at or above fraction * peak."""
+    peak = int(np.argmax(speed))
+    above = speed >= fraction * speed[peak]
+    start = peak
+    while start > 0 and above[start - 1]:
+        start -= 1
+    stop = peak + 1
+    while stop < len(speed) and above[stop]:
+        stop += 1
+    return slice(start, stop)
+
+
+def restore_length(profile: np.ndarray, threshold: float = 0.005) -> np.ndarray:
+    """The paper's way back from a padded profile: drop the values under threshold (m/s)."""
+    return profile[profile >= threshold]
+
+
+def pad_to_longest(profiles: list[np.ndarray], length: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-pad ragged profiles to the longest (or a given length): (N, T) array and lengths."""
+    lengths = np.array([len(p) for p in profiles], dtype=np.int64)
+    total = int(lengths.max()) if length is None else int(length)
+    if lengths.max() > total:
+        raise ValueError(f"a profile of length {lengths.max()} does not fit in {total}")
+    out = np.zeros((len(profiles), total), dtype=np.float64)
+    for i, p in enumerate(profiles):
+        out[i, : len(p)] = p
+    return out, lengths
+
+
+def flag_duration_outliers(durations: np.ndarray, n_std: float = 3.0) -> np.ndarray:
+    """True where a duration deviates from the mean by more than n_std standard deviations."""
+    durations = np.asarray(durations, dtype=float)
+    if durations.size < 2:
+        return np.zeros(durations.shape, dtype=bool)
+    return np.abs(durations - durations.mean()) > n_std * durations.std()
+
+
+@dataclass
+class MinMaxScaler:
+    """The reference TimeGAN's scaling, (x - min) / (max - min + 1e-7), with its inverse."""
+
+    minimum: float = 0.0
+    maximum: float = 1.0
+    eps: float = 1e-7
+
+    @classmethod
+    def fit(cls, data: np.ndarray) -> "MinMaxScaler":
+        return cls(float(np.min(data)), float(np.max(data)))
+
+    def transform(self, data: np.ndarray) -> np.ndarray:
+        return (data - self.minimum) / (self.maximum - self.minimum + self.eps)
+
+    def inverse(self, data: np.ndarray) -> np.ndarray:
+        return data * (self.maximum - self.minimum + self.eps) + self.minimum
+
+
+@dataclass
+class Preprocessing:
+    """The per-trial chain from raw samples to a segmented velocity-norm profile at `fs` Hz."""
+
+    max_gap_s: float = 0.1
+    lowpass_hz: float = 6.0
+    filter_order: int = 4
+    fs: float = 22.0
+    peak_fraction: float = 0.05
+    min_length: int = 8
+
+    def velocity_profile(self, trial: Trial) -> np.ndarray:
+        check_time_increasing(trial.time, trial.source)
+        filled = fill_gaps(trial.time, trial.values, self.max_gap_s, trial.source)
+        uniform, fs_in = to_uniform_grid(trial.time, filled)
+        smooth = lowpass(uniform, fs_in, self.lowpass_hz, self.filter_order)
+        velocity = differentiate(smooth, fs_in) if trial.kind == "position" else smooth
+        speed = resample(velocity_norm(velocity), fs_in, self.fs)
+        profile = speed[segment_at_peak_fraction(speed, self.peak_fraction)]
+        if len(profile) < self.min_length:
+            raise TrialRejected(f"{trial.source}: only {len(profile)} samples after segmentation "
+                                f"(minimum {self.min_length})")
+        return profile

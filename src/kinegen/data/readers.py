@@ -1,0 +1,157 @@
+"""Readers of real recordings: the group's public layout and a generic manifest of CSV trials.
+
+Each reader yields Trial objects in metres (or m/s) and seconds; format problems raise a located
+KinegenError, data-quality problems are left to preprocessing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+from kinegen.data.labels import parse_careful, parse_direction, parse_weight
+from kinegen.data.tables import line_of, numeric_column, read_table, require_columns
+from kinegen.data.trial import Trial
+from kinegen.errors import located
+
+LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6}
+
+
+def _unit(table: dict, name: str, what: str) -> float:
+    if name not in table:
+        raise located(f"unknown {what} unit {name!r} (known: {', '.join(table)})", field=f"units")
+    return table[name]
+
+
+@dataclass
+class LastricoReader:
+    """Per-participant folders, one CSV per trial with ID, timestamp_yarp, mkrK_{x,y,z,visibility}.
+
+    Each folder holds a trial sheet (`trials.csv` or `trials.xlsx`) with one row per trial:
+    trial (file stem), weight (1/2), carefulness (NC = 0, C = 1), direction (shelf = 0, scale = 1).
+    The hand point is the mean of the visible hand markers (visibility 1 = not visible).
+    """
+
+    root: str
+    sheet: str = "trials"
+    hand_markers: list[int] = field(default_factory=lambda: [1, 2, 3])
+    time_column: str = "timestamp_yarp"
+    units: str = "mm"
+
+    def _sheet_path(self, folder: Path) -> Path:
+        for suffix in (".csv", ".xlsx"):
+            candidate = folder / f"{self.sheet}{suffix}"
+            if candidate.is_file():
+                return candidate
+        raise located(f"no trial sheet ({self.sheet}.csv or {self.sheet}.xlsx)", folder)
+
+    def participants(self) -> list[Path]:
+        root = Path(self.root)
+        if not root.is_dir():
+            raise located("data folder not found", root)
+        folders = sorted(p for p in root.iterdir() if p.is_dir())
+        if not folders:
+            raise located("no participant folders", root)
+        return folders
+
+    def __iter__(self) -> Iterator[Trial]:
+        scale = _unit(LENGTH_UNITS, self.units, "length")
+        for folder in self.participants():
+            sheet_path = self._sheet_path(folder)
+            sheet = read_table(sheet_path)
+            require_columns(sheet, ["trial", "weight", "carefulness"], sheet_path)
+            for i, row in sheet.iterrows():
+                line = line_of(int(i))
+                yield Trial(
+                    trial_id=f"{folder.name}/{row['trial']}",
+                    subject=folder.name,
+                    weight=parse_weight(row["weight"], sheet_path, line, "weight"),
+                    careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness"),
+                    direction=parse_direction(row.get("direction"), sheet_path, line, "direction"),
+                    **self._samples(folder / f"{row['trial']}.csv", scale),
+                )
+
+    def _samples(self, path: Path, scale: float) -> dict:
+        table = read_table(path)
+        columns = [self.time_column] + [f"mkr{k}_{a}" for k in self.hand_markers
+                                        for a in ("x", "y", "z", "visibility")]
+        require_columns(table, columns, path)
+        time = numeric_column(table, self.time_column, path)
+        markers = []
+        for k in self.hand_markers:
+            xyz = np.column_stack([numeric_column(table, f"mkr{k}_{a}", path) for a in "xyz"])
+            hidden = numeric_column(table, f"mkr{k}_visibility", path) == 1
+            xyz[hidden] = np.nan
+            markers.append(xyz)
+        stack = np.stack(markers)  # (markers, N, 3)
+        count = np.sum(~np.isnan(stack), axis=0)
+        with np.errstate(invalid="ignore"):
+            hand = np.where(count > 0, np.nansum(stack, axis=0) / np.maximum(count, 1), np.nan)
+        if np.isnan(time).any():
+            raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0])),
+                          field=self.time_column)
+        return {"time": time, "values": hand * scale, "kind": "position", "source": str(path)}
+
+
+@dataclass
+class ManifestReader:
+    """A manifest CSV (path, subject, weight, carefulness, extras) of per-trial CSV files.
+
+    Trial files hold time plus x, y, z positions (or vx, vy, vz velocities); column names, header
+    or no header (then columns are 0-based indices) and units are configurable. Relative paths are
+    taken from the manifest's folder.
+    """
+
+    manifest: str
+    path_column: str = "path"
+    subject_column: str = "subject"
+    weight_column: str = "weight"
+    careful_column: str = "carefulness"
+    direction_column: str | None = None
+    header: bool = True
+    time: str | int = "time"
+    position: list | None = field(default_factory=lambda: ["x", "y", "z"])
+    velocity: list | None = None
+    units: str = "mm"
+    time_units: str = "s"
+
+    def __iter__(self) -> Iterator[Trial]:
+        if (self.position is None) == (self.velocity is None):
+            raise located("set exactly one of 'position' and 'velocity' columns", field="data.reader")
+        scale = _unit(LENGTH_UNITS, self.units, "length")
+        tscale = _unit(TIME_UNITS, self.time_units, "time")
+        manifest = Path(self.manifest)
+        table = read_table(manifest)
+        base = [self.path_column, self.subject_column, self.weight_column, self.careful_column]
+        require_columns(table, base + ([self.direction_column] if self.direction_column else []), manifest)
+        extras = [c for c in table.columns if c not in base]
+        for i, row in table.iterrows():
+            line = line_of(int(i))
+            path = Path(str(row[self.path_column]))
+            path = path if path.is_absolute() else manifest.parent / path
+            yield Trial(
+                trial_id=str(row[self.path_column]),
+                subject=str(row[self.subject_column]),
+                weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column),
+                careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column),
+                direction=(parse_direction(row[self.direction_column], manifest, line, self.direction_column)
+                           if self.direction_column else ""),
+                extra={c: row[c] for c in extras},
+                **self._samples(path, scale, tscale),
+            )
+
+    def _samples(self, path: Path, scale: float, tscale: float) -> dict:
+        table = read_table(path, header=self.header)
+        axes = list(self.position if self.position is not None else self.velocity)
+        require_columns(table, [self.time] + axes, path)
+        time = numeric_column(table, self.time, path, self.header) * tscale
+        values = np.column_stack([numeric_column(table, a, path, self.header) for a in axes]) * scale
+        if np.isnan(time).any():
+            raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0]), self.header),
+                          field=str(self.time))
+        kind = "position" if self.position is not None else "velocity"
+        return {"time": time, "values": values, "kind": kind, "source": str(path)}

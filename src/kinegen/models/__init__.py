@@ -1,0 +1,1 @@
+"""Models: the TimeGAN per class and its recurrent building blocks."""

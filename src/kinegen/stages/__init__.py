@@ -1,0 +1,1 @@
+"""Entry-point stages (`stage=...`): prepare the data, train one class's TimeGAN."""

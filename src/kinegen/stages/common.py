@@ -1,0 +1,54 @@
+"""What every stage needs: a writable output folder, the run's MLflow parent, atomic folders."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+
+from kinegen.errors import located
+from kinegen.tracking.sweep import parent_run_id
+
+
+def ensure_writable(folder: str | Path) -> Path:
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-probe"):
+            pass
+    except OSError as exc:
+        raise located(f"output folder is not writable ({exc.strerror or exc})", folder) from exc
+    return folder
+
+
+def sweep_parent() -> str | None:
+    """The MLflow parent run of the current multirun, if any."""
+    if not HydraConfig.initialized():
+        return None
+    hc = HydraConfig.get()
+    return parent_run_id(hc.sweep.dir) if hc.mode == RunMode.MULTIRUN else None
+
+
+def in_multirun() -> bool:
+    return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+
+
+@contextmanager
+def atomic_folder(final: Path) -> Iterator[Path]:
+    """Write into a temporary sibling; it replaces `final` only if the block succeeds."""
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}-"))
+    tmp.chmod(0o755)
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if final.exists():
+        shutil.rmtree(final)
+    tmp.rename(final)

@@ -1,0 +1,1 @@
+"""Tracking: MLflow runs (or none), kept apart from the computing code."""

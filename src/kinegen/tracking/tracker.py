@@ -1,0 +1,46 @@
+"""The tracker interface the stages use, and a tracker that records nothing (`logger=none`)."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from lightning.pytorch.loggers import Logger
+
+
+class NullRun:
+    """A run that drops everything: the stages never need to ask whether tracking is on."""
+
+    run_id: str | None = None
+
+    def log_params(self, params: dict) -> None: ...
+    def log_metrics(self, metrics: dict, step: int | None = None) -> None: ...
+    def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None: ...
+    def set_tags(self, tags: dict) -> None: ...
+
+    def lightning_logger(self) -> Logger | bool:
+        return False
+
+
+class NullTracker:
+    @contextmanager
+    def run(self, name: str, tags: dict | None = None, parent_run_id: str | None = None) -> Iterator[NullRun]:
+        yield NullRun()
+
+    def start_parent(self, name: str, tags: dict | None = None) -> str | None:
+        return None
+
+    def end_parent(self, run_id: str) -> None: ...
+
+
+def flatten(config: dict, prefix: str = "") -> dict[str, str]:
+    """Nested config -> {"a.b.c": "value"} for MLflow params."""
+    out: dict[str, str] = {}
+    for key, value in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(flatten(value, name + "."))
+        else:
+            out[name] = str(value)
+    return out
