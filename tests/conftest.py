@@ -1,0 +1,72 @@
+"""Shared fixtures: small synthetic trials written to disk, composed configs, the surrogate dataset."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hydra import compose, initialize_config_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+
+
+def min_jerk_positions(duration: float = 1.5, rate: float = 100.0, distance_mm: float = 500.0,
+                       rest: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
+    """A straight minimum-jerk reach along x between rests: (time s, xyz mm)."""
+    t = np.arange(0, rest + duration + rest, 1 / rate)
+    tau = np.clip((t - rest) / duration, 0, 1)
+    x = distance_mm * (10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5)
+    return t, np.column_stack([x, np.zeros_like(x), np.full_like(x, 800.0)])
+
+
+def write_manifest_dataset(folder: Path, per_class: int = 3, header: bool = True) -> Path:
+    """Trials of all four classes as generic CSVs plus a manifest; returns the manifest path."""
+    folder.mkdir(parents=True, exist_ok=True)
+    rows = []
+    rng = np.random.default_rng(0)
+    for weight in (1, 2):
+        for careful in (0, 1):
+            for k in range(per_class):
+                duration = (1.4 if not careful else 2.6) * (1 + 0.1 * weight) + 0.05 * k
+                t, xyz = min_jerk_positions(duration)
+                xyz = xyz + rng.normal(0, 0.2, size=xyz.shape)
+                name = f"w{weight}c{careful}_{k}.csv"
+                table = pd.DataFrame({"time": t, "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]})
+                table.to_csv(folder / name, index=False, header=header)
+                rows.append({"path": name, "subject": f"S{k}", "weight": weight, "carefulness": careful})
+    manifest = folder / "manifest.csv"
+    pd.DataFrame(rows).to_csv(manifest, index=False)
+    return manifest
+
+
+@pytest.fixture
+def compose_cfg(tmp_path):
+    """Compose the real configs with overrides, outputs under tmp_path."""
+    def _compose(*overrides: str):
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            return compose(config_name="config", overrides=[f"paths.root={tmp_path}", *overrides])
+    return _compose
+
+
+@pytest.fixture(scope="session")
+def surrogate_dataset(tmp_path_factory):
+    """The full embedded surrogate, written to files and read back through the real chain (~30 s)."""
+    from kinegen.data.prepare import prepare_dataset
+
+    root = tmp_path_factory.mktemp("surrogate")
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"paths.root={root}"])
+    return prepare_dataset(cfg.data)
+
+
+def run_cli(*args: str, root: Path, timeout: int = 300) -> subprocess.CompletedProcess:
+    """Run run.py in a subprocess with its project root (outputs, mlflow.db) under `root`."""
+    env = {**os.environ, "KINEGEN_ROOT": str(root), "HYDRA_FULL_ERROR": "0"}
+    return subprocess.run([sys.executable, str(ROOT / "run.py"), *args], capture_output=True, text=True,
+                          env=env, timeout=timeout, cwd=root)

@@ -1,0 +1,146 @@
+"""The real entry point in subprocesses: smoke training, multirun tracking, and every bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from mlflow.tracking import MlflowClient
+
+from kinegen.data.profiles import ProfileSet
+from tests.conftest import run_cli, write_manifest_dataset
+
+SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu"]
+
+
+@pytest.fixture
+def manifest(tmp_path):
+    return write_manifest_dataset(tmp_path / "rec")
+
+
+def _runs(root: Path):
+    client = MlflowClient(tracking_uri=f"sqlite:///{root}/mlflow.db")
+    exp = client.get_experiment_by_name("kinegen")
+    return client.search_runs([exp.experiment_id]) if exp else []
+
+
+def _leftovers(root: Path) -> list[Path]:
+    train = root / "outputs" / "train"
+    return [p for p in train.rglob("*") if p.is_file()] if train.exists() else []
+
+
+def test_smoke_training_writes_a_synthetic_set_in_physical_units(tmp_path, manifest):
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "class=W2-C", "generation.n=9", root=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = tmp_path / "outputs" / "train" / "smoke" / "W2-C" / "seed0"
+    synthetic = ProfileSet.load(out / "synthetic.npz")
+    assert len(synthetic) + synthetic.info["n_empty"] == 9
+    assert all(np.all(p >= 0.005) for p in synthetic.profiles)
+    assert (out / "profiles.png").stat().st_size > 10_000 and (out / "model.pt").is_file()
+    (run,) = _runs(tmp_path)
+    assert run.info.run_name == "W2-C-seed0" and run.info.status == "FINISHED"
+    assert run.data.params["model.hidden_size"] == "28" and "embedding.e_loss_t0" in run.data.metrics
+
+
+def test_multirun_groups_children_under_one_parent(tmp_path, manifest):
+    res = run_cli("-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}", root=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    runs = _runs(tmp_path)
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    assert len(parents) == 1 and parents[0].info.status == "FINISHED"
+    assert sorted(r.info.run_name for r in children) == ["W1-NC-seed0", "W2-C-seed0"]
+    assert {r.data.tags["mlflow.parentRunId"] for r in children} == {parents[0].info.run_id}
+    for name in ("W1-NC", "W2-C"):
+        assert (tmp_path / "outputs" / "train" / "smoke" / name / "seed0" / "synthetic.npz").is_file()
+
+
+def test_logger_none_runs_without_mlflow(tmp_path, manifest):
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", root=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert not (tmp_path / "mlflow.db").exists()
+
+
+def _one_line_error(res, *needles):
+    assert res.returncode == 2, (res.returncode, res.stderr[-2000:])
+    lines = [l for l in res.stderr.splitlines() if l.startswith("error: ")]
+    assert len(lines) == 1, res.stderr[-2000:]
+    assert "Traceback" not in res.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+def _corrupt(manifest: Path, file: str, edit) -> None:
+    path = manifest.parent / file
+    table = pd.read_csv(path, dtype=str)
+    edit(table)
+    table.to_csv(path, index=False)
+
+
+BAD_INPUTS = {
+    "missing file": (lambda m: (m.parent / "w1c1_0.csv").unlink(), ["w1c1_0.csv", "file not found"]),
+    "unreadable file": (lambda m: (m.parent / "w1c1_0.csv").write_bytes(b"\xff\xfe\x00\x81" * 10),
+                        ["w1c1_0.csv", "cannot read"]),
+    "missing column": (lambda m: _corrupt(m, "w2c0_1.csv", lambda t: t.drop(columns=["y"], inplace=True)),
+                       ["w2c0_1.csv", "'y'", "missing column"]),
+    "non-numeric": (lambda m: _corrupt(m, "w2c0_1.csv", lambda t: t.__setitem__("z", "abc")),
+                    ["w2c0_1.csv:2", "'z'", "non-numeric"]),
+    "unknown label": (lambda m: _corrupt(m, "manifest.csv", lambda t: t.loc.__setitem__((4, "weight"), "W3")),
+                      ["manifest.csv:6", "'weight'", "W3"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_INPUTS))
+def test_bad_input_files_give_one_line_errors(tmp_path, manifest, case):
+    corrupt, needles = BAD_INPUTS[case]
+    corrupt(manifest)
+    res = run_cli(*SMALL, f"data.manifest={manifest}", root=tmp_path)
+    _one_line_error(res, *needles)
+    assert not _leftovers(tmp_path)
+
+
+def test_nan_beyond_gap_limit_and_non_increasing_time(tmp_path, manifest):
+    def nan_gap(t):
+        t.loc[40:80, ["x", "y", "z"]] = ""
+    _corrupt(manifest, "w1c0_2.csv", nan_gap)
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error", root=tmp_path)
+    _one_line_error(res, "w1c0_2.csv", "gap-fill limit")
+    # with on_bad_trial=drop the trial is counted and reported, the run goes on
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=drop", root=tmp_path)
+    assert res.returncode == 0, res.stderr[-2000:]
+    data = ProfileSet.load(tmp_path / "outputs" / "data" / "manifest" / "processed.npz")
+    assert data.info["n_dropped"] == 1 and "w1c0_2.csv" in data.info["dropped"][0]["reason"]
+    assert "dropped 1 trials" in res.stderr + res.stdout
+
+
+def test_time_not_increasing(tmp_path, manifest):
+    _corrupt(manifest, "w2c1_0.csv", lambda t: t.loc.__setitem__((10, "time"), "0.0"))
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error", root=tmp_path)
+    _one_line_error(res, "w2c1_0.csv", "time not increasing")
+
+
+def test_too_few_trials_and_too_short_trials(tmp_path, manifest):
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.min_trials=50", root=tmp_path)
+    _one_line_error(res, "W1-NC", "only 3 trials", "data.min_trials")
+    runs = _runs(tmp_path)
+    assert all(r.info.status != "RUNNING" for r in runs)
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error",
+                  "data.preprocessing.min_length=500", root=tmp_path)
+    _one_line_error(res, "after segmentation")
+
+
+def test_unknown_class_and_unwritable_outputs(tmp_path):
+    res = run_cli("class=W3-X", root=tmp_path)
+    _one_line_error(res, "class", "W3-X", "W1-NC")
+    (tmp_path / "outputs").write_text("not a folder")
+    res = run_cli("profile=smoke", root=tmp_path)
+    _one_line_error(res, "outputs", "not writable")
+
+
+def test_failure_during_training_marks_run_failed_and_leaves_no_outputs(tmp_path, manifest):
+    # an impossible optimiser setting fails inside the run, after MLflow has opened it
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "model.lr=-1", root=tmp_path)
+    assert res.returncode != 0
+    (run,) = _runs(tmp_path)
+    assert run.info.status == "FAILED"
+    assert not _leftovers(tmp_path)
