@@ -39,3 +39,7 @@ hydra:
       _target_: kinegen.tracking.sweep.MlflowSweepCallback
   job:
     chdir: false
+  job_logging:
+    loggers:
+      lightning.pytorch:      # Lightning has its own console handler: do not print twice
+        propagate: false

@@ -12,3 +12,5 @@ supervised_weight: 100.0     # 100 * sqrt(supervised loss) in the generator loss
 moment_weight: 100.0         # 100 * (|std gap| + |mean gap|)
 embedder_supervised_weight: 0.1
 masked_losses: false         # faithful: false (padding is learned as data); true excludes padded steps
+rnn_impl: auto               # auto (fused CPU kernels, cuDNN on GPU) | fused | stock: same mathematics
+fused_adam: true             # torch's fused Adam: same update, one kernel per step

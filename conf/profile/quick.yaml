@@ -5,7 +5,7 @@
 profile_name: quick
 train:
   unit: iterations
-  embedding: 300
-  supervised: 300
-  joint: 100
+  embedding: 500
+  supervised: 500
+  joint: 300
   batch_size: 32

@@ -6,6 +6,7 @@ the three phases (embedding, supervised, joint), loss weights 10*sqrt, 0.1, 100*
 100*moments, gamma = 1, two generator/embedder steps per discriminator step, the discriminator
 updated only while its loss exceeds 0.15, and a separate Adam for each of the reference's solvers.
 Deviation offered by option: `masked_losses=True` excludes padded steps from every loss.
+Speed options that keep the mathematics: `rnn_impl` (fused CPU kernels) and `fused_adam`.
 """
 
 from __future__ import annotations
@@ -28,16 +29,17 @@ class TimeGAN(L.LightningModule):
     def __init__(self, input_size: int = 1, hidden_size: int = 28, num_layers: int = 3, cell: str = "gru",
                  lr: float = 1e-3, gamma: float = 1.0, d_threshold: float = 0.15, generator_steps: int = 2,
                  supervised_weight: float = 100.0, moment_weight: float = 100.0,
-                 embedder_supervised_weight: float = 0.1, masked_losses: bool = False) -> None:
+                 embedder_supervised_weight: float = 0.1, masked_losses: bool = False,
+                 rnn_impl: str = "auto", fused_adam: bool = True) -> None:
         super().__init__()
         self.save_hyperparameters()
         self.automatic_optimization = False
-        h = hidden_size
-        self.embedder = RecurrentNet(input_size, h, h, num_layers, cell)
-        self.recovery = RecurrentNet(h, h, input_size, num_layers, cell)
-        self.generator = RecurrentNet(input_size, h, h, num_layers, cell)
-        self.supervisor = RecurrentNet(h, h, h, num_layers - 1, cell)
-        self.discriminator = RecurrentNet(h, h, 1, num_layers, cell, sigmoid=False)
+        h, kw = hidden_size, {"cell": cell, "impl": rnn_impl}
+        self.embedder = RecurrentNet(input_size, h, h, num_layers, **kw)
+        self.recovery = RecurrentNet(h, h, input_size, num_layers, **kw)
+        self.generator = RecurrentNet(input_size, h, h, num_layers, **kw)
+        self.supervisor = RecurrentNet(h, h, h, num_layers - 1, **kw)
+        self.discriminator = RecurrentNet(h, h, 1, num_layers, sigmoid=False, **kw)
 
     # -- helpers ----------------------------------------------------------------------------
     def noise(self, lengths: torch.Tensor, steps: int) -> torch.Tensor:
@@ -59,7 +61,10 @@ class TimeGAN(L.LightningModule):
         return self.noise(lengths, x.shape[1])
 
     def configure_optimizers(self):
-        adam = lambda *nets: torch.optim.Adam([p for n in nets for p in n.parameters()], lr=self.hparams.lr)
+        # fused=True: one kernel per step for all parameters (same update rule, far fewer ops).
+        fused = self.hparams.fused_adam or None
+        adam = lambda *nets: torch.optim.Adam([p for n in nets for p in n.parameters()], lr=self.hparams.lr,
+                                              fused=fused)
         # The reference's five solvers: E0 (embedding), GS (supervised), G, E (joint), D.
         return [adam(self.embedder, self.recovery), adam(self.generator, self.supervisor),
                 adam(self.generator, self.supervisor), adam(self.embedder, self.recovery),

@@ -1,0 +1,88 @@
+"""Stock vs fused recurrent layers and TimeGAN iterations on this CPU (the paper's W2-C shapes).
+
+python benchmarks/rnn_speed.py [--repeats 20]
+Prints, per operation, the median time of stock and fused paths after warm-up, and the ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import torch
+from torch import nn
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import machine, median_ms, table  # noqa: E402
+
+from kinegen.models.fused_rnn import fused_forward  # noqa: E402
+from kinegen.models.timegan import TimeGAN  # noqa: E402
+
+B, T, LAYERS, UNITS = 15, 131, 3, 28
+
+
+def rnn_ops(repeats: int) -> list[tuple]:
+    rows = []
+    torch.manual_seed(0)
+    for cls, label in ((nn.GRU, "GRU 3x28"), (nn.LSTM, "LSTM 3x28")):
+        m = cls(1, UNITS, LAYERS, batch_first=True)
+        x = torch.rand(B, T, 1)
+        stock_f = median_ms(lambda: m(x)[0], repeats)
+        fused_f = median_ms(lambda: fused_forward(m, x), repeats)
+        stock_b = median_ms(lambda: m(x)[0].sum().backward(), repeats)
+        fused_b = median_ms(lambda: fused_forward(m, x).sum().backward(), repeats)
+        rows += [(f"{label} fwd", stock_f, fused_f, stock_f / fused_f),
+                 (f"{label} fwd+bwd", stock_b, fused_b, stock_b / fused_b)]
+    return rows
+
+
+class _Opt:
+    def __init__(self, opt):
+        self.opt = opt
+
+    def zero_grad(self):
+        self.opt.zero_grad()
+
+    def step(self):
+        self.opt.step()
+
+
+def standalone(model: TimeGAN) -> TimeGAN:
+    """Run training_step outside a Trainer: plain optimizers, plain backward, no logging."""
+    opts = [_Opt(o) for o in model.configure_optimizers()]
+    model.optimizers = lambda: opts
+    model.manual_backward = lambda loss: loss.backward()
+    model.log = model.log_dict = lambda *a, **k: None
+    return model
+
+
+def timegan_phases(repeats: int) -> list[tuple]:
+    rows = []
+    x = torch.rand(3, B, T, 1)
+    lengths = torch.full((3, B), T)
+    results = {}
+    for impl, fused_adam in (("stock", False), ("fused", True)):
+        torch.manual_seed(0)
+        model = standalone(TimeGAN(hidden_size=UNITS, num_layers=LAYERS, rnn_impl=impl, fused_adam=fused_adam))
+        for phase, k in (("embedding", 1), ("supervised", 1), ("joint", 3)):
+            batch = {"phase": phase, "x": x[:k], "lengths": lengths[:k]}
+            results[(impl, phase)] = median_ms(lambda: model.training_step(batch, 0),
+                                               repeats if phase != "joint" else max(5, repeats // 3))
+    for phase in ("embedding", "supervised", "joint"):
+        s, f = results[("stock", phase)], results[("fused", phase)]
+        rows.append((f"TimeGAN {phase} iteration", s, f, s / f))
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeats", type=int, default=20)
+    args = parser.parse_args()
+    rows = rnn_ops(args.repeats) + timegan_phases(args.repeats)
+    print(f"# batch {B}, length {T}, {LAYERS} layers x {UNITS} units; {machine()}; median of {args.repeats}")
+    print(table(rows, ("operation", "stock ms", "fused ms", "speed-up")))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""The fused CPU path computes what nn.GRU/nn.LSTM compute: outputs and every gradient."""
+
+import pytest
+import torch
+from torch import nn
+
+from kinegen.models.fused_rnn import available, fused_forward, use_fused
+from kinegen.models.recurrent import RecurrentNet
+
+pytestmark = pytest.mark.skipif(not available(), reason="no C compiler for the fused kernels")
+TOL = {torch.float64: 1e-5, torch.float32: 1e-4}
+
+
+def _grads(module, x, fused: bool):
+    y = fused_forward(module, x) if fused else module(x)[0]
+    g = torch.linspace(-1, 1, y.numel(), dtype=y.dtype).view_as(y)
+    return [y, *torch.autograd.grad(y, [x, *module.parameters()], g)]
+
+
+def _rel(a, b):
+    return ((a - b).abs().max() / b.abs().max().clamp_min(1e-12)).item()
+
+
+@pytest.mark.parametrize("cell", [nn.GRU, nn.LSTM])
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_outputs_and_gradients_match_stock(cell, dtype, seed):
+    gen = torch.Generator().manual_seed(seed)
+    batch, steps = int(torch.randint(1, 9, (1,), generator=gen)), int(torch.randint(2, 40, (1,), generator=gen))
+    inputs, hidden, layers = int(torch.randint(1, 4, (1,), generator=gen)), 28, 3
+    torch.manual_seed(seed)
+    module = cell(inputs, hidden, layers, batch_first=True).to(dtype)
+    x = torch.randn(batch, steps, inputs, dtype=dtype, generator=gen).requires_grad_()
+    for fused, stock in zip(_grads(module, x, True), _grads(module, x, False)):
+        assert _rel(fused, stock) <= TOL[dtype]
+
+
+def test_recurrent_net_paths_agree_and_share_parameters():
+    torch.manual_seed(0)
+    net = RecurrentNet(1, 28, 28, 3, impl="stock")
+    x = torch.rand(5, 17, 1)
+    stock = net(x)
+    net.impl = "fused"
+    assert torch.allclose(net(x), stock, atol=1e-5)
+    assert set(net.state_dict()) == set(RecurrentNet(1, 28, 28, 3, impl="fused").state_dict())
+
+
+def test_non_cpu_tensors_take_the_stock_path():
+    assert use_fused("auto", torch.empty(1, 2, 3)) and not use_fused("auto", torch.empty(1, 2, 3, device="meta"))
+    assert not use_fused("stock", torch.empty(1, 2, 3))
