@@ -71,8 +71,12 @@ def available() -> bool:
     return library() is not None
 
 
-def _ptr(t: torch.Tensor) -> ctypes.c_void_p:
-    return ctypes.c_void_p(t.data_ptr())
+def _ptr(t: torch.Tensor | None) -> ctypes.c_void_p:
+    return ctypes.c_void_p(None if t is None else t.data_ptr())
+
+
+def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
+    return None if lengths is None else lengths.to(torch.int32).contiguous()
 
 
 def _kernel(name: str, dtype: torch.dtype):
@@ -82,83 +86,112 @@ def _kernel(name: str, dtype: torch.dtype):
     return getattr(library(), f"{name}_{suffix}")
 
 
-def _hidden_weight_grad(dgates: torch.Tensor, out: torch.Tensor, h0: torch.Tensor) -> torch.Tensor:
-    """sum_t dgates[t]^T h[t-1], as one matmul over steps 1.. plus the h0 term (skipped when zero)."""
-    T, B, G = dgates.shape
-    H = out.shape[2]
-    grad = dgates[1:].reshape((T - 1) * B, G).t() @ out[:-1].reshape((T - 1) * B, H)
+def _to_groups(t: torch.Tensor, groups: int) -> torch.Tensor:
+    """(T, K*Bg, X) time-major -> (K, T*Bg, X): one matrix per independent model."""
+    T, B, X = t.shape
+    return t.view(T, groups, B // groups, X).transpose(0, 1).reshape(groups, T * (B // groups), X)
+
+
+def _from_groups(t: torch.Tensor, steps: int) -> torch.Tensor:
+    """Inverse of _to_groups."""
+    K, TB, X = t.shape
+    return t.view(K, steps, TB // steps, X).transpose(0, 1).reshape(steps, K * (TB // steps), X)
+
+
+def _input_gates(x: torch.Tensor, w_ih: torch.Tensor, b_ih: torch.Tensor) -> torch.Tensor:
+    return _from_groups(torch.baddbmm(b_ih.unsqueeze(1), _to_groups(x, len(w_ih)), w_ih.transpose(1, 2)),
+                        x.shape[0]).contiguous()
+
+
+def _weight_grads(ctx, x, w_ih, dgi, dgh, out, h0):
+    """Gradients of input, W_ih, W_hh and both biases from the per-step gate gradients."""
+    K, T = len(w_ih), x.shape[0]
+    dgik = _to_groups(dgi, K)
+    dx = _from_groups(torch.bmm(dgik, w_ih), T) if ctx.needs_input_grad[0] else None
+    dw_ih = torch.bmm(dgik.transpose(1, 2), _to_groups(x, K))
+    dw_hh = torch.bmm(_to_groups(dgh[1:], K).transpose(1, 2), _to_groups(out[:-1], K)) if T > 1 else None
+    if dw_hh is None:
+        dw_hh = torch.zeros(K, dgh.shape[2], out.shape[2], dtype=x.dtype)
     if h0.any():
-        grad = grad + dgates[0].t() @ h0
-    return grad
+        dw_hh = dw_hh + torch.bmm(_to_groups(dgh[:1], K).transpose(1, 2), _to_groups(h0.unsqueeze(0), K))
+    return dx, dw_ih, dw_hh, dgik.sum(1), _to_groups(dgh, K).sum(1)
 
 
 class GRULayer(torch.autograd.Function):
-    """One GRU layer over a time-major (T, B, I) input from h0; returns all outputs (T, B, H)."""
+    """One GRU layer for K independent models at once.
+
+    x: (T, K*Bg, I) time-major, h0: (K*Bg, H); weights stacked per model: w_ih (K, 3H, I),
+    w_hh (K, 3H, H), biases (K, 3H). Returns all outputs (T, K*Bg, H). With `lengths` (K*Bg,),
+    steps past each length are skipped (zero outputs, no gradient).
+    """
 
     @staticmethod
-    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh):
+    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None):
         T, B, _ = x.shape
-        H = w_hh.shape[1]
-        x, h0, w_hh, b_hh = x.contiguous(), h0.contiguous(), w_hh.contiguous(), b_hh.contiguous()
-        gi = torch.addmm(b_ih, x.view(T * B, -1), w_ih.t()).view(T, B, 3 * H)
-        out = x.new_empty(T, B, H)
-        gates, ghn = x.new_empty(T, B, 3 * H), x.new_empty(T, B, H)
-        w_t = w_hh.t().contiguous()
-        _kernel("gru_forward", x.dtype)(T, B, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0),
-                                        _ptr(out), _ptr(gates), _ptr(ghn))
-        ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn)
+        K, G, H = w_hh.shape
+        x, h0, b_hh, lengths = x.contiguous(), h0.contiguous(), b_hh.contiguous(), _lengths(lengths)
+        gi = _input_gates(x, w_ih, b_ih)
+        out, gates, ghn = x.new_empty(T, B, H), x.new_empty(T, B, G), x.new_empty(T, B, H)
+        w_t = w_hh.transpose(1, 2).contiguous()
+        _kernel("gru_forward", x.dtype)(T, B, B // K, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0),
+                                        _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths))
+        ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
         return out
 
     @staticmethod
     def backward(ctx, dout):
-        x, h0, w_ih, w_hh, out, gates, ghn = ctx.saved_tensors
-        T, B, I = x.shape
-        H = w_hh.shape[1]
-        dout = dout.contiguous()
-        dgi, dgh, dh0 = x.new_empty(T, B, 3 * H), x.new_empty(T, B, 3 * H), x.new_empty(B, H)
-        _kernel("gru_backward", x.dtype)(T, B, H, _ptr(dout), _ptr(gates), _ptr(ghn), _ptr(out), _ptr(h0),
-                                         _ptr(w_hh), _ptr(dgi), _ptr(dgh), _ptr(dh0))
-        dgi2 = dgi.view(T * B, 3 * H)
-        dx = (dgi2 @ w_ih).view(T, B, I) if ctx.needs_input_grad[0] else None
-        return (dx, dh0, dgi2.t() @ x.view(T * B, I), _hidden_weight_grad(dgh, out, h0),
-                dgi2.sum(0), dgh.view(T * B, 3 * H).sum(0))
+        x, h0, w_ih, w_hh, out, gates, ghn, lengths = ctx.saved_tensors
+        T, B, _ = x.shape
+        K, G, H = w_hh.shape
+        dgi, dgh, dh0 = x.new_empty(T, B, G), x.new_empty(T, B, G), x.new_empty(B, H)
+        # Keep contiguous copies referenced: a pointer to a freed temporary would be read.
+        dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
+        _kernel("gru_backward", x.dtype)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(ghn),
+                                         _ptr(out), _ptr(h0), _ptr(w_hh_c), _ptr(dgi), _ptr(dgh), _ptr(dh0),
+                                         _ptr(lengths))
+        dx, dw_ih, dw_hh, db_ih, db_hh = _weight_grads(ctx, x, w_ih, dgi, dgh, out, h0)
+        return dx, dh0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
 class LSTMLayer(torch.autograd.Function):
-    """One LSTM layer over a time-major (T, B, I) input from (h0, c0); returns outputs and cells."""
+    """One LSTM layer for K independent models at once (layouts as GRULayer, 4H gates).
+
+    Returns outputs and cell states (T, K*Bg, H); gradients flow through the outputs only.
+    """
 
     @staticmethod
-    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh):
+    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None):
         T, B, _ = x.shape
-        H = w_hh.shape[1]
-        x, h0, c0, w_hh, b_hh = x.contiguous(), h0.contiguous(), c0.contiguous(), w_hh.contiguous(), b_hh.contiguous()
-        gi = torch.addmm(b_ih, x.view(T * B, -1), w_ih.t()).view(T, B, 4 * H)
-        out, cell, gates = x.new_empty(T, B, H), x.new_empty(T, B, H), x.new_empty(T, B, 4 * H)
-        w_t = w_hh.t().contiguous()
-        _kernel("lstm_forward", x.dtype)(T, B, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0), _ptr(c0),
-                                         _ptr(out), _ptr(cell), _ptr(gates))
-        ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates)
+        K, G, H = w_hh.shape
+        x, h0, c0, b_hh = x.contiguous(), h0.contiguous(), c0.contiguous(), b_hh.contiguous()
+        lengths = _lengths(lengths)
+        gi = _input_gates(x, w_ih, b_ih)
+        out, cell, gates = x.new_empty(T, B, H), x.new_empty(T, B, H), x.new_empty(T, B, G)
+        w_t = w_hh.transpose(1, 2).contiguous()
+        _kernel("lstm_forward", x.dtype)(T, B, B // K, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0), _ptr(c0),
+                                         _ptr(out), _ptr(cell), _ptr(gates), _ptr(lengths))
+        ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates, lengths)
+        ctx.mark_non_differentiable(cell)
         return out, cell
 
     @staticmethod
-    def backward(ctx, dout, dcell):
-        x, h0, c0, w_ih, w_hh, out, cell, gates = ctx.saved_tensors
-        if dcell is not None and bool(dcell.abs().sum() > 0):
-            raise RuntimeError("gradients through LSTM cell states are not supported by the fused path")
-        T, B, I = x.shape
-        H = w_hh.shape[1]
-        dout = dout.contiguous()
-        dpre, dh0, dc0 = x.new_empty(T, B, 4 * H), x.new_empty(B, H), x.new_empty(B, H)
-        _kernel("lstm_backward", x.dtype)(T, B, H, _ptr(dout), _ptr(gates), _ptr(cell), _ptr(c0), _ptr(w_hh),
-                                          _ptr(dpre), _ptr(dh0), _ptr(dc0))
-        d2 = dpre.view(T * B, 4 * H)
-        dx = (d2 @ w_ih).view(T, B, I) if ctx.needs_input_grad[0] else None
-        bias = d2.sum(0)
-        return dx, dh0, dc0, d2.t() @ x.view(T * B, I), _hidden_weight_grad(dpre, out, h0), bias, bias
+    def backward(ctx, dout, _dcell):
+        x, h0, c0, w_ih, w_hh, out, cell, gates, lengths = ctx.saved_tensors
+        T, B, _ = x.shape
+        K, G, H = w_hh.shape
+        dpre, dh0, dc0 = x.new_empty(T, B, G), x.new_empty(B, H), x.new_empty(B, H)
+        dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
+        _kernel("lstm_backward", x.dtype)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(cell),
+                                          _ptr(c0), _ptr(w_hh_c), _ptr(dpre), _ptr(dh0), _ptr(dc0),
+                                          _ptr(lengths))
+        dx, dw_ih, dw_hh, db, _ = _weight_grads(ctx, x, w_ih, dpre, dpre, out, h0)
+        return dx, dh0, dc0, dw_ih, dw_hh, db, db, None
 
 
 def _layer_params(module: nn.RNNBase, layer: int, suffix: str = ""):
-    return [getattr(module, f"{name}_l{layer}{suffix}") for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
+    """A stock module's layer parameters as a group of one model."""
+    return [getattr(module, f"{name}_l{layer}{suffix}").unsqueeze(0)
+            for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
 
 
 def fused_forward(module: nn.RNNBase, x: torch.Tensor) -> torch.Tensor:

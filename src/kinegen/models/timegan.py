@@ -135,9 +135,10 @@ class TimeGAN(L.LightningModule):
             d_loss = self.discriminator_loss(x, lengths, mask)
             if d_loss.item() > p.d_threshold:
                 self._step(opt_d, d_loss)
-            self.log_dict({"joint/d_loss": d_loss.detach(), "joint/g_loss_u": parts["g_loss_u"].detach(),
-                           "joint/g_loss_s": parts["g_loss_s"].detach(), "joint/g_loss_v": parts["g_loss_v"].detach(),
-                           "joint/e_loss_t0": (e_loss0.detach() / 10) ** 2}, prog_bar=True)
+            self.log_dict({"joint/d_loss": d_loss.detach(), "joint/g_loss_u": parts["g_loss_u"].detach()},
+                          prog_bar=True)
+            self.log_dict({"joint/g_loss_s": parts["g_loss_s"].detach(), "joint/g_loss_v": parts["g_loss_v"].detach(),
+                           "joint/e_loss_t0": (e_loss0.detach() / 10) ** 2})
 
     @torch.no_grad()
     def generate(self, lengths: torch.Tensor, steps: int) -> torch.Tensor:

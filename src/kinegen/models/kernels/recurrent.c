@@ -3,7 +3,7 @@
  * Only the sequential part lives here: the input projections (one big matmul for all steps) and
  * the weight gradients (one big matmul after the loop) stay in PyTorch. Layouts are time-major
  * and contiguous: x-gates (T, B, G*H), states (T, B, H), W_hh (G*H, H) with PyTorch's gate order
- * (forward kernels take its transpose, (H, G*H), so the inner loop runs over contiguous gates)
+ * (forward kernels take its transpose, (K, H, G*H), so the inner loop runs over contiguous gates)
  * (GRU: r, z, n; LSTM: i, f, g, o). Built by kinegen at first use (see fused_rnn.py).
  */
 #include <math.h>
@@ -22,19 +22,21 @@ static inline void matvec_##SUF(int rows, int H, const T_* restrict wt, const T_
     }                                                                                               \
 }                                                                                                   \
 /* dn[b, :] += sum_j d[b, j] * w[j, :] for all b; j outermost so the B updates are independent */ \
-static inline void batch_vecmat_add_##SUF(int B, int rows, int H, const T_* restrict d, int ld,     \
-                                          const T_* restrict w, T_* restrict dn) {                  \
+static inline void batch_vecmat_add_##SUF(int B, int Bg, int rows, int H, const T_* restrict d,    \
+                                          int ld, const T_* restrict w, T_* restrict dn,            \
+                                          const int* len, int t) {                                  \
     for (int j = 0; j < rows; ++j) {                                                                \
-        const T_* restrict wj = w + (size_t)j * H;                                                  \
         for (int b = 0; b < B; ++b) {                                                               \
+            if (len && t >= len[b]) continue;                                                       \
+            const T_* restrict wj = w + ((size_t)(b / Bg) * rows + j) * H;                          \
             const T_ dj = d[(size_t)b * ld + j];                                                    \
             T_* restrict out = dn + (size_t)b * H;                                                  \
             for (int k = 0; k < H; ++k) out[k] += dj * wj[k];                                       \
         }                                                                                           \
     }                                                                                               \
 }                                                                                                   \
-void gru_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T_* bhh,             \
-                       const T_* h0, T_* out, T_* gates, T_* ghn) {                                 \
+void gru_forward_##SUF(int T, int B, int Bg, int H, const T_* gi, const T_* wt, const T_* bhh,             \
+                       const T_* h0, T_* out, T_* gates, T_* ghn, const int* len) {                                 \
     const int G = 3 * H;                                                                            \
     T_* gh = (T_*)malloc(sizeof(T_) * G);                                                           \
     T_* pre = (T_*)malloc(sizeof(T_) * 2 * H);                                                      \
@@ -45,7 +47,11 @@ void gru_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T_
             T_* s = gates + ((size_t)t * B + b) * G;                                                \
             T_* hn = out + ((size_t)t * B + b) * H;                                                 \
             T_* an = ghn + ((size_t)t * B + b) * H;                                                 \
-            matvec_##SUF(G, H, wt, hp, bhh, gh);                                                   \
+            if (len && t >= len[b]) {                                                               \
+                memset(hn, 0, sizeof(T_) * H); memset(an, 0, sizeof(T_) * H);                       \
+                memset(s, 0, sizeof(T_) * G); continue;                                             \
+            }                                                                                       \
+            matvec_##SUF(G, H, wt + (size_t)(b / Bg) * G * H, hp, bhh + (size_t)(b / Bg) * G, gh);                                                   \
             for (int k = 0; k < 2 * H; ++k) pre[k] = -(g[k] + gh[k]);                               \
             for (int k = 0; k < 2 * H; ++k) s[k] = (T_)1 / ((T_)1 + EXP(pre[k]));                   \
             for (int k = 0; k < H; ++k) {                                                           \
@@ -61,8 +67,9 @@ void gru_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T_
     }                                                                                               \
     free(gh); free(pre);                                                                            \
 }                                                                                                   \
-void gru_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, const T_* ghn,      \
-                        const T_* out, const T_* h0, const T_* whh, T_* dgi, T_* dgh, T_* dh0) {    \
+void gru_backward_##SUF(int T, int B, int Bg, int H, const T_* dout, const T_* gates, const T_* ghn,      \
+                        const T_* out, const T_* h0, const T_* whh, T_* dgi, T_* dgh, T_* dh0,  \
+                        const int* len) {    \
     const int G = 3 * H;                                                                            \
     T_* dnext = (T_*)calloc((size_t)B * H, sizeof(T_));                                             \
     for (int t = T - 1; t >= 0; --t) {                                                              \
@@ -74,6 +81,9 @@ void gru_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, co
             T_* di = dgi + ((size_t)t * B + b) * G;                                                 \
             T_* dh_ = dgh + ((size_t)t * B + b) * G;                                                \
             T_* dn_ = dnext + (size_t)b * H;                                                        \
+            if (len && t >= len[b]) {                                                               \
+                memset(di, 0, sizeof(T_) * G); memset(dh_, 0, sizeof(T_) * G); continue;             \
+            }                                                                                       \
             for (int k = 0; k < H; ++k) {                                                           \
                 const T_ r = s[k], z = s[H + k], n = s[2 * H + k];                                  \
                 const T_ dh = dy[k] + dn_[k];                                                       \
@@ -85,13 +95,14 @@ void gru_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, co
                 dn_[k] = dh * z;                                                                    \
             }                                                                                       \
         }                                                                                           \
-        batch_vecmat_add_##SUF(B, G, H, dgh + (size_t)t * B * G, G, whh, dnext);                    \
+        batch_vecmat_add_##SUF(B, Bg, G, H, dgh + (size_t)t * B * G, G, whh, dnext, len, t);                    \
     }                                                                                               \
     memcpy(dh0, dnext, sizeof(T_) * (size_t)B * H);                                                 \
     free(dnext);                                                                                    \
 }                                                                                                   \
-void lstm_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T_* bhh,            \
-                        const T_* h0, const T_* c0, T_* out, T_* cell, T_* gates) {                 \
+void lstm_forward_##SUF(int T, int B, int Bg, int H, const T_* gi, const T_* wt, const T_* bhh,            \
+                        const T_* h0, const T_* c0, T_* out, T_* cell, T_* gates,  \
+                        const int* len) {                 \
     const int G = 4 * H;                                                                            \
     T_* gh = (T_*)malloc(sizeof(T_) * G);                                                           \
     T_* pre = (T_*)malloc(sizeof(T_) * G);                                                          \
@@ -102,7 +113,11 @@ void lstm_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T
             const T_* cp = t ? cell + (o - B) * H : c0 + (size_t)b * H;                             \
             const T_* g = gi + o * G;                                                               \
             T_* s = gates + o * G;                                                                  \
-            matvec_##SUF(G, H, wt, hp, bhh, gh);                                                   \
+            if (len && t >= len[b]) {                                                               \
+                memset(out + o * H, 0, sizeof(T_) * H); memset(cell + o * H, 0, sizeof(T_) * H);     \
+                memset(s, 0, sizeof(T_) * G); continue;                                             \
+            }                                                                                       \
+            matvec_##SUF(G, H, wt + (size_t)(b / Bg) * G * H, hp, bhh + (size_t)(b / Bg) * G, gh);                                                   \
             for (int k = 0; k < G; ++k) pre[k] = -(g[k] + gh[k]);                                   \
             for (int k = 2 * H; k < 3 * H; ++k) pre[k] *= 2;                                        \
             for (int k = 0; k < G; ++k) s[k] = (T_)1 / ((T_)1 + EXP(pre[k]));                       \
@@ -118,8 +133,9 @@ void lstm_forward_##SUF(int T, int B, int H, const T_* gi, const T_* wt, const T
     }                                                                                               \
     free(gh); free(pre);                                                                            \
 }                                                                                                   \
-void lstm_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, const T_* cell,    \
-                         const T_* c0, const T_* whh, T_* dpre, T_* dh0, T_* dc0) {                 \
+void lstm_backward_##SUF(int T, int B, int Bg, int H, const T_* dout, const T_* gates, const T_* cell,    \
+                         const T_* c0, const T_* whh, T_* dpre, T_* dh0, T_* dc0,   \
+                         const int* len) {                 \
     const int G = 4 * H;                                                                            \
     T_* dh_next = (T_*)calloc((size_t)B * H, sizeof(T_));                                           \
     T_* dc_next = (T_*)calloc((size_t)B * H, sizeof(T_));                                           \
@@ -134,6 +150,7 @@ void lstm_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, c
             T_* dp = dpre + o * G;                                                                  \
             T_* dhn = dh_next + (size_t)b * H;                                                      \
             T_* dcn = dc_next + (size_t)b * H;                                                      \
+            if (len && t >= len[b]) { memset(dp, 0, sizeof(T_) * G); continue; }                    \
             for (int k = 0; k < H; ++k) th[k] = -2 * c[k];                                          \
             for (int k = 0; k < H; ++k) th[k] = (T_)2 / ((T_)1 + EXP(th[k])) - (T_)1;               \
             for (int k = 0; k < H; ++k) {                                                           \
@@ -148,7 +165,7 @@ void lstm_backward_##SUF(int T, int B, int H, const T_* dout, const T_* gates, c
                 dhn[k] = 0;                                                                         \
             }                                                                                       \
         }                                                                                           \
-        batch_vecmat_add_##SUF(B, G, H, dpre + (size_t)t * B * G, G, whh, dh_next);                 \
+        batch_vecmat_add_##SUF(B, Bg, G, H, dpre + (size_t)t * B * G, G, whh, dh_next, len, t);                 \
     }                                                                                               \
     memcpy(dh0, dh_next, sizeof(T_) * (size_t)B * H);                                               \
     memcpy(dc0, dc_next, sizeof(T_) * (size_t)B * H);                                               \

@@ -1,0 +1,1 @@
+"""Evaluation: the study's three analyses (distribution, discriminating power, features) and TimeGAN's scores."""

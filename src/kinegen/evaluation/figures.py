@@ -1,0 +1,99 @@
+"""Figures of the evaluation report (drawing only; numbers come from the other modules)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from kinegen.classes import CLASS_COLORS  # noqa: E402
+from kinegen.data.preprocessing import pad_to_longest  # noqa: E402
+from kinegen.evaluation.features import FEATURES  # noqa: E402
+
+REAL, SYNTH = "tab:gray", "tab:purple"
+
+
+def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
+    """The paper's Figure 2: mean +- std per class, zero padded to the class's longest profile."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharey=True)
+    for ax, name in zip(axes.flat, real):
+        x, _ = pad_to_longest(list(real[name]) + list(synthetic[name]))
+        for label, data, color in (("real", x[: len(real[name])], REAL), ("synthetic", x[len(real[name]):], SYNTH)):
+            t = np.arange(data.shape[1]) / fs
+            m, s = data.mean(0), data.std(0)
+            ax.fill_between(t, m - s, m + s, color=color, alpha=0.25)
+            ax.plot(t, m, color=color, lw=2, label=label)
+        ax.set_title(name)
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("speed (m/s)")
+    axes[1, 0].set_ylabel("speed (m/s)")
+    axes[0, 0].legend()
+    fig.tight_layout()
+    return fig
+
+
+def embeddings(per_class: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]) -> plt.Figure:
+    """Per class (rows) and method (columns): real and synthetic in one 2-D embedding."""
+    methods = list(next(iter(per_class.values())))
+    fig, axes = plt.subplots(len(per_class), len(methods), figsize=(4 * len(methods), 3.4 * len(per_class)))
+    for r, (name, by_method) in enumerate(per_class.items()):
+        for c, method in enumerate(methods):
+            ax = axes[r, c]
+            real, synth = by_method[method]
+            ax.scatter(*real.T, s=6, c=REAL, alpha=0.6, label="real")
+            ax.scatter(*synth.T, s=6, c=SYNTH, alpha=0.6, label="synthetic")
+            ax.set_title(f"{name}: {method}", fontsize=10)
+            ax.set_xticks([])
+            ax.set_yticks([])
+    axes[0, 0].legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def all_classes_tsne(emb: dict[str, tuple[np.ndarray, np.ndarray]]) -> plt.Figure:
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    for name, (real, synth) in emb.items():
+        ax.scatter(*real.T, s=8, c=CLASS_COLORS[name], marker="o", alpha=0.5, label=f"{name} real")
+        ax.scatter(*synth.T, s=10, c=CLASS_COLORS[name], marker="x", alpha=0.7, label=f"{name} synthetic")
+    ax.set_title("t-SNE of all classes (o real, x synthetic)")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def feature_histograms(real: dict[str, dict], synthetic: dict[str, dict]) -> plt.Figure:
+    """The paper's Figure 4: MD, AD/MD and PA histograms, real vs synthetic, per class."""
+    fig, axes = plt.subplots(len(real), len(FEATURES), figsize=(12, 2.6 * len(real)))
+    for r, name in enumerate(real):
+        for c, f in enumerate(FEATURES):
+            ax = axes[r, c]
+            both = np.concatenate([real[name][f], synthetic[name][f]])
+            bins = np.linspace(both.min(), both.max(), 25)
+            ax.hist(real[name][f], bins=bins, color=REAL, alpha=0.6, density=True, label="real")
+            ax.hist(synthetic[name][f], bins=bins, color=SYNTH, alpha=0.6, density=True, label="synthetic")
+            ax.set_title(f"{name}: {f}", fontsize=10)
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def confusion_matrices(matrices: dict[str, list[list[float]]], labels: list[str]) -> plt.Figure:
+    fig, axes = plt.subplots(1, len(matrices), figsize=(5 * len(matrices), 4.2))
+    for ax, (title, m) in zip(np.atleast_1d(axes), matrices.items()):
+        m = np.asarray(m)
+        ax.imshow(m, cmap="Blues", vmin=0, vmax=100)
+        for i in range(len(labels)):
+            for j in range(len(labels)):
+                ax.text(j, i, f"{m[i, j]:.0f}", ha="center", va="center", color="white" if m[i, j] > 50 else "black")
+        ax.set_xticks(range(len(labels)), labels)
+        ax.set_yticks(range(len(labels)), labels)
+        ax.set_xlabel("predicted")
+        ax.set_ylabel("true")
+        ax.set_title(title)
+    fig.tight_layout()
+    return fig
