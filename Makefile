@@ -18,6 +18,7 @@ setup: $(STAMP)
 
 run: $(STAMP)
 	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE)
+	$(PY) run.py stage=evaluate profile=$(PROFILE)
 
 test: $(STAMP)
 	$(PY) -m pytest

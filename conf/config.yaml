@@ -8,9 +8,10 @@ defaults:
   - model: timegan
   - trainer: default
   - logger: mlflow
+  - evaluation: default
   - profile: quick
 
-stage: train          # prepare | train
+stage: train          # prepare | train | evaluate
 seed: 0
 profile_name: ???     # set by the profile
 
@@ -43,3 +44,5 @@ hydra:
     loggers:
       lightning.pytorch:      # Lightning has its own console handler: do not print twice
         propagate: false
+      openTSNE:
+        level: WARNING

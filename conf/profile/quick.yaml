@@ -9,3 +9,6 @@ train:
   supervised: 500
   joint: 300
   batch_size: 32
+evaluation:
+  classifier: {epochs: 5}
+  scores: {epochs: 5}

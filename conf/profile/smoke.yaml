@@ -10,3 +10,7 @@ train:
 trainer:
   enable_progress_bar: false
   log_every_n_steps: 1
+evaluation:
+  classifier: {epochs: 1, batch_size: 16}
+  scores: {repeats: 2, epochs: 1, batch_size: 16}
+  tsne: {perplexity: 5}

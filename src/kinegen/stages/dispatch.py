@@ -14,10 +14,11 @@ log = logging.getLogger("kinegen")
 
 
 def run_stage(cfg: DictConfig):
+    from kinegen.stages.evaluate import evaluate
     from kinegen.stages.prepare import prepare
     from kinegen.stages.train import train
 
-    stages = {"prepare": prepare, "train": train}
+    stages = {"prepare": prepare, "train": train, "evaluate": evaluate}
     try:
         if cfg.stage not in stages:
             raise KinegenError(f"field 'stage': unknown stage {cfg.stage!r} (known: {', '.join(stages)})")

@@ -30,9 +30,10 @@ warnings.filterwarnings("ignore", message=".*LeafSpec.*is deprecated.*")
 warnings.filterwarnings("ignore", message=".*litlogger.*")
 
 
-def run_dir(cfg: DictConfig) -> Path:
+def run_dir(cfg: DictConfig, name: str | None = None) -> Path:
     """outputs/train/<profile>/<class>/seed<seed>: the files one training run leaves."""
-    return Path(cfg.paths.outputs) / "train" / cfg.profile_name / cfg["class"].name / f"seed{cfg.seed}"
+    name = name or cfg["class"].name
+    return Path(cfg.paths.outputs) / "train" / cfg.profile_name / name / f"seed{cfg.seed}"
 
 
 def feature_summary(profiles: list[np.ndarray], fs: float) -> dict[str, float]:

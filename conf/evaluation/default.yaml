@@ -1,0 +1,19 @@
+# The study's evaluation (kinegen.stages.evaluate); read by `python run.py stage=evaluate`.
+classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
+  units: 64
+  fc_units: 64
+  lr: 3.0e-3           # not given by the paper; 1e-3 learns too slowly in few epochs
+  batch_size: 32
+  epochs: 20           # not given by the paper
+  folds: 5             # paper: 5-fold cross-validation
+  impl: stock          # stock | fused | auto; at 64 units the stock (oneDNN) LSTM is faster here
+scores:                # TimeGAN's discriminative and predictive scores, 1-D variants
+  repeats: 5
+  units: 8
+  lr: 1.0e-3
+  batch_size: 64
+  epochs: 20
+  test_fraction: 0.2
+  impl: auto
+tsne:
+  perplexity: 30

@@ -1,0 +1,124 @@
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from kinegen.classes import CLASS_NAMES
+from kinegen.data.profiles import ProfileSet
+from kinegen.evaluation.bank import reverse_within_lengths
+from kinegen.evaluation.classifier import BankClassifier
+from kinegen.evaluation.discrimination import confusion, train_jobs
+from kinegen.evaluation.features import compare_features
+from kinegen.evaluation.protocol import BINARY_TASKS, FOUR_CLASS, SCHEMES, Job, Pool, build_pool, cv_jobs
+from kinegen.evaluation.scores import timegan_scores
+from kinegen.kinematics import features
+from kinegen.models.fused_rnn import available
+
+
+def min_jerk_speed(duration: float, distance: float, fs: float = 22.0) -> np.ndarray:
+    t = np.arange(int(round(duration * fs)) + 1) / fs
+    tau = t / duration
+    return distance / duration * 30 * tau ** 2 * (1 - tau) ** 2
+
+
+def test_features_of_an_analytic_minimum_jerk_profile():
+    v = min_jerk_speed(2.0, 0.6)
+    f = features(v, 22.0)
+    assert f["MD"] == pytest.approx(len(v) / 22.0)
+    assert f["AD/MD"] == pytest.approx(0.5, abs=0.01)
+    assert f["PA"] == pytest.approx(1.875 * 0.6 / 2.0, rel=1e-3)
+
+
+def test_feature_comparison_separates_same_from_different():
+    rng = np.random.default_rng(0)
+    a = {"W1-NC": [min_jerk_speed(d, 0.6) for d in rng.normal(1.5, 0.1, 80)]}
+    b = {"W1-NC": [min_jerk_speed(d, 0.6) for d in rng.normal(1.5, 0.1, 80)]}
+    c = {"W1-NC": [min_jerk_speed(d, 0.6) for d in rng.normal(3.0, 0.1, 80)]}
+    same, diff = compare_features(a, b, 22.0)["W1-NC"]["MD"], compare_features(a, c, 22.0)["W1-NC"]["MD"]
+    assert same["ks_pvalue"] > 0.01 and diff["ks_pvalue"] < 1e-10
+    assert diff["wasserstein"] == pytest.approx(1.5, abs=0.1) and same["wasserstein"] < 0.1
+
+
+def _toy_pool(n: int = 120, seed: int = 0) -> Pool:
+    """Real and synthetic halves; class decided by duration, a trivially separable toy set."""
+    rng = np.random.default_rng(seed)
+    names = np.array(CLASS_NAMES)[rng.integers(0, 4, 2 * n)]
+    durations = np.where(np.char.endswith(names.astype(str), "-C"), 2.5, 1.0) * np.where(
+        np.char.startswith(names.astype(str), "W2"), 1.4, 1.0) + rng.normal(0, 0.03, 2 * n)
+    profiles = [min_jerk_speed(d, 0.6) for d in durations]
+    real = ProfileSet(profiles[:n], 22.0, {"class_name": names[:n]})
+    synth = {c: ProfileSet([p for p, k in zip(profiles[n:], names[n:]) if k == c], 22.0) for c in CLASS_NAMES}
+    return build_pool(real, synth)
+
+
+def test_splits_never_leak_the_test_source():
+    pool = _toy_pool()
+    for scheme, (train_source, test_source) in SCHEMES.items():
+        for task in list(BINARY_TASKS) + [FOUR_CLASS]:
+            jobs = cv_jobs(pool, task, scheme, folds=5)
+            assert len(jobs) == 5
+            for job in jobs:
+                assert np.all(pool.source[job.train] == train_source) and np.all(pool.source[job.val] == train_source)
+                assert np.all(pool.source[job.test] == test_source)
+                assert not set(job.train) & set(job.val)
+                assert np.all(job.labels[np.concatenate([job.train, job.val, job.test])] >= 0)
+            vals = np.concatenate([j.val for j in jobs])
+            assert len(vals) == len(set(vals)) == np.sum((job.labels >= 0) & (pool.source == train_source))
+
+
+CFG = OmegaConf.create({"units": 16, "fc_units": 16, "lr": 3e-3, "batch_size": 16, "epochs": 30, "folds": 5,
+                        "impl": "auto"})
+
+
+def test_classifier_learns_a_separable_set_and_not_shuffled_labels():
+    pool = _toy_pool()
+    task = "all, careful/not careful"
+    jobs = cv_jobs(pool, task, "TRTS", folds=5)[:2]
+    shuffled = np.random.default_rng(1).permutation(jobs[0].labels)
+    control = Job("TRTS", task, 9, np.where(jobs[0].labels >= 0, shuffled, -1), jobs[0].train, jobs[0].val, jobs[0].test)
+    results = train_jobs(pool, jobs + [control], 2, CFG, seed=0, description="toy", progress=False)
+    assert results[0]["val_acc"] > 95 and results[1]["test_acc"] > 95
+    assert results[2]["test_acc"] < 70  # labels carry no information: about chance
+
+
+def test_confusion_matrix_rows_sum_to_100():
+    m = confusion(np.array([0, 0, 1, 2, 3, 3]), np.array([0, 1, 1, 2, 3, 0]), 4)
+    np.testing.assert_allclose(m.sum(axis=1), 100)
+    assert m[0, 0] == 50 and m[2, 2] == 100
+
+
+def test_reverse_within_lengths_keeps_padding_in_place():
+    seq = torch.arange(5.0).view(5, 1, 1).repeat(1, 2, 1)
+    out = reverse_within_lengths(seq, torch.tensor([3, 5]))
+    assert out[:, 0, 0].tolist() == [2, 1, 0, 3, 4] and out[:, 1, 0].tolist() == [4, 3, 2, 1, 0]
+
+
+@pytest.mark.skipif(not available(), reason="no C compiler for the fused kernels")
+def test_bank_fused_and_stock_agree_and_models_stay_independent():
+    torch.manual_seed(0)
+    x, lengths = torch.rand(3, 4, 12, dtype=torch.float64), torch.randint(2, 13, (3, 4))
+    stock = BankClassifier(3, 2, units=8, fc_units=8, impl="stock").double()
+    fused = BankClassifier(3, 2, units=8, fc_units=8, impl="fused").double()
+    fused.load_state_dict(stock.state_dict())
+    a, b = stock(x, lengths), fused(x, lengths)
+    assert torch.allclose(a, b, atol=1e-10)
+    ga = torch.autograd.grad(a[1].sum(), list(stock.parameters()))
+    gb = torch.autograd.grad(b[1].sum(), list(fused.parameters()))
+    for p, q in zip(ga, gb):
+        assert torch.allclose(p, q, atol=1e-10)
+        assert p[0].abs().max() == 0 and p[2].abs().max() == 0  # model 1's loss touches only model 1
+
+
+SCORE_CFG = OmegaConf.create({"repeats": 2, "units": 8, "lr": 1e-2, "batch_size": 32, "epochs": 25,
+                              "test_fraction": 0.3, "impl": "auto"})
+
+
+def test_discriminative_score_near_zero_for_same_and_half_for_different_distributions():
+    rng = np.random.default_rng(0)
+    draw = lambda mean, n=100: [min_jerk_speed(d, 0.6) for d in rng.normal(mean, 0.1, n)]
+    real = {"W1-NC": draw(1.5), "W2-C": draw(1.5)}
+    synthetic = {"W1-NC": draw(1.5), "W2-C": [0.5 * p[::-1] ** 0.5 for p in draw(3.0)]}
+    scores = timegan_scores(real, synthetic, SCORE_CFG, seed=0, progress=False)
+    assert scores["discriminative"]["W1-NC"][0] < 0.15
+    assert scores["discriminative"]["W2-C"][0] > 0.4
+    assert scores["predictive"]["W1-NC"][0] < scores["predictive"]["W2-C"][0]
