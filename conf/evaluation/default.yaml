@@ -2,7 +2,7 @@
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
   units: 64
   fc_units: 64
-  lr: 3.0e-3           # not given by the paper; 1e-3 learns too slowly in few epochs
+  lr: 1.0e-3           # not given by the paper: Adam's default
   batch_size: 32
   epochs: 20           # not given by the paper
   folds: 5             # paper: 5-fold cross-validation

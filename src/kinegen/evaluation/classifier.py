@@ -33,10 +33,21 @@ class BankClassifier(L.LightningModule):
         width = units * (2 if bidirectional else 1)
         self.fc1 = LinearBank(models, width, fc_units) if fc_units else None
         self.fc2 = LinearBank(models, fc_units or width, classes)
+        # Per-model input scale (1 / std of its training values): raw m/s profiles (std ~0.2)
+        # leave many LSTMs stuck at chance for the first epochs.
+        self.register_buffer("input_scale", torch.ones(models))
+
+    def set_input_scale(self, x: np.ndarray, lengths: np.ndarray, train: list[np.ndarray]) -> None:
+        """Standardise each model's inputs by the spread of the valid samples it trains on."""
+        scales = []
+        for idx in train:
+            valid = np.arange(x.shape[1])[None, :] < lengths[idx][:, None]
+            scales.append(1.0 / max(float(x[idx][valid].std()), 1e-6))
+        self.input_scale = torch.tensor(scales, dtype=torch.float32)
 
     def forward(self, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
         """(K, Bg, T), (K, Bg) -> logits (K, Bg, classes)."""
-        h = self.encoder(x, lengths)
+        h = self.encoder(x * self.input_scale.to(x.dtype).view(-1, *([1] * (x.dim() - 1))), lengths)
         return self.fc2(F.relu(self.fc1(h)) if self.fc1 is not None else h)
 
     def training_step(self, batch: dict, batch_idx: int) -> torch.Tensor:
@@ -104,9 +115,11 @@ class DescribedProgressBar(TQDMProgressBar):
         self.train_progress_bar.set_description(self.description)
 
 
-def fit_bank(module: L.LightningModule, batches: IterableDataset, description: str, progress: bool = True,
+def fit_bank(module: L.LightningModule, batches: "BankBatches", description: str, progress: bool = True,
              accelerator: str = "cpu") -> L.LightningModule:
     """Train a bank for one pass over its scheduled steps, with a described progress bar."""
+    if hasattr(module, "set_input_scale"):
+        module.set_input_scale(batches.x, batches.lengths, batches.train)
     trainer = L.Trainer(max_epochs=1, accelerator=accelerator, devices=1, logger=False, enable_checkpointing=False,
                         enable_model_summary=False, num_sanity_val_steps=0, enable_progress_bar=progress,
                         callbacks=[DescribedProgressBar(description)] if progress else [])
