@@ -13,6 +13,7 @@ defaults:
 
 stage: train          # prepare | train | evaluate
 seed: 0
+threads: null        # torch threads per job; 1 when jobs run in parallel (hydra/launcher=joblib)
 profile_name: ???     # set by the profile
 
 # Training length and batches (kinegen.data.batches.Schedule).

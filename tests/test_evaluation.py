@@ -109,8 +109,8 @@ def test_bank_fused_and_stock_agree_and_models_stay_independent():
         assert p[0].abs().max() == 0 and p[2].abs().max() == 0  # model 1's loss touches only model 1
 
 
-SCORE_CFG = OmegaConf.create({"repeats": 2, "units": 8, "lr": 1e-2, "batch_size": 32, "epochs": 25,
-                              "test_fraction": 0.3, "impl": "auto"})
+SCORE_CFG = OmegaConf.create({"repeats": 2, "units": 8, "lr": 1e-2, "batch_size": 32, "discriminator_steps": 150,
+                              "predictor_steps": 150, "test_fraction": 0.3, "impl": "auto"})
 
 
 def test_discriminative_score_near_zero_for_same_and_half_for_different_distributions():

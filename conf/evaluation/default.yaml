@@ -11,8 +11,9 @@ scores:                # TimeGAN's discriminative and predictive scores, 1-D var
   repeats: 5
   units: 8
   lr: 1.0e-3
-  batch_size: 64
-  epochs: 20
+  batch_size: 128          # reference
+  discriminator_steps: 2000  # reference
+  predictor_steps: 5000      # reference
   test_fraction: 0.2
   impl: auto
 tsne:

@@ -11,4 +11,4 @@ train:
   batch_size: 32
 evaluation:
   classifier: {epochs: 5}
-  scores: {epochs: 5}
+  scores: {discriminator_steps: 300, predictor_steps: 300}

@@ -12,5 +12,5 @@ trainer:
   log_every_n_steps: 1
 evaluation:
   classifier: {epochs: 1, batch_size: 16}
-  scores: {repeats: 2, epochs: 1, batch_size: 16}
+  scores: {repeats: 2, discriminator_steps: 3, predictor_steps: 3, batch_size: 16}
   tsne: {perplexity: 5}

@@ -77,10 +77,11 @@ class BankBatches(IterableDataset):
     """Per step, one mini-batch for each model from its own training indices (shuffled passes)."""
 
     def __init__(self, x: np.ndarray, lengths: np.ndarray, labels: np.ndarray, train: list[np.ndarray],
-                 batch_size: int, epochs: int, seed: int) -> None:
+                 batch_size: int, epochs: int, seed: int, steps: int | None = None) -> None:
+        """Runs `epochs` passes over the largest training set, or exactly `steps` steps if given."""
         self.x, self.lengths, self.labels, self.train = x, lengths, labels, train
         self.batch = min(batch_size, min(len(t) for t in train))
-        self.steps = epochs * math.ceil(max(len(t) for t in train) / self.batch)
+        self.steps = steps or epochs * math.ceil(max(len(t) for t in train) / self.batch)
         self.seed = seed
 
     def __len__(self) -> int:

@@ -8,7 +8,8 @@ predicts the last feature from no inputs). The 1-D variants used here:
 - predictive: a unidirectional GRU of `units` units with a per-step linear + sigmoid read-out,
   trained on synthetic profiles to predict x[t+1] from x[<=t] with an L1 loss (as the
   reference); score = mean absolute error on all real profiles (lower is better).
-Profiles are min-max scaled by the class's real peak, as the reference scales its data.
+Profiles are min-max scaled by the class's real peak, as the reference scales its data. Training
+lengths follow the reference: 2000 (discriminator) and 5000 (predictor) iterations of batch 128.
 """
 
 from __future__ import annotations
@@ -77,12 +78,12 @@ def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[
         test.append(held)
         labels[k, idx] = is_real[idx]
     disc = BankClassifier(len(models), 2, cfg.units, None, cfg.lr, cfg.impl, cell="gru", bidirectional=False)
-    fit_bank(disc, BankBatches(x, lengths, labels, train, cfg.batch_size, cfg.epochs, seed),
+    fit_bank(disc, BankBatches(x, lengths, labels, train, cfg.batch_size, 0, seed, steps=cfg.discriminator_steps),
              f"{len(models)} post-hoc discriminators ({len(names)} classes x {cfg.repeats} repeats)", progress)
     pred_models = BankPredictor(len(models), cfg.units, cfg.lr, cfg.impl)
     synth_train = [np.flatnonzero((owner == c) & (is_real == 0)) for c, _ in models]
     fit_bank(pred_models, BankBatches(x, lengths, np.zeros((len(models), len(x)), dtype=np.int64), synth_train,
-                                      cfg.batch_size, cfg.epochs, seed + 1),
+                                      cfg.batch_size, 0, seed + 1, steps=cfg.predictor_steps),
              f"{len(models)} post-hoc predictors ({len(names)} classes x {cfg.repeats} repeats)", progress)
     disc_scores, pred_scores = {n: [] for n in names}, {n: [] for n in names}
     with torch.no_grad():

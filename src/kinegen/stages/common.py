@@ -15,6 +15,14 @@ from kinegen.errors import located
 from kinegen.tracking.sweep import parent_run_id
 
 
+def apply_threads(threads: int | None) -> None:
+    """Pin torch's intra-op threads (parallel jobs on few cores would oversubscribe them)."""
+    if threads:
+        import torch
+
+        torch.set_num_threads(int(threads))
+
+
 def ensure_writable(folder: str | Path) -> Path:
     folder = Path(folder)
     try:

@@ -26,7 +26,7 @@ from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.plots import save_figure
-from kinegen.stages.common import atomic_folder, ensure_writable, sweep_parent
+from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.stages.train import run_dir
 from kinegen.tracking.tracker import flatten
 
@@ -70,6 +70,7 @@ def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
 
 def evaluate(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
     ev = cfg.evaluation
     dataset = prepare_dataset(cfg.data)
     real = {n: class_profiles(dataset, n, cfg.data.outliers, 1) for n in CLASS_NAMES}

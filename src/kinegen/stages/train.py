@@ -20,7 +20,7 @@ from kinegen.data.profiles import ProfileSet
 from kinegen.kinematics import features
 from kinegen.models.generation import generate_profiles, sample_lengths
 from kinegen.plots import profile_figure, save_figure
-from kinegen.stages.common import atomic_folder, ensure_writable, sweep_parent
+from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
@@ -45,6 +45,7 @@ def feature_summary(profiles: list[np.ndarray], fs: float) -> dict[str, float]:
 def train(cfg: DictConfig) -> dict:
     name = cfg["class"].name
     ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
     dataset = prepare_dataset(cfg.data)
     real = class_profiles(dataset, name, cfg.data.outliers, cfg.data.min_trials)
     tracker = instantiate(cfg.logger)
