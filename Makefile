@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
+# The four classes train two at a time (one thread each: the fused kernels are single-threaded).
 run: $(STAMP)
-	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE)
+	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py stage=evaluate profile=$(PROFILE)
 
 test: $(STAMP)

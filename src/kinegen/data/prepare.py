@@ -12,6 +12,7 @@ import logging
 from pathlib import Path
 
 import numpy as np
+from filelock import FileLock
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
@@ -79,8 +80,17 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
 
 
 def prepare_dataset(data_cfg: DictConfig) -> ProfileSet:
-    """The processed dataset for data_cfg, built if missing or built from other settings."""
+    """The processed dataset for data_cfg, built if missing or built from other settings.
+
+    A file lock makes parallel jobs of a sweep build it once and the others wait and reuse it.
+    """
     path = Path(data_cfg.processed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with FileLock(str(path) + ".lock"):
+        return _prepare_unlocked(data_cfg, path)
+
+
+def _prepare_unlocked(data_cfg: DictConfig, path: Path) -> ProfileSet:
     key = config_hash(data_cfg)
     if path.is_file():
         cached = ProfileSet.load(path)

@@ -109,11 +109,11 @@ class MlflowTracker:
         run = self.client.create_run(self._experiment_id(), run_name=name, tags=dict(tags or {}))
         return run.info.run_id
 
-    def end_parent(self, run_id: str) -> None:
-        """FAILED if any child failed, else FINISHED."""
+    def end_parent(self, run_id: str, failed: bool = False) -> None:
+        """FAILED if the sweep failed or any child did, else FINISHED."""
         children = self.client.search_runs([self._experiment_id()],
                                            filter_string=f"tags.mlflow.parentRunId = '{run_id}'")
-        failed = any(c.info.status != "FINISHED" for c in children)
+        failed = failed or any(c.info.status != "FINISHED" for c in children)
         self.client.set_terminated(run_id, "FAILED" if failed else "FINISHED")
 
     @contextmanager

@@ -2,7 +2,8 @@
 
 The parent's id is written to <sweep dir>/mlflow_parent_run_id so jobs find it even when a
 launcher runs them in other processes. If the sweep dies before its end, an atexit hook still
-terminates the parent (FAILED), so no run stays RUNNING.
+terminates the parent (FAILED: Hydra skips on_multirun_end when a job failed), so no run stays
+RUNNING.
 """
 
 from __future__ import annotations
@@ -38,12 +39,12 @@ class MlflowSweepCallback(Callback):
         sweep_dir = Path(config.hydra.sweep.dir)
         sweep_dir.mkdir(parents=True, exist_ok=True)
         (sweep_dir / PARENT_FILE).write_text(run_id)
-        atexit.register(self._close)
+        atexit.register(self._close, True)
 
     def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
-        self._close()
+        self._close(False)
 
-    def _close(self) -> None:
+    def _close(self, failed: bool) -> None:
         if self._tracker is not None and self._run_id is not None:
-            self._tracker.end_parent(self._run_id)
+            self._tracker.end_parent(self._run_id, failed)
             self._run_id = None

@@ -31,7 +31,7 @@ class NullTracker:
     def start_parent(self, name: str, tags: dict | None = None) -> str | None:
         return None
 
-    def end_parent(self, run_id: str) -> None: ...
+    def end_parent(self, run_id: str, failed: bool = False) -> None: ...
 
 
 def flatten(config: dict, prefix: str = "") -> dict[str, str]:
