@@ -66,7 +66,7 @@ def main() -> None:
             F.cross_entropy(m(x, lengths), y).backward()
             opt.step()
         ms = median_ms(step, args.repeats)
-        rows.append((f"stock nn.LSTM, 1 model, {'packed' if packed else 'padded'}", ms, ms, 1.0))
+        rows.append((f"stock nn.LSTM, 1 model, {'packed' if packed else 'padded'}", ms, ms, (rows[0][1] if rows else ms) / ms))
     base = rows[0][1]
     for impl in ("stock", "fused"):
         for k in (10, 60):
