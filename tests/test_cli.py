@@ -144,3 +144,29 @@ def test_failure_during_training_marks_run_failed_and_leaves_no_outputs(tmp_path
     (run,) = _runs(tmp_path)
     assert run.info.status == "FAILED"
     assert not _leftovers(tmp_path)
+
+
+def test_same_seed_same_config_gives_the_same_bytes(tmp_path, manifest):
+    outs = []
+    for name in ("a", "b"):
+        root = tmp_path / name
+        root.mkdir()
+        res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", "class=W1-C", root=root)
+        assert res.returncode == 0, res.stderr[-2000:]
+        outs.append((root / "outputs" / "train" / "smoke" / "W1-C" / "seed0" / "synthetic.npz").read_bytes())
+    assert outs[0] == outs[1]
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", "class=W1-C", "seed=1", root=tmp_path / "a")
+    assert res.returncode == 0
+    other = (tmp_path / "a" / "outputs" / "train" / "smoke" / "W1-C" / "seed1" / "synthetic.npz").read_bytes()
+    assert other != outs[0]
+
+
+def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest):
+    res = run_cli("-m", "model.lr=-1,0.001", *SMALL, f"data.manifest={manifest}", root=tmp_path)
+    assert res.returncode != 0
+    runs = _runs(tmp_path)
+    children = {r.data.params.get("model.lr"): r.info.status for r in runs if "mlflow.parentRunId" in r.data.tags}
+    assert children == {"-1": "FAILED", "0.001": "FINISHED"}
+    (parent,) = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    assert parent.info.status == "FAILED"
+    assert (tmp_path / "outputs" / "train" / "smoke" / "W1-NC" / "seed0" / "synthetic.npz").is_file()

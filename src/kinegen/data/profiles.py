@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -56,8 +57,7 @@ class ProfileSet:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
         os.close(fd)
         try:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)
+            _write_npz(tmp, arrays)
             os.chmod(tmp, 0o644)
             os.replace(tmp, path)
         except BaseException:
@@ -76,6 +76,15 @@ class ProfileSet:
             profiles = [values[offsets[i]:offsets[i + 1]] for i in range(len(lengths))]
             meta = {k[len("meta__"):]: data[k] for k in data.files if k.startswith("meta__")}
             return cls(profiles, float(data["fs"]), meta, json.loads(str(data["info"])))
+
+
+def _write_npz(path: str, arrays: dict[str, np.ndarray]) -> None:
+    """An .npz that np.load reads, with fixed zip time stamps: same data, same bytes."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name, array in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(array), allow_pickle=False)
 
 
 def _jsonable(value):
