@@ -46,6 +46,14 @@ def in_multirun() -> bool:
     return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
 
 
+def atomic_write(path: Path, text: str) -> None:
+    """Write a text file via a temporary sibling and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
 @contextmanager
 def atomic_folder(final: Path) -> Iterator[Path]:
     """Write into a temporary sibling; it replaces `final` only if the block succeeds."""

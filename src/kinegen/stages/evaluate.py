@@ -6,6 +6,7 @@ outputs/report/ (report.html, report.md, metrics.json, figures) atomically, logg
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 import warnings
@@ -26,7 +27,7 @@ from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.plots import save_figure
-from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
+from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
 from kinegen.stages.train import run_dir
 from kinegen.tracking.tracker import flatten
 
@@ -66,6 +67,20 @@ def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
     elif isinstance(node, (int, float, np.integer, np.floating)) and np.isfinite(node):
         out[prefix.rstrip(".")[:250]] = float(node)
     return out
+
+
+def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
+    """outputs/metrics.json (for `dvc metrics show`) and outputs/plots/accuracy.csv (`dvc plots show`)."""
+    summary = {"wall_s": metrics["wall_s"], "four_class": {k: metrics["discrimination"]["four_class"][k]
+                                                          for k in ("TSTR_test_acc", "TRTR_acc")},
+               "tables": metrics["discrimination"]["tables"], "scores": metrics["scores"]}
+    atomic_write(outputs / "metrics.json", json.dumps(summary, indent=1))
+    rows = ["task,scheme,validation,test"]
+    for task, row in metrics["discrimination"]["tables"].items():
+        for scheme in ("TSTR", "TRTS"):
+            rows.append(f"\"{task}\",{scheme},{row[scheme]['val'][0]:.2f},{row[scheme]['test'][0]:.2f}")
+        rows.append(f"\"{task}\",TRTR,{row['TRTR'][0]:.2f},{row['TRTR'][0]:.2f}")
+    atomic_write(outputs / "plots" / "accuracy.csv", "\n".join(rows) + "\n")
 
 
 def evaluate(cfg: DictConfig) -> dict:
@@ -136,6 +151,7 @@ def evaluate(cfg: DictConfig) -> dict:
                        "discrimination": disc, "features": feats, "scores": scores,
                        "wall_s": time.perf_counter() - started}
             write_report(metrics, figs, out)
+        write_dvc_summaries(metrics, Path(cfg.paths.outputs))
         run.log_metrics(numeric_metrics({k: metrics[k] for k in ("discrimination", "features", "scores", "wall_s")}))
         for file in ["report.html", "report.md", "metrics.json", *figs.values()]:
             run.log_artifact(final / file, "report")
