@@ -24,6 +24,7 @@ train:
   joint: 2000
   batch_size: 15
   generator_steps: ${model.generator_steps}
+  checkpoint_every: 200  # iterations between crash-safety checkpoints; a re-run resumes (0: off)
 
 generation:
   n: null             # profiles to write; null = as many as the class has real trials

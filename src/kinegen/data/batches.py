@@ -29,6 +29,7 @@ class Schedule:
     joint: int = 2000
     batch_size: int = 15
     generator_steps: int = 2
+    checkpoint_every: int = 0  # iterations between crash-safety checkpoints (0: none)
 
     def __post_init__(self) -> None:
         if self.unit not in ("iterations", "epochs"):
@@ -42,13 +43,14 @@ class Schedule:
 class PhaseBatches(IterableDataset):
     """Yields {"phase", "x": (k, B, T, 1), "lengths": (k, B)} for every training iteration."""
 
-    def __init__(self, x: torch.Tensor, lengths: torch.Tensor, schedule: Schedule, seed: int) -> None:
-        self.x, self.lengths, self.schedule, self.seed = x, lengths, schedule, seed
+    def __init__(self, x: torch.Tensor, lengths: torch.Tensor, schedule: Schedule, seed: int, start: int = 0) -> None:
+        """`start`: iterations already done (a resumed run): their draws are replayed, not yielded."""
+        self.x, self.lengths, self.schedule, self.seed, self.start = x, lengths, schedule, seed, start
         self.plan = schedule.iterations(len(x))
         self.batch = min(schedule.batch_size, len(x))
 
     def __len__(self) -> int:
-        return sum(self.plan.values())
+        return sum(self.plan.values()) - self.start
 
     def _indices(self, rng: np.random.Generator):
         n = len(self.x)
@@ -63,10 +65,14 @@ class PhaseBatches(IterableDataset):
     def __iter__(self):
         rng = np.random.default_rng(self.seed)
         draws = self._indices(rng)
+        done = 0
         for phase in ("embedding", "supervised", "joint"):
             k = self.schedule.generator_steps + 1 if phase == "joint" else 1
             for _ in range(self.plan[phase]):
                 idx = [next(draws) for _ in range(k)]
+                done += 1
+                if done <= self.start:
+                    continue
                 size = min(len(i) for i in idx)  # epochs: the last batch of a pass may be smaller
                 idx = [i[:size] for i in idx]
                 yield {"phase": phase, "x": torch.stack([self.x[i] for i in idx]),
@@ -76,8 +82,9 @@ class PhaseBatches(IterableDataset):
 class ClassDataModule(L.LightningDataModule):
     """One class's profiles, zero-padded to its longest trial and min-max scaled (inverse kept)."""
 
-    def __init__(self, profiles: list[np.ndarray], schedule: Schedule, seed: int = 0) -> None:
+    def __init__(self, profiles: list[np.ndarray], schedule: Schedule, seed: int = 0, start: int = 0) -> None:
         super().__init__()
+        self.start = start
         padded, lengths = pad_to_longest(profiles)
         self.scaler = MinMaxScaler.fit(padded)
         self.padded_length = padded.shape[1]
@@ -86,5 +93,5 @@ class ClassDataModule(L.LightningDataModule):
         self.schedule, self.seed = schedule, seed
 
     def train_dataloader(self) -> DataLoader:
-        ds = PhaseBatches(self.x, torch.as_tensor(self.lengths), self.schedule, self.seed)
+        ds = PhaseBatches(self.x, torch.as_tensor(self.lengths), self.schedule, self.seed, self.start)
         return DataLoader(ds, batch_size=None)

@@ -15,9 +15,10 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from kinegen.data.batches import ClassDataModule, Schedule
-from kinegen.data.prepare import class_profiles, prepare_dataset
+from kinegen.data.prepare import class_profiles, config_hash, prepare_dataset
 from kinegen.data.profiles import ProfileSet
 from kinegen.kinematics import features
+from kinegen.models.checkpointing import PhaseCheckpoint, load_checkpoint
 from kinegen.models.generation import generate_profiles, sample_lengths
 from kinegen.plots import profile_figure, save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
@@ -52,14 +53,25 @@ def train(cfg: DictConfig) -> dict:
     resolved = OmegaConf.to_container(cfg, resolve=True)
     tags = {"kinegen.class": name, "kinegen.seed": cfg.seed, "kinegen.profile": cfg.profile_name,
             "kinegen.stage": "train"}
+    ckpt_path = run_dir(cfg).with_name(f".seed{cfg.seed}.ckpt")
+    key = config_hash({k: v for k, v in resolved.items() if k not in ("threads", "trainer")})
+    state = load_checkpoint(ckpt_path, key)
     with tracker.run(f"{name}-seed{cfg.seed}", tags=tags, parent_run_id=sweep_parent()) as run:
         run.log_params(flatten(resolved))
         L.seed_everything(cfg.seed, workers=True, verbose=False)
         schedule = Schedule(**cfg.train)
-        data = ClassDataModule(real.profiles, schedule, seed=cfg.seed)
+        start = state["iteration"] if state else 0
+        data = ClassDataModule(real.profiles, schedule, seed=cfg.seed, start=start)
         model = instantiate(cfg.model)
+        if state:
+            log.info("%s: resuming from the checkpoint at iteration %d (%s)", name, start, ckpt_path)
+            model.load_state_dict(state["model"])
+            tracker.mark_killed(state.get("run_id"))
+            run.set_tags({"kinegen.resumed_from_iteration": start, "kinegen.resumed_run": state.get("run_id")})
+        checkpoint = PhaseCheckpoint(ckpt_path, key, schedule.checkpoint_every, start, state, run.run_id)
         with atomic_folder(run_dir(cfg)) as out:
-            trainer = instantiate(cfg.trainer, logger=run.lightning_logger(), default_root_dir=str(out))
+            trainer = instantiate(cfg.trainer, logger=run.lightning_logger(), default_root_dir=str(out),
+                                  callbacks=[checkpoint])
             started = time.perf_counter()
             trainer.fit(model, datamodule=data)
             train_s = time.perf_counter() - started
@@ -88,6 +100,7 @@ def train(cfg: DictConfig) -> dict:
             (out / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
             (out / "summary.json").write_text(json.dumps(summary, indent=1))
         final = run_dir(cfg)
+        ckpt_path.unlink(missing_ok=True)
         run.log_metrics({"train_s": train_s, "n_synthetic": len(kept), "n_empty": summary["n_empty"],
                          **{f"real.{k}".replace("/", "_"): v for k, v in summary["real"].items()},
                          **{f"synthetic.{k}".replace("/", "_"): v for k, v in summary["synthetic"].items()}})

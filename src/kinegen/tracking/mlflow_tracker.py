@@ -116,6 +116,15 @@ class MlflowTracker:
         failed = failed or any(c.info.status != "FINISHED" for c in children)
         self.client.set_terminated(run_id, "FAILED" if failed else "FINISHED")
 
+    def mark_killed(self, run_id: str | None) -> None:
+        """A run whose process was killed stays RUNNING in MLflow; a resumed run closes it."""
+        if run_id:
+            try:
+                if self.client.get_run(run_id).info.status == "RUNNING":
+                    self.client.set_terminated(run_id, "KILLED")
+            except Exception:  # the old run lives in another store: nothing to close here
+                pass
+
     @contextmanager
     def run(self, name: str, tags: dict | None = None, parent_run_id: str | None = None) -> Iterator[MlflowRun]:
         tags = dict(tags or {})

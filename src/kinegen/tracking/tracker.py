@@ -33,6 +33,8 @@ class NullTracker:
 
     def end_parent(self, run_id: str, failed: bool = False) -> None: ...
 
+    def mark_killed(self, run_id: str | None) -> None: ...
+
 
 def flatten(config: dict, prefix: str = "") -> dict[str, str]:
     """Nested config -> {"a.b.c": "value"} for MLflow params."""

@@ -10,6 +10,16 @@
 #include <string.h>
 #include <stdlib.h>
 
+/* Scratch buffers 64-byte aligned: the vectoriser peels a scalar prologue up to alignment, and
+ * scalar expf differs from the vector exp in the last bits, so alignment must not vary between
+ * runs for results to be reproducible (a resumed run allocates in another order). */
+static void* scratch(size_t bytes) {
+    size_t size = (bytes + 63) / 64 * 64;
+    void* p = aligned_alloc(64, size ? size : 64);
+    memset(p, 0, size ? size : 64);
+    return p;
+}
+
 #define DEFINE_KERNELS(T_, SUF, EXP)                                                              \
 /* out[j] = bias[j] + sum_k h[k] * wt[k, j]  with wt = W_hh^T (H, rows): contiguous inner loop */ \
 static inline void matvec_##SUF(int rows, int H, const T_* restrict wt, const T_* restrict h,        \
@@ -38,8 +48,8 @@ static inline void batch_vecmat_add_##SUF(int B, int Bg, int rows, int H, const 
 void gru_forward_##SUF(int T, int B, int Bg, int H, const T_* gi, const T_* wt, const T_* bhh,             \
                        const T_* h0, T_* out, T_* gates, T_* ghn, const int* len) {                                 \
     const int G = 3 * H;                                                                            \
-    T_* gh = (T_*)malloc(sizeof(T_) * G);                                                           \
-    T_* pre = (T_*)malloc(sizeof(T_) * 2 * H);                                                      \
+    T_* gh = (T_*)scratch(sizeof(T_) * (G));                                                           \
+    T_* pre = (T_*)scratch(sizeof(T_) * (2 * H));                                                      \
     for (int t = 0; t < T; ++t) {                                                                   \
         for (int b = 0; b < B; ++b) {                                                               \
             const T_* hp = t ? out + ((size_t)(t - 1) * B + b) * H : h0 + (size_t)b * H;            \
@@ -71,7 +81,7 @@ void gru_backward_##SUF(int T, int B, int Bg, int H, const T_* dout, const T_* g
                         const T_* out, const T_* h0, const T_* whh, T_* dgi, T_* dgh, T_* dh0,  \
                         const int* len) {    \
     const int G = 3 * H;                                                                            \
-    T_* dnext = (T_*)calloc((size_t)B * H, sizeof(T_));                                             \
+    T_* dnext = (T_*)scratch(sizeof(T_) * (size_t)B * H);                                             \
     for (int t = T - 1; t >= 0; --t) {                                                              \
         for (int b = 0; b < B; ++b) {                                                               \
             const T_* hp = t ? out + ((size_t)(t - 1) * B + b) * H : h0 + (size_t)b * H;            \
@@ -104,8 +114,8 @@ void lstm_forward_##SUF(int T, int B, int Bg, int H, const T_* gi, const T_* wt,
                         const T_* h0, const T_* c0, T_* out, T_* cell, T_* gates,  \
                         const int* len) {                 \
     const int G = 4 * H;                                                                            \
-    T_* gh = (T_*)malloc(sizeof(T_) * G);                                                           \
-    T_* pre = (T_*)malloc(sizeof(T_) * G);                                                          \
+    T_* gh = (T_*)scratch(sizeof(T_) * (G));                                                           \
+    T_* pre = (T_*)scratch(sizeof(T_) * (G));                                                          \
     for (int t = 0; t < T; ++t) {                                                                   \
         for (int b = 0; b < B; ++b) {                                                               \
             const size_t o = (size_t)t * B + b;                                                     \
@@ -137,9 +147,9 @@ void lstm_backward_##SUF(int T, int B, int Bg, int H, const T_* dout, const T_* 
                          const T_* c0, const T_* whh, T_* dpre, T_* dh0, T_* dc0,   \
                          const int* len) {                 \
     const int G = 4 * H;                                                                            \
-    T_* dh_next = (T_*)calloc((size_t)B * H, sizeof(T_));                                           \
-    T_* dc_next = (T_*)calloc((size_t)B * H, sizeof(T_));                                           \
-    T_* th = (T_*)malloc(sizeof(T_) * H);                                                           \
+    T_* dh_next = (T_*)scratch(sizeof(T_) * (size_t)B * H);                                           \
+    T_* dc_next = (T_*)scratch(sizeof(T_) * (size_t)B * H);                                           \
+    T_* th = (T_*)scratch(sizeof(T_) * (H));                                                           \
     for (int t = T - 1; t >= 0; --t) {                                                              \
         for (int b = 0; b < B; ++b) {                                                               \
             const size_t o = (size_t)t * B + b;                                                     \
