@@ -71,10 +71,17 @@ def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
 
 def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
     """outputs/metrics.json (for `dvc metrics show`) and outputs/plots/accuracy.csv (`dvc plots show`)."""
+    def scalars(node):  # DVC shows scalar leaves only: [mean, std] -> {"mean", "std"}
+        if isinstance(node, dict):
+            return {k: scalars(v) for k, v in node.items()}
+        if isinstance(node, list) and len(node) == 2:
+            return {"mean": node[0], "std": node[1]}
+        return node
+
     summary = {"wall_s": metrics["wall_s"], "four_class": {k: metrics["discrimination"]["four_class"][k]
                                                           for k in ("TSTR_test_acc", "TRTR_acc")},
                "tables": metrics["discrimination"]["tables"], "scores": metrics["scores"]}
-    atomic_write(outputs / "metrics.json", json.dumps(summary, indent=1))
+    atomic_write(outputs / "metrics.json", json.dumps(scalars(summary), indent=1))
     rows = ["task,scheme,validation,test"]
     for task, row in metrics["discrimination"]["tables"].items():
         for scheme in ("TSTR", "TRTS"):

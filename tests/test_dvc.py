@@ -1,0 +1,39 @@
+"""`dvc repro` on a fresh clone (smoke profile): builds everything, then nothing, then one class."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(shutil.which("dvc", path=str(Path(sys.executable).parent))
+                                                   is None, reason="dvc not installed")]
+
+
+def _dvc(*args: str, cwd: Path) -> str:
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}", "KINEGEN_ROOT": str(cwd)}
+    res = subprocess.run(["dvc", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=1800)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    return res.stdout + res.stderr
+
+
+def test_dvc_repro_builds_skips_and_rebuilds_only_what_changed(tmp_path):
+    repo = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(repo)], check=True)
+    params = repo / "params.yaml"
+    params.write_text(params.read_text().replace("profile: quick", "profile: smoke"))
+    first = _dvc("repro", cwd=repo)
+    for stage in ("prepare", "train@W1-NC-0", "train@W2-C-0", "evaluate"):
+        assert f"Running stage '{stage}'" in first
+    assert (repo / "outputs" / "report" / "report.html").is_file()
+    assert "didn't change" in _dvc("repro", cwd=repo) and "Running stage" not in _dvc("repro", cwd=repo)
+    with open(repo / "conf" / "class" / "W2-C.yaml", "a") as fh:
+        fh.write("# changed\n")
+    third = _dvc("repro", cwd=repo)
+    assert "Running stage 'train@W2-C-0'" in third and "Running stage 'evaluate'" in third
+    assert "Running stage 'train@W1-NC-0'" not in third and "Running stage 'prepare'" not in third
+    assert "tables" in _dvc("metrics", "show", "--json", cwd=repo)
