@@ -17,6 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, median_ms, table  # noqa: E402
 
 from kinegen.models.fused_rnn import fused_forward  # noqa: E402
+from kinegen.models.standalone import standalone  # noqa: E402
 from kinegen.models.timegan import TimeGAN  # noqa: E402
 
 B, T, LAYERS, UNITS = 15, 131, 3, 28
@@ -35,26 +36,6 @@ def rnn_ops(repeats: int) -> list[tuple]:
         rows += [(f"{label} fwd", stock_f, fused_f, stock_f / fused_f),
                  (f"{label} fwd+bwd", stock_b, fused_b, stock_b / fused_b)]
     return rows
-
-
-class _Opt:
-    def __init__(self, opt):
-        self.opt = opt
-
-    def zero_grad(self):
-        self.opt.zero_grad()
-
-    def step(self):
-        self.opt.step()
-
-
-def standalone(model: TimeGAN) -> TimeGAN:
-    """Run training_step outside a Trainer: plain optimizers, plain backward, no logging."""
-    opts = [_Opt(o) for o in model.configure_optimizers()]
-    model.optimizers = lambda: opts
-    model.manual_backward = lambda loss: loss.backward()
-    model.log = model.log_dict = lambda *a, **k: None
-    return model
 
 
 def timegan_phases(repeats: int) -> list[tuple]:

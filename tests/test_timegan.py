@@ -7,6 +7,7 @@ import torch
 from kinegen.data.batches import ClassDataModule, PhaseBatches, Schedule
 from kinegen.models import losses
 from kinegen.models.generation import generate_profiles, sample_lengths
+from kinegen.models.standalone import standalone
 from kinegen.models.timegan import TimeGAN, length_mask
 
 
@@ -73,30 +74,9 @@ def _step(model, phase, k=1):
     model.training_step({"phase": phase, "x": x, "lengths": torch.full((k, 4), 5)}, 0)
 
 
-class _Opt:
-    """Minimal stand-in for Lightning's optimizer wrapper when the module runs outside a Trainer."""
-
-    def __init__(self, opt):
-        self.opt = opt
-
-    def zero_grad(self):
-        self.opt.zero_grad()
-
-    def step(self):
-        self.opt.step()
-
-
 @pytest.fixture
-def bare(monkeypatch):
-    def make(**kw):
-        model = _tiny_model(**kw)
-        opts = [_Opt(o) for o in model.configure_optimizers()]
-        monkeypatch.setattr(model, "optimizers", lambda: opts)
-        monkeypatch.setattr(model, "manual_backward", lambda loss: loss.backward())
-        monkeypatch.setattr(model, "log", lambda *a, **k: None)
-        monkeypatch.setattr(model, "log_dict", lambda *a, **k: None)
-        return model
-    return make
+def bare():
+    return lambda **kw: standalone(_tiny_model(**kw))
 
 
 def _snapshot(net):
