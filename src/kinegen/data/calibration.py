@@ -12,25 +12,10 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from kinegen.classes import CLASS_NAMES
+from kinegen.classes import BINARY_TASKS, CLASS_NAMES
 from kinegen.data.profiles import ProfileSet
 from kinegen.kinematics import features
-
-# Task name -> (subset of trials, label); the paper's Table I/II rows.
-TASKS = {
-    "all, heavy/light": (lambda w, c: np.ones_like(w), lambda w, c: w == 2),
-    "all, careful/not careful": (lambda w, c: np.ones_like(w), lambda w, c: c),
-    "heavy, careful/not careful": (lambda w, c: w == 2, lambda w, c: c),
-    "light, careful/not careful": (lambda w, c: w == 1, lambda w, c: c),
-    "careful, heavy/light": (lambda w, c: c, lambda w, c: w == 2),
-    "not careful, heavy/light": (lambda w, c: ~c, lambda w, c: w == 2),
-}
-# The paper's validation accuracy on real data (TRTS column), percent.
-PAPER_REAL_VALIDATION = {
-    "all, heavy/light": 70.53, "all, careful/not careful": 96.40, "heavy, careful/not careful": 96.99,
-    "light, careful/not careful": 96.81, "careful, heavy/light": 71.51, "not careful, heavy/light": 78.35,
-}
-
+from kinegen.paper import real_validation
 
 def feature_table(dataset: ProfileSet) -> np.ndarray:
     return np.array([[f["MD"], f["AD/MD"], f["PA"]] for f in (features(p, dataset.fs) for p in dataset.profiles)])
@@ -40,7 +25,7 @@ def proxy_accuracies(dataset: ProfileSet, seed: int = 0) -> dict[str, float]:
     x = feature_table(dataset)
     w, c = dataset.meta["weight"].astype(int), dataset.meta["careful"].astype(bool)
     out = {}
-    for task, (subset, label) in TASKS.items():
+    for task, (subset, label) in BINARY_TASKS.items():
         mask = subset(w, c).astype(bool)
         clf = make_pipeline(StandardScaler(), SVC())
         cv = StratifiedKFold(5, shuffle=True, random_state=seed)
@@ -61,4 +46,4 @@ def calibration_figures(dataset: ProfileSet) -> dict:
                            "padded_length": int(dataset.lengths[m].max()),
                            "AD/MD_mean": float(x[m, 1].mean()), "PA_mean": float(x[m, 2].mean())}
     return {"classes": per_class, "outlier_fraction": float(dataset.meta["outlier"].mean()),
-            "proxy_accuracy": proxy_accuracies(dataset), "paper_validation": PAPER_REAL_VALIDATION}
+            "proxy_accuracy": proxy_accuracies(dataset), "paper_validation": real_validation()}

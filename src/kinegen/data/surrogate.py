@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from kinegen import paper
 from kinegen.classes import CLASS_NAMES, class_properties
 
 # Lab frame in metres: x forward, y left, z up. Two shelves (left/right of the subject), each
@@ -42,13 +43,15 @@ SCALE_POSITION = np.array([0.35, 0.0, 0.80])
 N_MARKERS = 15
 
 
+# Shape settings found by calibration (peak position in normalised time, duration skew); the
+# counts, durations and padded lengths are the paper's.
+_SHAPES = {"W1-NC": (0.47, 0.0), "W2-NC": (0.52, 0.0), "W1-C": (0.41, 0.25), "W2-C": (0.465, 0.25)}
+
+
 def _default_targets() -> dict:
-    return {
-        "W1-NC": {"n_trials": 248, "md_mean": 1.44, "md_std": 0.17, "max_length": 55, "peak_at": 0.47, "skew": 0.0},
-        "W2-NC": {"n_trials": 251, "md_mean": 1.61, "md_std": 0.19, "max_length": 50, "peak_at": 0.52, "skew": 0.0},
-        "W1-C": {"n_trials": 254, "md_mean": 2.62, "md_std": 0.63, "max_length": 127, "peak_at": 0.41, "skew": 0.25},
-        "W2-C": {"n_trials": 248, "md_mean": 3.04, "md_std": 0.69, "max_length": 131, "peak_at": 0.465, "skew": 0.25},
-    }
+    return {name: {"n_trials": paper.TRIALS[name], "md_mean": paper.DURATION_S[name][0],
+                   "md_std": paper.DURATION_S[name][1], "max_length": paper.PADDED_LENGTH[name],
+                   "peak_at": peak_at, "skew": skew} for name, (peak_at, skew) in _SHAPES.items()}
 
 
 @dataclass

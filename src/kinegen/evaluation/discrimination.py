@@ -6,18 +6,8 @@ import numpy as np
 
 from kinegen.classes import CLASS_NAMES
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
-from kinegen.evaluation.protocol import BINARY_TASKS, FOUR_CLASS, SCHEMES, Job, Pool, cv_jobs
-
-# The paper's Table I (TSTR) and Table II (TRTS): (validation mean, std, test mean, std), percent.
-PAPER = {
-    "TSTR": {"all, heavy/light": (97.40, 1.08, 62.76, 1.01), "all, careful/not careful": (98.10, 1.64, 92.97, 1.36),
-             "heavy, careful/not careful": (99.0, 0.71, 87.29, 4.42), "light, careful/not careful": (98.21, 0.84, 94.13, 2.31),
-             "careful, heavy/light": (87.65, 3.91, 61.39, 5.29), "not careful, heavy/light": (95.99, 2.36, 73.03, 3.05)},
-    "TRTS": {"all, heavy/light": (70.53, 3.04, 75.18, 6.17), "all, careful/not careful": (96.40, 1.92, 92.53, 1.57),
-             "heavy, careful/not careful": (96.99, 2.36, 94.15, 3.17), "light, careful/not careful": (96.81, 1.31, 93.47, 1.07),
-             "careful, heavy/light": (71.51, 2.60, 74.74, 5.41), "not careful, heavy/light": (78.35, 3.89, 79.60, 6.77)},
-}
-
+from kinegen.classes import BINARY_TASKS
+from kinegen.evaluation.protocol import FOUR_CLASS, SCHEMES, Job, Pool, cv_jobs
 
 def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, description: str,
                progress: bool = True) -> list[dict]:

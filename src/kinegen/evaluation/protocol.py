@@ -15,19 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.model_selection import StratifiedKFold
 
-from kinegen.classes import CLASS_NAMES, class_properties
+from kinegen.classes import BINARY_TASKS, CLASS_NAMES, class_properties
 from kinegen.data.preprocessing import pad_to_longest
 from kinegen.data.profiles import ProfileSet
 
-# task -> (which trials take part, label), on weight (1/2) and careful (bool) arrays
-BINARY_TASKS = {
-    "all, heavy/light": (lambda w, c: np.ones_like(c), lambda w, c: (w == 2).astype(int)),
-    "all, careful/not careful": (lambda w, c: np.ones_like(c), lambda w, c: c.astype(int)),
-    "heavy, careful/not careful": (lambda w, c: w == 2, lambda w, c: c.astype(int)),
-    "light, careful/not careful": (lambda w, c: w == 1, lambda w, c: c.astype(int)),
-    "careful, heavy/light": (lambda w, c: c, lambda w, c: (w == 2).astype(int)),
-    "not careful, heavy/light": (lambda w, c: ~c, lambda w, c: (w == 2).astype(int)),
-}
 FOUR_CLASS = "4 classes"
 SCHEMES = {"TSTR": ("synthetic", "real"), "TRTS": ("real", "synthetic")}
 

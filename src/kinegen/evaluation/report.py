@@ -11,8 +11,8 @@ import html
 import json
 from pathlib import Path
 
-from kinegen.evaluation.discrimination import PAPER
 from kinegen.evaluation.features import FEATURES
+from kinegen.paper import TABLES as PAPER
 
 
 def _pm(ms) -> str:
