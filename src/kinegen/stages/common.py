@@ -8,11 +8,19 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+import warnings
+
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
 from kinegen.errors import located
 from kinegen.tracking.sweep import parent_run_id
+
+# Known, harmless warnings of the training stages: the phase and bank batch iterables define
+# __len__ on purpose (single-process loading); Lightning's own deprecation and advert lines.
+warnings.filterwarnings("ignore", message=".*IterableDataset.*has `__len__` defined.*")
+warnings.filterwarnings("ignore", message=".*LeafSpec.*is deprecated.*")
+warnings.filterwarnings("ignore", message=".*litlogger.*")
 
 
 def apply_threads(threads: int | None) -> None:

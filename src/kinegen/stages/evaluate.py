@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import logging
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -32,9 +31,6 @@ from kinegen.stages.train import run_dir
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
-warnings.filterwarnings("ignore", message=".*IterableDataset.*has `__len__` defined.*")
-warnings.filterwarnings("ignore", message=".*LeafSpec.*is deprecated.*")
-warnings.filterwarnings("ignore", message=".*litlogger.*")
 
 
 def load_synthetic(cfg: DictConfig) -> dict[str, ProfileSet]:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import logging
 import time
-import warnings
 from pathlib import Path
 
 import lightning as L
@@ -25,10 +24,6 @@ from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable,
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
-# Known, harmless warnings: PhaseBatches defines __len__ on purpose (single process loading).
-warnings.filterwarnings("ignore", message=".*IterableDataset.*has `__len__` defined.*")
-warnings.filterwarnings("ignore", message=".*LeafSpec.*is deprecated.*")
-warnings.filterwarnings("ignore", message=".*litlogger.*")
 
 
 def run_dir(cfg: DictConfig, name: str | None = None) -> Path:
