@@ -16,9 +16,12 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-# The four classes train two at a time (one thread each: the fused kernels are single-threaded).
+# The four classes train two at a time (one thread each: the fused kernels are single-threaded),
+# then the iCub replays each class, the legibility loop runs, and the report gathers everything.
 run: $(STAMP)
 	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+	$(PY) run.py stage=legibility profile=$(PROFILE)
 	$(PY) run.py stage=evaluate profile=$(PROFILE)
 
 test: $(STAMP)

@@ -1,4 +1,5 @@
-# `dvc repro` rebuilds the study: data -> one TimeGAN per class and seed -> evaluation report.
+# `dvc repro` rebuilds the study: data -> one TimeGAN per class and seed -> robot replays and the
+# legibility loop -> evaluation report.
 # Each stage calls run.py with explicit overrides; Hydra composes the rest from conf/.
 vars:
   - params.yaml
@@ -29,6 +30,36 @@ stages:
       - conf/profile/${profile}.yaml
     outs:
       - outputs/train/${profile}/${item.class}/seed${item.seed}
+  replay:
+    matrix:
+      class: ${classes}
+    cmd: python run.py stage=replay class=${item.class} profile=${profile} seed=${eval_seed} threads=1
+    deps:
+      - outputs/data/surrogate/processed.npz
+      - outputs/train/${profile}/${item.class}/seed${eval_seed}
+      - src/kinegen/robot
+      - src/kinegen/stages/replay.py
+      - conf/robot
+    outs:
+      - outputs/replay/${item.class}
+  legibility:
+    cmd: python run.py stage=legibility profile=${profile} seed=${eval_seed}
+    deps:
+      - outputs/data/surrogate/processed.npz
+      - outputs/train/${profile}/W1-NC/seed${eval_seed}
+      - outputs/train/${profile}/W2-NC/seed${eval_seed}
+      - outputs/train/${profile}/W1-C/seed${eval_seed}
+      - outputs/train/${profile}/W2-C/seed${eval_seed}
+      - src/kinegen/robot
+      - src/kinegen/stages/replay.py
+      - src/kinegen/evaluation/classifier.py
+      - conf/robot
+      - conf/evaluation
+    outs:
+      - outputs/legibility
+    metrics:
+      - outputs/legibility_metrics.json:
+          cache: false
   evaluate:
     cmd: python run.py stage=evaluate profile=${profile} seed=${eval_seed}
     deps:
@@ -37,6 +68,11 @@ stages:
       - outputs/train/${profile}/W2-NC/seed${eval_seed}
       - outputs/train/${profile}/W1-C/seed${eval_seed}
       - outputs/train/${profile}/W2-C/seed${eval_seed}
+      - outputs/replay/W1-NC
+      - outputs/replay/W2-NC
+      - outputs/replay/W1-C
+      - outputs/replay/W2-C
+      - outputs/legibility
       - src/kinegen/evaluation
       - src/kinegen/stages/evaluate.py
       - conf/evaluation

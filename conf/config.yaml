@@ -9,9 +9,10 @@ defaults:
   - trainer: default
   - logger: mlflow
   - evaluation: default
+  - robot: icub
   - profile: quick
 
-stage: train          # prepare | train | evaluate
+stage: train          # prepare | train | evaluate | replay | legibility
 seed: 0
 threads: null        # torch threads per job; 1 when jobs run in parallel (hydra/launcher=joblib)
 profile_name: ???     # set by the profile

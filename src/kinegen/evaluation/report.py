@@ -53,6 +53,33 @@ def tables(metrics: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     out.append((f"TimeGAN scores, mean ± std over {s['repeats']} repeats (lower is better)",
                 ["class", "discriminative", "predictive (MAE)"],
                 [[n, _pm(s["discriminative"][n]), _pm(s["predictive"][n])] for n in s["discriminative"]]))
+    out += robot_tables(metrics.get("robot", {}))
+    return out
+
+
+def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+    """The robot replays (one per class) and the legibility loop, where they have run."""
+    out = []
+    if robot.get("replay"):
+        rows = []
+        for name, r in robot["replay"].items():
+            for label in ("synthetic", "real"):
+                x = r[label]
+                hits = ", ".join(f"{j} {n}" for j, n in x["position_limit_hits"].items()) or "none"
+                rows.append([name, label, f"{x['start']} → {x['goal']}", f"{x['duration_s']:.2f}",
+                             f"{100 * x['speed_rel_rmse']:.2f}", f"{x['tracking_error_max_mm']:.2f}",
+                             f"{x['speed_scale_k']:.3f}", hits, f"{x['wall_s']:.2f}"])
+        out.append(("Robot replay: iCub carries the glass (speed error = relative RMSE of re-measured hand speed)",
+                    ["class", "profile", "path", "duration s", "speed error %", "tracking max mm", "speed scale k",
+                     "steps at a joint limit", "replay s"], rows))
+    if robot.get("legibility"):
+        lg = robot["legibility"]
+        rows = [[what, f"{lg[key]['n']}", f"{lg[key]['accuracy_4class']:.1f}", f"{lg[key]['accuracy_careful']:.1f}",
+                 f"{lg[key]['accuracy_weight']:.1f}"]
+                for what, key in (("robot motion, re-measured", "robot"),
+                                  ("the same synthetic profiles, no robot", "synthetic_profiles_without_robot"))]
+        out.append(("Legibility: observer trained on real human data classifies the robot's motion (%)",
+                    ["input", "replays", "4-class", "careful / not careful", "heavy / light"], rows))
     return out
 
 

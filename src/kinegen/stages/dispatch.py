@@ -16,9 +16,11 @@ log = logging.getLogger("kinegen")
 def run_stage(cfg: DictConfig):
     from kinegen.stages.evaluate import evaluate
     from kinegen.stages.prepare import prepare
+    from kinegen.stages.replay import legibility_stage, replay_stage
     from kinegen.stages.train import train
 
-    stages = {"prepare": prepare, "train": train, "evaluate": evaluate}
+    stages = {"prepare": prepare, "train": train, "evaluate": evaluate, "replay": replay_stage,
+              "legibility": legibility_stage}
     try:
         if cfg.stage not in stages:
             raise KinegenError(f"field 'stage': unknown stage {cfg.stage!r} (known: {', '.join(stages)})")

@@ -86,6 +86,33 @@ def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
     atomic_write(outputs / "plots" / "accuracy.csv", "\n".join(rows) + "\n")
 
 
+def collect_robot_results(outputs: Path, report: Path, figure_file: dict[str, str]) -> dict:
+    """Replay summaries, keyframes and the legibility result, where the robot stages have run."""
+    import shutil
+
+    robot: dict = {}
+    for name in CLASS_NAMES:
+        folder = outputs / "replay" / name
+        if not (folder / "summary.json").is_file():
+            continue
+        robot.setdefault("replay", {})[name] = json.loads((folder / "summary.json").read_text())
+        for file, title in (("keyframes.png", f"Robot replay {name}, synthetic profile: keyframes"),
+                            ("speed.png", f"Robot replay {name}: target vs re-measured hand speed")):
+            if (folder / file).is_file():
+                shutil.copy2(folder / file, report / f"replay_{name}_{file}")
+                figure_file[title] = f"replay_{name}_{file}"
+        if (folder / "replay.mp4").is_file():
+            robot["replay"][name]["video"] = str((folder / "replay.mp4").resolve())
+    legibility = outputs / "legibility" / "legibility.json"
+    if legibility.is_file():
+        robot["legibility"] = {k: v for k, v in json.loads(legibility.read_text()).items() if k != "trials"}
+        if (legibility.parent / "confusion.png").is_file():
+            shutil.copy2(legibility.parent / "confusion.png", report / "legibility_confusion.png")
+            figure_file["Legibility: 4-class confusion of the observer trained on real data (%)"] = \
+                "legibility_confusion.png"
+    return robot
+
+
 def evaluate(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
@@ -148,11 +175,14 @@ def evaluate(cfg: DictConfig) -> dict:
 
             log.info("D. TimeGAN scores")
             scores = timegan_scores(real_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)
+            robot = collect_robot_results(Path(cfg.paths.outputs), out, figure_file=figs)
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
                        "n_real": int(sum(len(v) for v in real_p.values())),
                        "n_synthetic": int(sum(len(v) for v in synth_p.values())),
                        "discrimination": disc, "features": feats, "scores": scores,
                        "wall_s": time.perf_counter() - started}
+            if robot:
+                metrics["robot"] = robot
             write_report(metrics, figs, out)
         write_dvc_summaries(metrics, Path(cfg.paths.outputs))
         run.log_metrics(numeric_metrics({k: metrics[k] for k in ("discrimination", "features", "scores", "wall_s")}))

@@ -1,0 +1,51 @@
+"""The legibility loop: what an observer trained on human motion reads in the robot's motion.
+
+The robot's hand speed, re-measured in simulation, is brought back to the human scale (divided
+by the replay's speed scale k), resampled to the data's rate and segmented at 5 % of its peak
+like the real trials; a 4-class BiLSTM trained on all real trials then names its class.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegen.classes import CLASS_NAMES, class_properties
+from kinegen.data.preprocessing import pad_to_longest, resample, segment_at_peak_fraction
+from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
+from kinegen.evaluation.discrimination import confusion
+from kinegen.robot.replay import Replay
+
+
+def observed_profile(rp: Replay, rate: float, fs: float, fraction: float = 0.05) -> np.ndarray:
+    """The robot's motion as the data pipeline would see it (m/s at the human scale, fs Hz)."""
+    speed = resample(rp.speed / rp.k, rate, fs)
+    return speed[segment_at_peak_fraction(speed, fraction)]
+
+
+def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: bool = True) -> BankClassifier:
+    """One 4-class classifier (the evaluation's architecture) on every real trial."""
+    profiles = [p for n in CLASS_NAMES for p in real[n]]
+    labels = np.array([i for i, n in enumerate(CLASS_NAMES) for _ in real[n]])
+    x, lengths = pad_to_longest(profiles)
+    module = BankClassifier(1, len(CLASS_NAMES), cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
+    batches = BankBatches(x.astype(np.float32), lengths, labels[None], [np.arange(len(labels))], cfg.batch_size,
+                          cfg.epochs, seed)
+    return fit_bank(module, batches, "observer (4 classes, all real trials)", progress)
+
+
+def classify(observer: BankClassifier, profiles: list[np.ndarray]) -> np.ndarray:
+    x, lengths = pad_to_longest(profiles)
+    return observer.predict_pool(x.astype(np.float32), lengths)[0].argmax(-1)
+
+
+def legibility_summary(true: np.ndarray, pred: np.ndarray) -> dict:
+    """4-class confusion (rows true, %) and how often weight and carefulness read right."""
+    props = np.array([class_properties(n) for n in CLASS_NAMES])
+    w_t, c_t, w_p, c_p = props[true, 0], props[true, 1], props[pred, 0], props[pred, 1]
+    per_class = {n: float(100 * np.mean(pred[true == i] == i)) for i, n in enumerate(CLASS_NAMES) if (true == i).any()}
+    return {"n": int(len(true)), "labels": list(CLASS_NAMES),
+            "confusion": confusion(true, pred, len(CLASS_NAMES)).round(2).tolist(),
+            "accuracy_4class": float(100 * np.mean(true == pred)),
+            "accuracy_careful": float(100 * np.mean(c_t == c_p)),
+            "accuracy_weight": float(100 * np.mean(w_t == w_p)),
+            "accuracy_per_class": per_class}

@@ -1,0 +1,174 @@
+"""Stages `replay` (one class, real and synthetic side by side) and `legibility` (all classes).
+
+replay:     outputs/replay/<class>/ trajectory_{synthetic,real}.{csv,npz}, replay.rrd, replay.mp4,
+            keyframes.png, speed.png, summary.json
+legibility: outputs/legibility/ legibility.json, confusion.png, observed.npz; outputs/legibility_metrics.json
+Both read the synthetic sets written by the train stage and log to MLflow.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from kinegen.classes import CLASS_NAMES, class_properties
+from kinegen.data.prepare import class_profiles, prepare_dataset
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.plots import save_figure
+from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
+from kinegen.stages.evaluate import load_synthetic, numeric_metrics
+from kinegen.stages.train import run_dir
+from kinegen.tracking.tracker import flatten
+
+log = logging.getLogger(__name__)
+
+
+def _synthetic(cfg: DictConfig, name: str) -> ProfileSet:
+    path = run_dir(cfg, name) / "synthetic.npz"
+    if not path.is_file():
+        raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
+                           f"(python run.py class={name} profile={cfg.profile_name})")
+    return ProfileSet.load(path)
+
+
+def _pick(profiles: ProfileSet, index: int, what: str) -> np.ndarray:
+    if not 0 <= index < len(profiles):
+        raise KinegenError(f"field 'robot.replay.index': {index} is outside the {len(profiles)} {what} profiles")
+    return profiles.profiles[index]
+
+
+def replay_stage(cfg: DictConfig) -> dict:
+    from kinegen.robot import recording, render
+    from kinegen.robot.export import write_csv, write_npz
+    from kinegen.robot.figures import speed_figure
+    from kinegen.robot.replay import replay
+    from kinegen.robot.scene import build_scene
+
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    name, rc = cfg["class"].name, cfg.robot
+    dataset = prepare_dataset(cfg.data)
+    real = class_profiles(dataset, name, cfg.data.outliers, 1)
+    synthetic = _synthetic(cfg, name)
+    scene = build_scene(rc, careful=class_properties(name)[1])
+    sources = {"synthetic": _pick(synthetic, rc.replay.index, "synthetic"), "real": _pick(real, rc.replay.index, "real")}
+    tracker = instantiate(cfg.logger)
+    tags = {"kinegen.stage": "replay", "kinegen.class": name, "kinegen.profile": cfg.profile_name}
+    final = Path(cfg.paths.outputs) / "replay" / name
+    with tracker.run(f"replay-{name}", tags=tags, parent_run_id=sweep_parent()) as run:
+        run.log_params(flatten({"robot": OmegaConf.to_container(rc, resolve=True), "class": name}))
+        with atomic_folder(final) as out:
+            replays, summary = {}, {"class": name, "reach_scale": scene.reach_scale,
+                                    "lateral_scale": float(rc.setup.lateral_scale),
+                                    "floor_offset_m": scene.floor_offset, "joints": scene.joints}
+            for label, profile in sources.items():
+                rp = replay(scene, rc, profile, dataset.fs, rc.replay.start, rc.replay.goal)
+                replays[label] = rp
+                summary[label] = rp.summary
+                write_csv(out / f"trajectory_{label}.csv", rp.t, rp.joints, rp.positions)
+                write_npz(out / f"trajectory_{label}.npz", rp.t, rp.joints, rp.positions,
+                          glass=rp.glass, target=rp.target, speed=rp.speed, target_speed=rp.target_speed)
+                log.info("%s %s: speed error %.2f %%, tracking max %.2f mm, limit hits %s, %.2f s", name, label,
+                         100 * rp.summary["speed_rel_rmse"], rp.summary["tracking_error_max_mm"],
+                         rp.summary["position_limit_hits"] or "none", rp.summary["wall_s"])
+            rec = recording.open_recording(out / "replay.rrd" if rc.rerun.mode == "save" else None,
+                                           rc.rerun.mode, rc.rerun.url)
+            for i, (label, rp) in enumerate(replays.items()):
+                recording.log_replay(rec, scene, rp, label, i * np.asarray(rc.rerun.offset, float), label,
+                                     int(rc.rerun.every))
+            rec.flush()
+            rec.disconnect()
+            save_figure(speed_figure(replays, name), out / "speed.png")
+            if rc.render.enabled:
+                began = time.perf_counter()
+                images = render.frames(scene, replays["synthetic"].qpos, rc.render)
+                render.write_video(out / "replay.mp4", images, rc.render.fps)
+                render.write_png(out / "keyframes.png", render.keyframe_strip(images, int(rc.render.keyframes)))
+                summary["render_s"] = time.perf_counter() - began
+            atomic_write(out / "summary.json", json.dumps(summary, indent=1))
+        run.log_metrics(numeric_metrics({k: {m: v for m, v in summary[k].items() if not isinstance(v, (str, dict))}
+                                         for k in sources}))
+        for file in sorted(final.iterdir()):
+            run.log_artifact(file, "replay")
+    log.info("replay: %s", final)
+    return summary
+
+
+def legibility_stage(cfg: DictConfig) -> dict:
+    from kinegen.evaluation import figures
+    from kinegen.robot.ik import GlassIK
+    from kinegen.robot.legibility import classify, legibility_summary, observed_profile, train_observer
+    from kinegen.robot.replay import replay
+    from kinegen.robot.scene import build_scene
+
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    rc, lc = cfg.robot, cfg.robot.legibility
+    dataset = prepare_dataset(cfg.data)
+    real = {n: class_profiles(dataset, n, cfg.data.outliers, 1).profiles for n in CLASS_NAMES}
+    synthetic = load_synthetic(cfg)
+    rng = np.random.default_rng(lc.seed)
+    tracker = instantiate(cfg.logger)
+    final = Path(cfg.paths.outputs) / "legibility"
+    started = time.perf_counter()
+    with tracker.run("legibility", tags={"kinegen.stage": "legibility", "kinegen.profile": cfg.profile_name},
+                     parent_run_id=sweep_parent()) as run:
+        run.log_params(flatten({"legibility": OmegaConf.to_container(lc, resolve=True),
+                                "classifier": OmegaConf.to_container(cfg.evaluation.classifier, resolve=True)}))
+        observer = train_observer(real, cfg.evaluation.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
+        observed, true, source, errors, hits, walls, trials = [], [], [], [], [], [], []
+        for ci, name in enumerate(CLASS_NAMES):
+            scene = build_scene(rc, careful=class_properties(name)[1])
+            ik = GlassIK(scene, rc.ik)
+            shelves = [p for p in scene.places if p != "scale"]
+            pick = rng.choice(len(synthetic[name]), size=min(int(lc.per_class), len(synthetic[name])), replace=False)
+            for i in tqdm(pick, desc=f"replays {name}", disable=not cfg.trainer.enable_progress_bar):
+                shelf, to_scale = shelves[rng.integers(len(shelves))], bool(rng.integers(2))
+                start, goal = (shelf, "scale") if to_scale else ("scale", shelf)
+                rp = replay(scene, rc, synthetic[name].profiles[i], dataset.fs, start, goal, ik=ik)
+                observed.append(observed_profile(rp, float(rc.control_rate), dataset.fs))
+                source.append(synthetic[name].profiles[i])
+                true.append(ci)
+                errors.append(rp.summary["speed_rel_rmse"])
+                hits.append(sum(rp.summary["position_limit_hits"].values()))
+                walls.append(rp.summary["wall_s"])
+                trials.append({"class": name, "profile": int(i), "start": start, "goal": goal,
+                               **{k: rp.summary[k] for k in ("speed_rel_rmse", "tracking_error_max_mm",
+                                                            "position_limit_hits", "speed_scale_k")}})
+        true = np.array(true)
+        robot = legibility_summary(true, classify(observer, observed))
+        profile_only = legibility_summary(true, classify(observer, source))
+        errors, hits = np.array(errors), np.array(hits)
+        result = {"robot": robot, "synthetic_profiles_without_robot": profile_only,
+                  "speed_rel_rmse": {n: [float(errors[true == i].mean()), float(errors[true == i].max())]
+                                     for i, n in enumerate(CLASS_NAMES)},
+                  "replays_with_limit_hits": {n: int((hits[true == i] > 0).sum()) for i, n in enumerate(CLASS_NAMES)},
+                  "replay_wall_s_mean": float(np.mean(walls)), "trials": trials,
+                  "wall_s": time.perf_counter() - started}
+        with atomic_folder(final) as out:
+            save_figure(figures.confusion_matrices({"robot motion (re-measured)": robot["confusion"],
+                                                    "the same synthetic profiles": profile_only["confusion"]},
+                                                   list(CLASS_NAMES)), out / "confusion.png")
+            atomic_write(out / "legibility.json", json.dumps(result, indent=1))
+            ProfileSet(observed, dataset.fs, {"class_name": np.array([CLASS_NAMES[t] for t in true])}).save(
+                out / "observed.npz")
+        atomic_write(Path(cfg.paths.outputs) / "legibility_metrics.json", json.dumps(
+            {"robot": {k: robot[k] for k in ("accuracy_4class", "accuracy_careful", "accuracy_weight")},
+             "profiles_without_robot": {k: profile_only[k] for k in ("accuracy_4class", "accuracy_careful",
+                                                                     "accuracy_weight")},
+             "speed_rel_rmse_max": float(errors.max())}, indent=1))
+        run.log_metrics(numeric_metrics({k: result[k] for k in ("robot", "synthetic_profiles_without_robot",
+                                                               "speed_rel_rmse", "wall_s")}))
+        for file in ("legibility.json", "confusion.png"):
+            run.log_artifact(final / file, "legibility")
+    log.info("legibility: 4-class %.1f %%, careful %.1f %%, weight %.1f %% (%s)", robot["accuracy_4class"],
+             robot["accuracy_careful"], robot["accuracy_weight"], final)
+    return result
