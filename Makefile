@@ -3,6 +3,11 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.kinegen-installed
 PROFILE ?= quick
+COMMA  := ,
+# Extra training seeds beyond seed 0: the paper profile trains and evaluates 3 seeds, and the
+# report shows every table also as mean ± std over them.
+EXTRA_SEEDS ?= $(if $(filter paper,$(PROFILE)),1$(COMMA)2,)
+SEEDS  := 0$(if $(EXTRA_SEEDS),$(COMMA)$(EXTRA_SEEDS))
 
 .PHONY: setup run test test-all clean
 
@@ -19,9 +24,10 @@ setup: $(STAMP)
 # The four classes train two at a time (one thread each: the fused kernels are single-threaded),
 # then the iCub replays each class, the legibility loop runs, and the report gathers everything.
 run: $(STAMP)
-	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py stage=legibility profile=$(PROFILE)
+	$(if $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS))
 	$(PY) run.py stage=evaluate profile=$(PROFILE)
 
 test: $(STAMP)

@@ -14,6 +14,7 @@ defaults:
 
 stage: train          # prepare | train | evaluate | replay | legibility
 seed: 0
+force: false          # train: retrain even if outputs/train/... holds a finished run of this config
 threads: null        # torch threads per job; 1 when jobs run in parallel (hydra/launcher=joblib)
 profile_name: ???     # set by the profile
 

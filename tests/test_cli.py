@@ -170,3 +170,22 @@ def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest)
     (parent,) = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     assert parent.info.status == "FAILED"
     assert (tmp_path / "outputs" / "train" / "smoke" / "W1-NC" / "seed0" / "synthetic.npz").is_file()
+
+
+def test_rerunning_a_finished_sweep_skips_its_jobs_and_keeps_the_run_tree(tmp_path, manifest):
+    args = ["-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}"]
+    assert run_cli(*args, root=tmp_path).returncode == 0
+    out = tmp_path / "outputs" / "train" / "smoke" / "W2-C" / "seed0" / "synthetic.npz"
+    before = out.stat().st_mtime_ns
+    res = run_cli(*args, root=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "already trained with this config" in res.stdout + res.stderr
+    assert out.stat().st_mtime_ns == before  # nothing retrained
+    runs = _runs(tmp_path)
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    skipped = [r for r in runs if r.data.tags.get("kinegen.skipped")]
+    assert len(parents) == 2 and len(skipped) == 2 and all(r.info.status == "FINISHED" for r in runs)
+    assert {r.data.tags["mlflow.parentRunId"] for r in skipped} == {parents[0].info.run_id} or \
+        {r.data.tags["mlflow.parentRunId"] for r in skipped} == {parents[1].info.run_id}
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "class=W2-C", "force=true", root=tmp_path)
+    assert res.returncode == 0 and out.stat().st_mtime_ns != before

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from kinegen.data.preprocessing import Preprocessing
 from kinegen.errors import KinegenError
 from kinegen.robot import icub
 from kinegen.robot.export import read_csv, write_csv, write_npz
@@ -132,7 +133,7 @@ def test_timing_follows_the_profile_and_rejects_bad_ones():
 def test_the_robot_motion_measured_back_is_the_profile(scene, cfg):
     profile = min_jerk_profile(2.5)
     rp = replay(scene, cfg, profile, FS, "B-lower-left", "scale")
-    seen = observed_profile(rp, float(cfg.control_rate), FS)
+    seen = observed_profile(rp, float(cfg.control_rate), Preprocessing())
     assert abs(len(seen) - len(profile)) <= 2
     n = min(len(seen), len(profile))
     assert relative_rmse(seen[:n], profile[:n]) < 0.1
@@ -187,3 +188,32 @@ def test_one_headless_frame_is_not_empty(scene, cfg):
     (frame,) = render.frames(scene, scene.home[None], small)
     assert frame.shape == (120, 160, 3)
     assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+
+
+def test_replay_stage_says_what_to_train_first(tmp_path):
+    from tests.conftest import run_cli, write_manifest_dataset
+
+    manifest = write_manifest_dataset(tmp_path / "rec", per_class=3)
+    res = run_cli("stage=replay", "class=W1-C", "profile=smoke", "data=manifest", f"data.manifest={manifest}",
+                  "data.min_trials=2", "logger=none", root=tmp_path)
+    assert res.returncode == 2
+    assert "no synthetic set for class W1-C" in res.stderr and "python run.py class=W1-C" in res.stderr
+    assert not (tmp_path / "outputs" / "replay").exists()
+
+
+def test_the_observer_is_the_same_for_the_same_seed():
+    from kinegen.robot.legibility import classify, train_observer
+
+    rng = np.random.default_rng(0)
+    real = {n: [min_jerk_profile(d) * (1 + 0.1 * rng.standard_normal()) for _ in range(6)]
+            for n, d in (("W1-NC", 1.4), ("W2-NC", 1.6), ("W1-C", 2.6), ("W2-C", 3.0))}
+    small = OmegaConf.create({"units": 8, "fc_units": 8, "lr": 1e-2, "impl": "stock", "batch_size": 8, "epochs": 3})
+    probe = [min_jerk_profile(1.5), min_jerk_profile(2.8)]
+    a = train_observer(real, small, seed=3, progress=False)
+    b = train_observer(real, small, seed=3, progress=False)
+    assert all(torch_equal(p, q) for p, q in zip(a.parameters(), b.parameters()))
+    assert (classify(a, probe) == classify(b, probe)).all()
+
+
+def torch_equal(p, q) -> bool:
+    return bool((p == q).all())

@@ -53,7 +53,25 @@ def tables(metrics: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     out.append((f"TimeGAN scores, mean ± std over {s['repeats']} repeats (lower is better)",
                 ["class", "discriminative", "predictive (MAE)"],
                 [[n, _pm(s["discriminative"][n]), _pm(s["predictive"][n])] for n in s["discriminative"]]))
+    if metrics.get("over_seeds"):
+        out += seed_tables(metrics["over_seeds"])
     out += robot_tables(metrics.get("robot", {}))
+    return out
+
+
+def seed_tables(seeds: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+    n = len(seeds["seeds"])
+    rows = [[task, _pm(r["TSTR"]["val"]), _pm(r["TSTR"]["test"]), _pm(r["TRTS"]["val"]), _pm(r["TRTS"]["test"]),
+             _pm(r["TRTR"])] for task, r in seeds["tables"].items()]
+    out = [(f"Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the seeds' "
+            f"fold means (%)", ["task", "TSTR val", "TSTR test", "TRTS val", "TRTS test", "TRTR"], rows)]
+    fc, sc = seeds["four_class"], seeds["scores"]
+    out.append((f"4-class accuracy and TimeGAN scores over {n} seeds",
+                ["quantity", *sc["discriminative"].keys()],
+                [["discriminative score", *[_pm(v) for v in sc["discriminative"].values()]],
+                 ["predictive MAE", *[_pm(v) for v in sc["predictive"].values()]],
+                 [f"4-class TSTR test {_pm(fc['TSTR_test_acc'])} %, TRTR {_pm(fc['TRTR_acc'])} %",
+                  *[""] * len(sc["discriminative"])]]))
     return out
 
 

@@ -1,25 +1,32 @@
 """The legibility loop: what an observer trained on human motion reads in the robot's motion.
 
-The robot's hand speed, re-measured in simulation, is brought back to the human scale (divided
-by the replay's speed scale k), resampled to the data's rate and segmented at 5 % of its peak
-like the real trials; a 4-class BiLSTM trained on all real trials then names its class.
+The glass's simulated path, brought back to the human scale (divided by the replay's speed scale
+k) and framed by rest as a recording is, goes through the very chain the real trials went through
+(low-pass, differentiation, speed, 22 Hz, 5 %-of-peak segmentation); a 4-class BiLSTM trained on
+all real trials then names its class.
 """
 
 from __future__ import annotations
 
+import lightning as L
 import numpy as np
 
 from kinegen.classes import CLASS_NAMES, class_properties
-from kinegen.data.preprocessing import pad_to_longest, resample, segment_at_peak_fraction
+from kinegen.data.preprocessing import Preprocessing, pad_to_longest
+from kinegen.data.trial import Trial
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
 from kinegen.evaluation.discrimination import confusion
 from kinegen.robot.replay import Replay
 
 
-def observed_profile(rp: Replay, rate: float, fs: float, fraction: float = 0.05) -> np.ndarray:
-    """The robot's motion as the data pipeline would see it (m/s at the human scale, fs Hz)."""
-    speed = resample(rp.speed / rp.k, rate, fs)
-    return speed[segment_at_peak_fraction(speed, fraction)]
+def observed_profile(rp: Replay, rate: float, preprocessing: Preprocessing, rest_s: float = 0.5) -> np.ndarray:
+    """The robot's motion as the data pipeline sees a recording (m/s at the human scale)."""
+    rest = int(round(rest_s * rate))
+    path = rp.glass / rp.k
+    positions = np.concatenate([np.repeat(path[:1], rest, 0), path, np.repeat(path[-1:], rest, 0)])
+    trial = Trial(f"robot {rp.start}->{rp.goal}", "robot", 1, False, np.arange(len(positions)) / rate, positions,
+                  source="simulated replay")
+    return preprocessing.velocity_profile(trial)
 
 
 def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: bool = True) -> BankClassifier:
@@ -27,6 +34,7 @@ def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: 
     profiles = [p for n in CLASS_NAMES for p in real[n]]
     labels = np.array([i for i, n in enumerate(CLASS_NAMES) for _ in real[n]])
     x, lengths = pad_to_longest(profiles)
+    L.seed_everything(seed, verbose=False)  # the observer's initial weights: same seed, same observer
     module = BankClassifier(1, len(CLASS_NAMES), cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
     batches = BankBatches(x.astype(np.float32), lengths, labels[None], [np.arange(len(labels))], cfg.batch_size,
                           cfg.epochs, seed)

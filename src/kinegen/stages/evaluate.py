@@ -11,6 +11,7 @@ import logging
 import time
 from pathlib import Path
 
+import lightning as L
 import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
@@ -25,6 +26,7 @@ from kinegen.evaluation.features import compare_features, feature_arrays
 from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
+from kinegen.evaluation.seeds import load_and_combine
 from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
 from kinegen.stages.train import run_dir
@@ -45,6 +47,11 @@ def load_synthetic(cfg: DictConfig) -> dict[str, ProfileSet]:
             raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
                                f"too few for {cfg.evaluation.classifier.folds}-fold cross-validation")
     return out
+
+
+def _plain(value):
+    """numpy values in the metrics -> JSON."""
+    return value.tolist() if isinstance(value, np.ndarray) else float(value)
 
 
 def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
@@ -116,6 +123,7 @@ def collect_robot_results(outputs: Path, report: Path, figure_file: dict[str, st
 def evaluate(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
+    L.seed_everything(cfg.seed, verbose=False)  # classifier and post-hoc network initialisation
     ev = cfg.evaluation
     dataset = prepare_dataset(cfg.data)
     real = {n: class_profiles(dataset, n, cfg.data.outliers, 1) for n in CLASS_NAMES}
@@ -183,6 +191,12 @@ def evaluate(cfg: DictConfig) -> dict:
                        "wall_s": time.perf_counter() - started}
             if robot:
                 metrics["robot"] = robot
+            seed_file = Path(cfg.paths.outputs) / "evaluations" / cfg.profile_name / f"seed{cfg.seed}.json"
+            atomic_write(seed_file, json.dumps({k: metrics[k] for k in ("profile", "seed", "discrimination",
+                                                                       "scores")}, default=_plain))
+            combined = load_and_combine(Path(cfg.paths.outputs), cfg.profile_name)
+            if combined:
+                metrics["over_seeds"] = combined
             write_report(metrics, figs, out)
         write_dvc_summaries(metrics, Path(cfg.paths.outputs))
         run.log_metrics(numeric_metrics({k: metrics[k] for k in ("discrimination", "features", "scores", "wall_s")}))

@@ -116,6 +116,7 @@ def legibility_stage(cfg: DictConfig) -> dict:
     real = {n: class_profiles(dataset, n, cfg.data.outliers, 1).profiles for n in CLASS_NAMES}
     synthetic = load_synthetic(cfg)
     rng = np.random.default_rng(lc.seed)
+    preprocessing = instantiate(cfg.data.preprocessing)
     tracker = instantiate(cfg.logger)
     final = Path(cfg.paths.outputs) / "legibility"
     started = time.perf_counter()
@@ -134,7 +135,7 @@ def legibility_stage(cfg: DictConfig) -> dict:
                 shelf, to_scale = shelves[rng.integers(len(shelves))], bool(rng.integers(2))
                 start, goal = (shelf, "scale") if to_scale else ("scale", shelf)
                 rp = replay(scene, rc, synthetic[name].profiles[i], dataset.fs, start, goal, ik=ik)
-                observed.append(observed_profile(rp, float(rc.control_rate), dataset.fs))
+                observed.append(observed_profile(rp, float(rc.control_rate), preprocessing))
                 source.append(synthetic[name].profiles[i])
                 true.append(ci)
                 errors.append(rp.summary["speed_rel_rmse"])

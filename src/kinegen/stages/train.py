@@ -38,6 +38,18 @@ def feature_summary(profiles: list[np.ndarray], fs: float) -> dict[str, float]:
             for stat, fn in (("mean", np.mean), ("std", np.std))} if feats else {}
 
 
+def finished_summary(folder: Path, key: str) -> dict | None:
+    """The summary of a finished run of the same config in `folder`, if there is one."""
+    path = folder / "summary.json"
+    if not (path.is_file() and (folder / "synthetic.npz").is_file()):
+        return None
+    try:
+        summary = json.loads(path.read_text())
+    except ValueError:
+        return None
+    return summary if summary.get("config_key") == key else None
+
+
 def train(cfg: DictConfig) -> dict:
     name = cfg["class"].name
     ensure_writable(cfg.paths.outputs)
@@ -49,7 +61,15 @@ def train(cfg: DictConfig) -> dict:
     tags = {"kinegen.class": name, "kinegen.seed": cfg.seed, "kinegen.profile": cfg.profile_name,
             "kinegen.stage": "train"}
     ckpt_path = run_dir(cfg).with_name(f".seed{cfg.seed}.ckpt")
-    key = config_hash({k: v for k, v in resolved.items() if k not in ("threads", "trainer")})
+    key = config_hash({k: v for k, v in resolved.items() if k not in ("threads", "trainer", "force")})
+    done = finished_summary(run_dir(cfg), key)
+    if done and not cfg.force:
+        log.info("%s seed %d: already trained with this config (%s); skipping it (force=true retrains)",
+                 name, cfg.seed, run_dir(cfg))
+        with tracker.run(f"{name}-seed{cfg.seed}", tags={**tags, "kinegen.skipped": "already trained"},
+                         parent_run_id=sweep_parent()) as run:
+            run.log_metrics({"train_s": done["train_s"], "n_synthetic": done["n_synthetic"]})
+        return done
     state = load_checkpoint(ckpt_path, key)
     with tracker.run(f"{name}-seed{cfg.seed}", tags=tags, parent_run_id=sweep_parent()) as run:
         run.log_params(flatten(resolved))
@@ -78,7 +98,7 @@ def train(cfg: DictConfig) -> dict:
             synthetic = generate_profiles(model, data.scaler, lengths, data.padded_length, cfg.generation.threshold)
             generate_s = time.perf_counter() - started
             kept = [p for p in synthetic if len(p) >= 2]
-            summary = {"class": name, "seed": int(cfg.seed), "n_real": len(real), "n_synthetic": len(kept),
+            summary = {"class": name, "seed": int(cfg.seed), "config_key": key, "n_real": len(real), "n_synthetic": len(kept),
                        "n_empty": len(synthetic) - len(kept), "padded_length": int(data.padded_length),
                        "iterations": schedule.iterations(len(real)), "train_s": train_s,
                        "generate_ms_per_profile": 1000 * generate_s / max(1, n),

@@ -82,15 +82,43 @@ class RunMetricsLogger(Logger):
         self.flush()
 
 
+class RetryingClient:
+    """MlflowClient whose calls retry while a sqlite store is locked by a sibling job.
+
+    Parallel jobs (joblib, submitit) share one sqlite file; SQLite lets one writer in at a time
+    and the others get "database is locked". Waiting and retrying loses nothing.
+    """
+
+    def __init__(self, client: MlflowClient, attempts: int = 8, delay_s: float = 0.1) -> None:
+        self._client, self._attempts, self._delay = client, attempts, delay_s
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):  # not set yet (e.g. while unpickling in a launcher's worker)
+            raise AttributeError(name)
+        attr = getattr(self._client, name)
+        if not callable(attr):
+            return attr
+
+        def call(*args, **kwargs):
+            for attempt in range(self._attempts):
+                try:
+                    return attr(*args, **kwargs)
+                except Exception as exc:  # noqa: BLE001 - only lock errors are retried
+                    if "locked" not in str(exc).lower() or attempt == self._attempts - 1:
+                        raise
+                    time.sleep(self._delay * 2 ** attempt)
+        return call
+
+
 class MlflowTracker:
     def __init__(self, tracking_uri: str, experiment: str = "kinegen") -> None:
         self.tracking_uri, self.experiment = tracking_uri, experiment
-        self._client: MlflowClient | None = None
+        self._client: RetryingClient | None = None
 
     @property
     def client(self) -> MlflowClient:
         if self._client is None:
-            self._client = MlflowClient(tracking_uri=self.tracking_uri)
+            self._client = RetryingClient(MlflowClient(tracking_uri=self.tracking_uri))
         return self._client
 
     def _experiment_id(self) -> str:
