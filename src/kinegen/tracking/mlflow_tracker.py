@@ -82,6 +82,10 @@ class RunMetricsLogger(Logger):
         self.flush()
 
 
+def _str_tags(tags: dict | None) -> dict[str, str]:
+    return {str(k): str(v) for k, v in (tags or {}).items()}
+
+
 class RetryingClient:
     """MlflowClient whose calls retry while a sqlite store is locked by a sibling job.
 
@@ -134,7 +138,7 @@ class MlflowTracker:
             return exp.experiment_id
 
     def start_parent(self, name: str, tags: dict | None = None) -> str:
-        run = self.client.create_run(self._experiment_id(), run_name=name, tags=dict(tags or {}))
+        run = self.client.create_run(self._experiment_id(), run_name=name, tags=_str_tags(tags))
         return run.info.run_id
 
     def end_parent(self, run_id: str, failed: bool = False) -> None:
@@ -155,7 +159,7 @@ class MlflowTracker:
 
     @contextmanager
     def run(self, name: str, tags: dict | None = None, parent_run_id: str | None = None) -> Iterator[MlflowRun]:
-        tags = dict(tags or {})
+        tags = _str_tags(tags)  # a tracking server takes string tags only
         if parent_run_id:
             tags["mlflow.parentRunId"] = parent_run_id
         try:
