@@ -56,10 +56,10 @@ render:                        # headless MP4 + keyframe strip (MUJOCO_GL=egl)
   height: 360
   fps: 20
   keyframes: 6
-  lookat: [0.15, -0.04, 0.66]
-  distance: 1.0
-  azimuth: 315
-  elevation: -18
+  lookat: [0.18, -0.05, 0.62]  # front right of the robot: shelves, scale and glass in view
+  distance: 1.2
+  azimuth: 250
+  elevation: -30
   control_rate: ${..control_rate}
 
 rerun:

@@ -90,6 +90,9 @@ def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
         out.append(("Robot replay: iCub carries the glass (speed error = relative RMSE of re-measured hand speed)",
                     ["class", "profile", "path", "duration s", "speed error %", "tracking max mm", "speed scale k",
                      "steps at a joint limit", "replay s"], rows))
+        out.append(("Robot replay files (video of the synthetic profile; rerun recording of both)", ["class", "video", "rerun"],
+                    [[name, r.get("video", "not rendered"), str(Path(r["video"]).with_name("replay.rrd"))
+                      if "video" in r else ""] for name, r in robot["replay"].items()]))
     if robot.get("legibility"):
         lg = robot["legibility"]
         rows = [[what, f"{lg[key]['n']}", f"{lg[key]['accuracy_4class']:.1f}", f"{lg[key]['accuracy_careful']:.1f}",
