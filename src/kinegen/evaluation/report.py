@@ -66,12 +66,11 @@ def seed_tables(seeds: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     out = [(f"Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the seeds' "
             f"fold means (%)", ["task", "TSTR val", "TSTR test", "TRTS val", "TRTS test", "TRTR"], rows)]
     fc, sc = seeds["four_class"], seeds["scores"]
-    out.append((f"4-class accuracy and TimeGAN scores over {n} seeds",
-                ["quantity", *sc["discriminative"].keys()],
+    out.append((f"4-class accuracy over {n} seeds (%)", ["scheme", "accuracy"],
+                [["TSTR (test on real)", _pm(fc["TSTR_test_acc"])], ["TRTR (5-fold CV on real)", _pm(fc["TRTR_acc"])]]))
+    out.append((f"TimeGAN scores over {n} seeds", ["quantity", *sc["discriminative"].keys()],
                 [["discriminative score", *[_pm(v) for v in sc["discriminative"].values()]],
-                 ["predictive MAE", *[_pm(v) for v in sc["predictive"].values()]],
-                 [f"4-class TSTR test {_pm(fc['TSTR_test_acc'])} %, TRTR {_pm(fc['TRTR_acc'])} %",
-                  *[""] * len(sc["discriminative"])]]))
+                 ["predictive MAE", *[_pm(v) for v in sc["predictive"].values()]]]))
     return out
 
 
