@@ -71,8 +71,9 @@ class GlassIK:
             raise KinegenError(
                 f"IK target {np.round(target, 3).tolist()} m is unreachable for the glass: the closest pose is "
                 f"{1000 * err:.1f} mm away (tolerance {1000 * self.cfg.tolerance:.1f} mm; "
-                f"{np.linalg.norm(target - shoulder):.3f} m from the shoulder). Move the place or raise "
-                f"robot.setup.reach_scale's neighbours closer (field 'robot.setup.reach_scale').")
+                f"{np.linalg.norm(target - shoulder):.3f} m from the shoulder). Bring the places closer "
+                f"(fields 'robot.setup.reach_scale', 'robot.setup.lateral_scale') or let the torso help "
+                f"(field 'robot.use_torso').")
         return self.q
 
     def limit_hits(self, trajectory: np.ndarray) -> dict[str, int]:

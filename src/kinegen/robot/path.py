@@ -17,7 +17,7 @@ from kinegen.errors import KinegenError
 from kinegen.robot.setup import Place
 
 
-def exit_vector(place: Place, cfg, glass_radius: float, shelf_depth: float) -> np.ndarray:
+def exit_vector(place: Place, cfg, glass_radius: float) -> np.ndarray:
     """The straight piece out of (or into) a place: clear of the shelf's front edge, or up off the scale."""
     if place.front_x is None:
         return np.array([0.0, 0.0, cfg.scale_lift])
@@ -40,10 +40,10 @@ class HandPath:
         return np.stack([np.interp(s, self.arc, self.points[:, i]) for i in range(3)], axis=-1)
 
 
-def transport_path(start: Place, goal: Place, cfg, glass_radius: float, shelf_depth: float) -> HandPath:
+def transport_path(start: Place, goal: Place, cfg, glass_radius: float) -> HandPath:
     n = int(cfg.samples)
-    e0 = start.centre + exit_vector(start, cfg, glass_radius, shelf_depth)
-    e1 = goal.centre + exit_vector(goal, cfg, glass_radius, shelf_depth)
+    e0 = start.centre + exit_vector(start, cfg, glass_radius)
+    e1 = goal.centre + exit_vector(goal, cfg, glass_radius)
     u0, u1 = e0 - start.centre, e1 - goal.centre
     h = float(cfg.handle)
     c0, c1 = e0 + h * u0 / np.linalg.norm(u0), e1 + h * u1 / np.linalg.norm(u1)
@@ -56,7 +56,10 @@ def transport_path(start: Place, goal: Place, cfg, glass_radius: float, shelf_de
 
 
 def shelf_clearance(path: HandPath, places: dict[str, Place], glass_height: float) -> float:
-    """Smallest gap (m) between the glass and the boards of the shelves it passes inside; < 0: a collision."""
+    """Smallest gap (m) between the glass and the boards of the shelves it passes inside; < 0: a collision.
+
+    0 is the glass standing on its board at the start or end of the path.
+    """
     worst = np.inf
     for p in places.values():
         if p.front_x is None:

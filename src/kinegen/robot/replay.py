@@ -49,8 +49,7 @@ def replay(scene: Scene, cfg, profile: np.ndarray, fs: float, start: str, goal: 
         raise KinegenError("fields 'robot.replay.start' and 'robot.replay.goal' name the same place")
     began = time.perf_counter()
     rate = float(cfg.control_rate)
-    path = transport_path(scene.places[start], scene.places[goal], cfg.path, float(cfg.setup.glass.radius),
-                          float(cfg.setup.shelf.depth))
+    path = transport_path(scene.places[start], scene.places[goal], cfg.path, float(cfg.setup.glass.radius))
     timing = time_profile(profile, fs, path.length, rate)
     targets = path.at(timing.s)
     ik = ik or GlassIK(scene, cfg.ik)
