@@ -7,6 +7,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+import torch
 from omegaconf import OmegaConf
 
 from kinegen.data.preprocessing import Preprocessing
@@ -211,9 +212,5 @@ def test_the_observer_is_the_same_for_the_same_seed():
     probe = [min_jerk_profile(1.5), min_jerk_profile(2.8)]
     a = train_observer(real, small, seed=3, progress=False)
     b = train_observer(real, small, seed=3, progress=False)
-    assert all(torch_equal(p, q) for p, q in zip(a.parameters(), b.parameters()))
+    assert all(torch.equal(p, q) for p, q in zip(a.parameters(), b.parameters()))
     assert (classify(a, probe) == classify(b, probe)).all()
-
-
-def torch_equal(p, q) -> bool:
-    return bool((p == q).all())

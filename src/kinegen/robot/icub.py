@@ -83,12 +83,3 @@ def lowest_point(m: mujoco.MjModel, d: mujoco.MjData) -> float:
         world = d.geom_xpos[g] + verts @ d.geom_xmat[g].reshape(3, 3).T
         zmin = min(zmin, float(world[:, 2].min()))
     return zmin
-
-
-def measure_floor_offset(model: str, home: dict[str, float]) -> float:
-    """Height of the root link above the floor so that the lowest foot vertex touches z = 0."""
-    m = load_spec(model).compile()
-    d = mujoco.MjData(m)
-    d.qpos[:] = home_pose(m, home)
-    mujoco.mj_kinematics(m, d)
-    return -lowest_point(m, d) + float(d.xpos[1][2])  # relative to the root body's own height

@@ -50,13 +50,12 @@ def velocity_limits(cfg, joints: list[str]) -> dict[str, float]:
 def build_scene(cfg, careful: bool = False) -> Scene:
     """Compile the scene from `conf/robot`; the robot's height comes from its own foot meshes."""
     home_overrides = {str(k): float(v) for k, v in cfg.home.items()}
-    floor = icub.measure_floor_offset(cfg.model, home_overrides)
     spec = icub.load_spec(cfg.model)
     for g in spec.geoms:
         g.contype, g.conaffinity = 0, 0
     root = spec.worldbody.first_body()
     yaw = np.radians(cfg.root_yaw_deg)
-    root.pos = [0.0, 0.0, floor]
+    root.pos = [0.0, 0.0, 0.0]
     root.quat = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
     hand = spec.body(cfg.hand_body)
     if hand is None:
@@ -66,13 +65,15 @@ def build_scene(cfg, careful: bool = False) -> Scene:
     spec.visual.headlight.diffuse = [0.55, 0.55, 0.55]
     spec.worldbody.add_light(pos=[0.8, -0.8, 2.2], dir=[-0.35, 0.35, -1], diffuse=[0.9, 0.9, 0.9])
     spec.worldbody.add_light(pos=[-0.5, 0.5, 2.0], dir=[0.3, -0.3, -1], diffuse=[0.4, 0.4, 0.4], castshadow=False)
-    # the shoulder, measured on the placed robot, anchors the set-up
+    # at rest, the lowest foot vertex gives the floor and the shoulder anchors the set-up
     probe = spec.compile()
     d = mujoco.MjData(probe)
     home = icub.home_pose(probe, home_overrides)
     d.qpos[:] = home
     mujoco.mj_kinematics(probe, d)
-    shoulder = d.body(cfg.shoulder_body).xpos.copy()
+    floor = -icub.lowest_point(probe, d)
+    root.pos = [0.0, 0.0, floor]
+    shoulder = d.body(cfg.shoulder_body).xpos + np.array([0.0, 0.0, floor])
     places = robot_places(cfg.setup, shoulder)
     add_setup(spec, cfg.setup, places, careful)
     model = spec.compile()

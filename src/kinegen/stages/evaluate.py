@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import logging
+import shutil
 import time
 from pathlib import Path
 
@@ -95,8 +96,6 @@ def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
 
 def collect_robot_results(outputs: Path, report: Path, figure_file: dict[str, str]) -> dict:
     """Replay summaries, keyframes and the legibility result, where the robot stages have run."""
-    import shutil
-
     robot: dict = {}
     for name in CLASS_NAMES:
         folder = outputs / "replay" / name
