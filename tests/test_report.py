@@ -30,6 +30,7 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     legibility = json.loads((tmp_path / "outputs" / "legibility" / "legibility.json").read_text())
     assert legibility["robot"]["n"] == 12 and len(legibility["robot"]["confusion"]) == 4
+    assert legibility["synthetic_profiles_through_the_data_chain"]["n"] == 12
     res = run_cli("stage=evaluate", *common, root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
     report = tmp_path / "outputs" / "report"

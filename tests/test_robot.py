@@ -15,7 +15,7 @@ from kinegen.errors import KinegenError
 from kinegen.robot import icub
 from kinegen.robot.export import read_csv, write_csv, write_npz
 from kinegen.robot.ik import GlassIK
-from kinegen.robot.legibility import legibility_summary, observed_profile
+from kinegen.robot.legibility import chain_only_profile, legibility_summary, observed_profile
 from kinegen.robot.path import time_profile
 from kinegen.robot.replay import relative_rmse, replay
 from kinegen.robot.scene import build_scene
@@ -138,6 +138,10 @@ def test_the_robot_motion_measured_back_is_the_profile(scene, cfg):
     assert abs(len(seen) - len(profile)) <= 2
     n = min(len(seen), len(profile))
     assert relative_rmse(seen[:n], profile[:n]) < 0.1
+    # the no-robot baseline through the same chain sees nearly what the robot's motion gives
+    base = chain_only_profile(profile, FS, float(cfg.control_rate), Preprocessing())
+    m = min(len(base), len(seen))
+    assert abs(len(base) - len(seen)) <= 1 and relative_rmse(seen[:m], base[:m]) < 0.05
 
 
 def test_legibility_summary_counts_weight_and_carefulness():

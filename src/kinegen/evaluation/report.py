@@ -97,7 +97,10 @@ def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
         rows = [[what, f"{lg[key]['n']}", f"{lg[key]['accuracy_4class']:.1f}", f"{lg[key]['accuracy_careful']:.1f}",
                  f"{lg[key]['accuracy_weight']:.1f}"]
                 for what, key in (("robot motion, re-measured", "robot"),
-                                  ("the same synthetic profiles, no robot", "synthetic_profiles_without_robot"))]
+                                  ("the same synthetic profiles, no robot", "synthetic_profiles_without_robot"),
+                                  ("the same profiles through the data chain (low-pass, 22 Hz, 5 %), no robot",
+                                   "synthetic_profiles_through_the_data_chain"))
+                if key in lg]
         out.append(("Legibility: observer trained on real human data classifies the robot's motion (%)",
                     ["input", "replays", "4-class", "careful / not careful", "heavy / light"], rows))
     return out

@@ -19,14 +19,29 @@ from kinegen.evaluation.discrimination import confusion
 from kinegen.robot.replay import Replay
 
 
+def through_chain(path: np.ndarray, rate: float, preprocessing: Preprocessing, rest_s: float = 0.5,
+                  source: str = "simulated replay") -> np.ndarray:
+    """A 3-D path (m, sampled at `rate`) framed by rest, as the data pipeline sees a recording."""
+    rest = int(round(rest_s * rate))
+    positions = np.concatenate([np.repeat(path[:1], rest, 0), path, np.repeat(path[-1:], rest, 0)])
+    trial = Trial(source, "robot", 1, False, np.arange(len(positions)) / rate, positions, source=source)
+    return preprocessing.velocity_profile(trial)
+
+
 def observed_profile(rp: Replay, rate: float, preprocessing: Preprocessing, rest_s: float = 0.5) -> np.ndarray:
     """The robot's motion as the data pipeline sees a recording (m/s at the human scale)."""
-    rest = int(round(rest_s * rate))
-    path = rp.glass / rp.k
-    positions = np.concatenate([np.repeat(path[:1], rest, 0), path, np.repeat(path[-1:], rest, 0)])
-    trial = Trial(f"robot {rp.start}->{rp.goal}", "robot", 1, False, np.arange(len(positions)) / rate, positions,
-                  source="simulated replay")
-    return preprocessing.velocity_profile(trial)
+    return through_chain(rp.glass / rp.k, rate, preprocessing, rest_s)
+
+
+def chain_only_profile(profile: np.ndarray, fs: float, rate: float, preprocessing: Preprocessing) -> np.ndarray:
+    """The baseline without a robot: the profile as a straight-line motion, through the same chain."""
+    v = np.concatenate([[0.0], profile, [0.0]])
+    t = np.arange(len(v)) / fs
+    fine = np.arange(0.0, t[-1] + 1e-9, 1.0 / rate)
+    speed = np.interp(fine, t, v)
+    x = np.concatenate([[0.0], np.cumsum((speed[1:] + speed[:-1]) / 2 / rate)])
+    return through_chain(np.stack([x, np.zeros_like(x), np.zeros_like(x)], 1), rate, preprocessing,
+                         source="synthetic profile, no robot")
 
 
 def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: bool = True) -> BankClassifier:

@@ -105,7 +105,8 @@ def replay_stage(cfg: DictConfig) -> dict:
 def legibility_stage(cfg: DictConfig) -> dict:
     from kinegen.evaluation import figures
     from kinegen.robot.ik import GlassIK
-    from kinegen.robot.legibility import classify, legibility_summary, observed_profile, train_observer
+    from kinegen.robot.legibility import (chain_only_profile, classify, legibility_summary, observed_profile,
+                                          train_observer)
     from kinegen.robot.replay import replay
     from kinegen.robot.scene import build_scene
 
@@ -125,7 +126,7 @@ def legibility_stage(cfg: DictConfig) -> dict:
         run.log_params(flatten({"legibility": OmegaConf.to_container(lc, resolve=True),
                                 "classifier": OmegaConf.to_container(cfg.evaluation.classifier, resolve=True)}))
         observer = train_observer(real, cfg.evaluation.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
-        observed, true, source, errors, hits, walls, trials = [], [], [], [], [], [], []
+        observed, chained, true, source, errors, hits, walls, trials = [], [], [], [], [], [], [], []
         for ci, name in enumerate(CLASS_NAMES):
             scene = build_scene(rc, careful=class_properties(name)[1])
             ik = GlassIK(scene, rc.ik)
@@ -137,6 +138,8 @@ def legibility_stage(cfg: DictConfig) -> dict:
                 rp = replay(scene, rc, synthetic[name].profiles[i], dataset.fs, start, goal, ik=ik)
                 observed.append(observed_profile(rp, float(rc.control_rate), preprocessing))
                 source.append(synthetic[name].profiles[i])
+                chained.append(chain_only_profile(synthetic[name].profiles[i], dataset.fs, float(rc.control_rate),
+                                                  preprocessing))
                 true.append(ci)
                 errors.append(rp.summary["speed_rel_rmse"])
                 hits.append(sum(rp.summary["position_limit_hits"].values()))
@@ -147,8 +150,10 @@ def legibility_stage(cfg: DictConfig) -> dict:
         true = np.array(true)
         robot = legibility_summary(true, classify(observer, observed))
         profile_only = legibility_summary(true, classify(observer, source))
+        chain_only = legibility_summary(true, classify(observer, chained))
         errors, hits = np.array(errors), np.array(hits)
         result = {"robot": robot, "synthetic_profiles_without_robot": profile_only,
+                  "synthetic_profiles_through_the_data_chain": chain_only,
                   "speed_rel_rmse": {n: [float(errors[true == i].mean()), float(errors[true == i].max())]
                                      for i, n in enumerate(CLASS_NAMES)},
                   "replays_with_limit_hits": {n: int((hits[true == i] > 0).sum()) for i, n in enumerate(CLASS_NAMES)},
