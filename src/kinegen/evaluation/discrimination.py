@@ -38,7 +38,8 @@ def confusion(true: np.ndarray, pred: np.ndarray, classes: int) -> np.ndarray:
     return 100 * m / m.sum(axis=1, keepdims=True).clip(min=1)
 
 
-def _mean_std(values: list[float]) -> list[float]:
+def mean_std(values: list[float]) -> list[float]:
+    """[mean, population std]: how every table in the study reports a spread."""
     return [float(np.mean(values)), float(np.std(values))]
 
 
@@ -55,7 +56,7 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) 
         row = {}
         for scheme in SCHEMES:
             rs = [r for r in results if r["task"] == task and r["scheme"] == scheme]
-            row[scheme] = {"val": _mean_std([r["val_acc"] for r in rs]), "test": _mean_std([r["test_acc"] for r in rs])}
+            row[scheme] = {"val": mean_std([r["val_acc"] for r in rs]), "test": mean_std([r["test_acc"] for r in rs])}
         row["TRTR"] = row["TRTS"]["val"]  # CV on real: the TRTS models' out-of-fold accuracy
         table[task] = row
     tstr = [r for r in results4 if r["scheme"] == "TSTR"]
@@ -66,8 +67,8 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) 
                   for r in results + results4],
         "four_class": {
             "labels": list(CLASS_NAMES),
-            "TSTR_test_acc": _mean_std([r["test_acc"] for r in tstr]),
-            "TRTR_acc": _mean_std([r["val_acc"] for r in trts]),
+            "TSTR_test_acc": mean_std([r["test_acc"] for r in tstr]),
+            "TRTR_acc": mean_std([r["val_acc"] for r in trts]),
             "TSTR_confusion": confusion(np.concatenate([r["test_true"] for r in tstr]),
                                         np.concatenate([r["test_pred"] for r in tstr]), 4).tolist(),
             "TRTR_confusion": confusion(np.concatenate([r["val_true"] for r in trts]),

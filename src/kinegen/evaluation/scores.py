@@ -20,6 +20,7 @@ import torch
 
 from kinegen.data.preprocessing import pad_to_longest
 from kinegen.evaluation.bank import LinearBank, RecurrentBank
+from kinegen.evaluation.discrimination import mean_std
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
 
 
@@ -47,10 +48,6 @@ class BankPredictor(L.LightningModule):
 
     def configure_optimizers(self):
         return torch.optim.Adam(self.parameters(), lr=self.hparams.lr, fused=True)
-
-
-def _mean_std(values) -> list[float]:
-    return [float(np.mean(values)), float(np.std(values))]
 
 
 def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[np.ndarray]], cfg,
@@ -98,6 +95,6 @@ def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[
             ls = torch.as_tensor(lengths[real_idx])
             err, mask = pred_models.step_errors(xs.expand(len(models), *xs.shape), ls.expand(len(models), *ls.shape))
             pred_scores[names[c]].append(float(err[k].sum() / mask[k].sum()))
-    return {"discriminative": {n: _mean_std(v) for n, v in disc_scores.items()},
-            "predictive": {n: _mean_std(v) for n, v in pred_scores.items()},
+    return {"discriminative": {n: mean_std(v) for n, v in disc_scores.items()},
+            "predictive": {n: mean_std(v) for n, v in pred_scores.items()},
             "repeats": int(cfg.repeats), "units": int(cfg.units)}

@@ -10,15 +10,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
+from kinegen.evaluation.discrimination import mean_std as _ms
 
 
 def seed_files(outputs: Path, profile: str) -> list[Path]:
     return sorted((outputs / "evaluations" / profile).glob("seed*.json"), key=lambda p: int(p.stem[4:]))
-
-
-def _ms(values: list[float]) -> list[float]:
-    return [float(np.mean(values)), float(np.std(values))]
 
 
 def over_seeds(per_seed: list[dict]) -> dict:

@@ -100,10 +100,3 @@ def site_poses(scene: Scene, trajectory: np.ndarray, site: str = "glass") -> tup
         pos[i], rot[i] = d.site_xpos[sid], d.site_xmat[sid].reshape(3, 3)
     return pos, rot
 
-
-def site_positions(scene: Scene, trajectory: np.ndarray, site: str = "glass") -> np.ndarray:
-    return site_poses(scene, trajectory, site)[0]
-
-
-def site_axes(scene: Scene, trajectory: np.ndarray, site: str = "glass") -> np.ndarray:
-    return site_poses(scene, trajectory, site)[1]

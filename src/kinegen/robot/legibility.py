@@ -16,6 +16,7 @@ from kinegen.data.preprocessing import Preprocessing, pad_to_longest
 from kinegen.data.trial import Trial
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
 from kinegen.evaluation.discrimination import confusion
+from kinegen.robot.path import time_profile
 from kinegen.robot.replay import Replay
 
 
@@ -35,11 +36,8 @@ def observed_profile(rp: Replay, rate: float, preprocessing: Preprocessing, rest
 
 def chain_only_profile(profile: np.ndarray, fs: float, rate: float, preprocessing: Preprocessing) -> np.ndarray:
     """The baseline without a robot: the profile as a straight-line motion, through the same chain."""
-    v = np.concatenate([[0.0], profile, [0.0]])
-    t = np.arange(len(v)) / fs
-    fine = np.arange(0.0, t[-1] + 1e-9, 1.0 / rate)
-    speed = np.interp(fine, t, v)
-    x = np.concatenate([[0.0], np.cumsum((speed[1:] + speed[:-1]) / 2 / rate)])
+    timing = time_profile(profile, fs, 1.0, rate)
+    x = timing.s / timing.k  # the distance the profile itself travels
     return through_chain(np.stack([x, np.zeros_like(x), np.zeros_like(x)], 1), rate, preprocessing,
                          source="synthetic profile, no robot")
 

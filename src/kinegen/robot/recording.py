@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 import rerun as rr
 
+from kinegen.errors import KinegenError
 from kinegen.robot.replay import Replay
 from kinegen.robot.scene import Scene
 
@@ -28,7 +29,7 @@ def open_recording(path: Path | None, mode: str = "save", url: str | None = None
     elif mode == "connect":
         rec.connect_grpc(url)
     else:
-        raise ValueError(f"field 'robot.rerun.mode': {mode!r} is not save, spawn or connect")
+        raise KinegenError(f"field 'robot.rerun.mode': {mode!r} is not save, spawn or connect")
     return rec
 
 
@@ -36,24 +37,24 @@ def _rgba(rgba: np.ndarray) -> list[int]:
     return [int(round(255 * c)) for c in rgba]
 
 
-def log_static_scene(rec: rr.RecordingStream, scene: Scene, root: str, offset: np.ndarray) -> list[int]:
-    """Meshes of the robot (in their own frames), boxes of the set-up; returns the robot's geom ids."""
+def log_static_scene(rec: rr.RecordingStream, scene: Scene, root: str, offset: np.ndarray) -> dict[int, str]:
+    """Meshes of the robot (in their own frames), boxes of the set-up; returns {robot geom id: entity}."""
     m = scene.model
     rec.log(root, rr.Transform3D(translation=offset), static=True)
     d = mujoco.MjData(m)
     d.qpos[:] = scene.home
     mujoco.mj_kinematics(m, d)
-    robot = []
+    robot = {}
     for g in range(m.ngeom):
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
         if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH and m.geom_group[g] == VISUAL_GROUP:
             mid = m.geom_dataid[g]
             v0, nv = m.mesh_vertadr[mid], m.mesh_vertnum[mid]
             f0, nf = m.mesh_faceadr[mid], m.mesh_facenum[mid]
-            rec.log(f"{root}/robot/{name}", rr.Mesh3D(vertex_positions=m.mesh_vert[v0:v0 + nv],
+            robot[g] = f"{root}/robot/{name}"
+            rec.log(robot[g], rr.Mesh3D(vertex_positions=m.mesh_vert[v0:v0 + nv],
                                                        triangle_indices=m.mesh_face[f0:f0 + nf],
                                                        albedo_factor=_rgba(m.geom_rgba[g])), static=True)
-            robot.append(g)
         elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX and m.geom_bodyid[g] == 0:
             rec.log(f"{root}/setup/{name}", rr.Boxes3D(centers=[d.geom_xpos[g]], half_sizes=[m.geom_size[g]],
                                                        colors=[_rgba(m.geom_rgba[g])], fill_mode="solid"),
@@ -87,9 +88,8 @@ def log_replay(rec: rr.RecordingStream, scene: Scene, rp: Replay, root: str, off
             continue
         d.qpos[:] = rp.qpos[i]
         mujoco.mj_kinematics(m, d)
-        for gid in geoms:
-            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, gid) or f"geom{gid}"
-            rec.log(f"{root}/robot/{name}", rr.Transform3D(translation=d.geom_xpos[gid],
+        for gid, entity in geoms.items():
+            rec.log(entity, rr.Transform3D(translation=d.geom_xpos[gid],
                                                            mat3x3=d.geom_xmat[gid].reshape(3, 3)))
         rec.log(f"{root}/glass", rr.Transform3D(translation=d.geom_xpos[glass_geom],
                                                 mat3x3=d.geom_xmat[glass_geom].reshape(3, 3)))

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinegen.errors import KinegenError
-from kinegen.robot.ik import GlassIK, site_axes, site_positions
+from kinegen.robot.ik import GlassIK, site_poses
 from kinegen.robot.path import shelf_clearance, transport_path, time_profile
 from kinegen.robot.scene import Scene
 
@@ -58,7 +58,8 @@ def replay(scene: Scene, cfg, profile: np.ndarray, fs: float, start: str, goal: 
     for target in targets[1:]:
         traj.append(ik.track(target, 1.0 / rate))
     qpos = np.array(traj)
-    glass, up = site_positions(scene, qpos), site_axes(scene, qpos)[:, :, 2]
+    glass, rot = site_poses(scene, qpos)
+    up = rot[:, :, 2]
     speed = measured_speed(glass, rate)
     positions = qpos[:, scene.qpos_indices]
     qdot = np.abs(np.gradient(positions, 1.0 / rate, axis=0))
