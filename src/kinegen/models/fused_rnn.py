@@ -41,15 +41,19 @@ def _cpu_signature() -> str:
     return platform.machine() + platform.processor() + flags
 
 
-@lru_cache(maxsize=1)
-def library() -> ctypes.CDLL | None:
-    """The compiled kernels, built once per source/CPU; None (stock path) if no compiler works."""
+@lru_cache(maxsize=None)
+def library(hidden: int = 28) -> ctypes.CDLL | None:
+    """The kernels for one hidden size, built once per source/CPU/size; None if no compiler works.
+
+    The hidden size is a compile-time constant so that the register tiles have fixed sizes.
+    """
     cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         log.warning("no C compiler found: fused RNN kernels unavailable, using stock PyTorch RNNs")
         return None
-    key = hashlib.sha256(SOURCE.read_bytes() + " ".join(COMPILE).encode() + _cpu_signature().encode()).hexdigest()[:16]
-    target = _cache_dir() / f"recurrent-{key}.so"
+    flags = [*COMPILE, f"-DHIDDEN={int(hidden)}"]
+    key = hashlib.sha256(SOURCE.read_bytes() + " ".join(flags).encode() + _cpu_signature().encode()).hexdigest()[:16]
+    target = _cache_dir() / f"recurrent-h{hidden}-{key}.so"
     if not target.is_file():
         target.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
@@ -57,7 +61,7 @@ def library() -> ctypes.CDLL | None:
             try:
                 # -ffast-math only when compiling: linking with it would switch the whole process
                 # to flush-to-zero (crtfastmath).
-                subprocess.run([cc, *COMPILE, "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
+                subprocess.run([cc, *flags, "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
                 subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm"], check=True, capture_output=True)
             except (OSError, subprocess.CalledProcessError) as exc:
                 err = getattr(exc, "stderr", b"") or b""
@@ -79,11 +83,14 @@ def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
     return None if lengths is None else lengths.to(torch.int32).contiguous()
 
 
-def _kernel(name: str, dtype: torch.dtype):
+def _kernel(name: str, dtype: torch.dtype, hidden: int):
     suffix = {torch.float32: "f32", torch.float64: "f64"}.get(dtype)
     if suffix is None:
         raise TypeError(f"fused RNN supports float32 and float64, not {dtype}")
-    return getattr(library(), f"{name}_{suffix}")
+    lib = library(hidden)
+    if lib is None:
+        raise RuntimeError(f"the fused RNN kernels for hidden size {hidden} could not be built (see log)")
+    return getattr(lib, f"{name}_{suffix}")
 
 
 def _to_groups(t: torch.Tensor, groups: int) -> torch.Tensor:
@@ -132,8 +139,8 @@ class GRULayer(torch.autograd.Function):
         x, h0, b_hh, lengths = x.contiguous(), h0.contiguous(), b_hh.contiguous(), _lengths(lengths)
         gi = _input_gates(x, w_ih, b_ih)
         out, gates, ghn = x.new_empty(T, B, H), x.new_empty(T, B, G), x.new_empty(T, B, H)
-        w_t = w_hh.transpose(1, 2).contiguous()
-        _kernel("gru_forward", x.dtype)(T, B, B // K, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0),
+        w_hh_c = w_hh.contiguous()
+        _kernel("gru_forward", x.dtype, H)(T, B, B // K, H, _ptr(gi), _ptr(w_hh_c), _ptr(b_hh), _ptr(h0),
                                         _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths))
         ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
         return out
@@ -146,7 +153,7 @@ class GRULayer(torch.autograd.Function):
         dgi, dgh, dh0 = x.new_empty(T, B, G), x.new_empty(T, B, G), x.new_empty(B, H)
         # Keep contiguous copies referenced: a pointer to a freed temporary would be read.
         dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
-        _kernel("gru_backward", x.dtype)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(ghn),
+        _kernel("gru_backward", x.dtype, H)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(ghn),
                                          _ptr(out), _ptr(h0), _ptr(w_hh_c), _ptr(dgi), _ptr(dgh), _ptr(dh0),
                                          _ptr(lengths))
         dx, dw_ih, dw_hh, db_ih, db_hh = _weight_grads(ctx, x, w_ih, dgi, dgh, out, h0)
@@ -167,8 +174,8 @@ class LSTMLayer(torch.autograd.Function):
         lengths = _lengths(lengths)
         gi = _input_gates(x, w_ih, b_ih)
         out, cell, gates = x.new_empty(T, B, H), x.new_empty(T, B, H), x.new_empty(T, B, G)
-        w_t = w_hh.transpose(1, 2).contiguous()
-        _kernel("lstm_forward", x.dtype)(T, B, B // K, H, _ptr(gi), _ptr(w_t), _ptr(b_hh), _ptr(h0), _ptr(c0),
+        w_hh_c = w_hh.contiguous()
+        _kernel("lstm_forward", x.dtype, H)(T, B, B // K, H, _ptr(gi), _ptr(w_hh_c), _ptr(b_hh), _ptr(h0), _ptr(c0),
                                          _ptr(out), _ptr(cell), _ptr(gates), _ptr(lengths))
         ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates, lengths)
         ctx.mark_non_differentiable(cell)
@@ -181,7 +188,7 @@ class LSTMLayer(torch.autograd.Function):
         K, G, H = w_hh.shape
         dpre, dh0, dc0 = x.new_empty(T, B, G), x.new_empty(B, H), x.new_empty(B, H)
         dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
-        _kernel("lstm_backward", x.dtype)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(cell),
+        _kernel("lstm_backward", x.dtype, H)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(cell),
                                           _ptr(c0), _ptr(w_hh_c), _ptr(dpre), _ptr(dh0), _ptr(dc0),
                                           _ptr(lengths))
         dx, dw_ih, dw_hh, db, _ = _weight_grads(ctx, x, w_ih, dpre, dpre, out, h0)
