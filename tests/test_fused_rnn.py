@@ -48,3 +48,36 @@ def test_recurrent_net_paths_agree_and_share_parameters():
 def test_non_cpu_tensors_take_the_stock_path():
     assert use_fused("auto", torch.empty(1, 2, 3)) and not use_fused("auto", torch.empty(1, 2, 3, device="meta"))
     assert not use_fused("stock", torch.empty(1, 2, 3))
+
+
+@pytest.mark.parametrize("cell,layer", [(nn.GRU, "gru"), (nn.LSTM, "lstm")])
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+@pytest.mark.parametrize("hidden,inputs", [(5, 1), (28, 28), (64, 3)])
+def test_model_groups_and_lengths_match_stock_per_sequence(cell, layer, dtype, hidden, inputs):
+    """K models x Bg sequences of random lengths: each valid prefix as stock computes it alone."""
+    from kinegen.models.fused_rnn import GRULayer, LSTMLayer
+    gen = torch.Generator().manual_seed(hidden)
+    K, Bg, T = 2, 5, 19
+    modules = [cell(inputs, hidden).to(dtype) for _ in range(K)]
+    x = torch.randn(T, K * Bg, inputs, dtype=dtype, generator=gen).requires_grad_()
+    lengths = torch.randint(1, T + 1, (K * Bg,), generator=gen)
+    weights = [torch.stack([getattr(m, f"{n}_l0") for m in modules]).detach().requires_grad_()
+               for n in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
+    zeros = x.new_zeros(K * Bg, hidden)
+    args = (x, zeros, *weights, lengths) if layer == "gru" else (x, zeros, zeros, *weights, lengths)
+    out = (GRULayer if layer == "gru" else LSTMLayer).apply(*args)
+    out = out if layer == "gru" else out[0]
+    g = torch.randn(out.shape, dtype=dtype, generator=gen)
+    fused = torch.autograd.grad((out * g).sum(), [x, *weights])
+    for b in range(K * Bg):
+        k, n = b // Bg, int(lengths[b])
+        ref = modules[k](x[:n, b:b + 1])[0]
+        assert _rel(out[:n, b:b + 1], ref) <= TOL[dtype]
+        assert out[n:, b].abs().max() == 0 if n < T else True
+    loss = sum((modules[b // Bg](x[:int(lengths[b]), b:b + 1])[0] * g[:int(lengths[b]), b:b + 1]).sum()
+               for b in range(K * Bg))
+    stock = torch.autograd.grad(loss, [x, *[p for m in modules for p in m.parameters()]])
+    assert _rel(fused[0], stock[0]) <= TOL[dtype]
+    per_model = [stock[1 + 4 * k:5 + 4 * k] for k in range(K)]
+    for i in range(4):
+        assert _rel(fused[1 + i], torch.stack([grads[i] for grads in per_model])) <= TOL[dtype]

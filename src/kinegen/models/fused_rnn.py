@@ -1,11 +1,11 @@
 """Fused GRU/LSTM layers for the CPU: the same mathematics as nn.GRU/nn.LSTM, far fewer ops.
 
 Why: on a CPU, autograd runs a small recurrent net as thousands of tiny operations and the time
-goes to per-operation overhead. Here each layer is one autograd Function: the input projection
-is one matmul over all steps, the recurrence (forward and backward) runs in a small C kernel
-(kernels/recurrent.c, compiled with the system C compiler at first use and cached), and the
-weight gradients are one matmul after the loop. Parameters are those of the stock module, so
-the two paths are interchangeable; on CUDA the stock (cuDNN) path is always used.
+goes to per-operation overhead. Here each layer is one autograd Function whose forward and
+backward are each one call into a C kernel (kernels/recurrent.c: input projection, recurrence,
+gates, and all gradients), compiled with the system C compiler at first use, once per hidden
+size, and cached. Parameters are those of the stock module, so the two paths are
+interchangeable; on CUDA the stock (cuDNN) path is always used.
 """
 
 from __future__ import annotations
@@ -25,7 +25,8 @@ import torch
 from torch import nn
 
 log = logging.getLogger(__name__)
-SOURCE = Path(__file__).with_name("kernels") / "recurrent.c"
+KERNELS = Path(__file__).with_name("kernels")
+SOURCE = KERNELS / "recurrent.c"
 COMPILE = ["-O3", "-march=native", "-ffast-math", "-fPIC"]
 
 
@@ -52,7 +53,8 @@ def library(hidden: int = 28) -> ctypes.CDLL | None:
         log.warning("no C compiler found: fused RNN kernels unavailable, using stock PyTorch RNNs")
         return None
     flags = [*COMPILE, f"-DHIDDEN={int(hidden)}"]
-    key = hashlib.sha256(SOURCE.read_bytes() + " ".join(flags).encode() + _cpu_signature().encode()).hexdigest()[:16]
+    sources = b"".join(p.read_bytes() for p in sorted(KERNELS.glob("recurrent*")))
+    key = hashlib.sha256(sources + " ".join(flags).encode() + _cpu_signature().encode()).hexdigest()[:16]
     target = _cache_dir() / f"recurrent-h{hidden}-{key}.so"
     if not target.is_file():
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -61,7 +63,7 @@ def library(hidden: int = 28) -> ctypes.CDLL | None:
             try:
                 # -ffast-math only when compiling: linking with it would switch the whole process
                 # to flush-to-zero (crtfastmath).
-                subprocess.run([cc, *flags, "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
+                subprocess.run([cc, *flags, f"-I{KERNELS}", "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
                 subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm"], check=True, capture_output=True)
             except (OSError, subprocess.CalledProcessError) as exc:
                 err = getattr(exc, "stderr", b"") or b""
@@ -105,23 +107,24 @@ def _from_groups(t: torch.Tensor, steps: int) -> torch.Tensor:
     return t.view(K, steps, TB // steps, X).transpose(0, 1).reshape(steps, K * (TB // steps), X)
 
 
-def _input_gates(x: torch.Tensor, w_ih: torch.Tensor, b_ih: torch.Tensor) -> torch.Tensor:
-    return _from_groups(torch.baddbmm(b_ih.unsqueeze(1), _to_groups(x, len(w_ih)), w_ih.transpose(1, 2)),
-                        x.shape[0]).contiguous()
+def _weights(*tensors: torch.Tensor) -> list[torch.Tensor]:
+    return [t.contiguous() for t in tensors]
 
 
-def _weight_grads(ctx, x, w_ih, dgi, dgh, out, h0):
-    """Gradients of input, W_ih, W_hh and both biases from the per-step gate gradients."""
-    K, T = len(w_ih), x.shape[0]
-    dgik = _to_groups(dgi, K)
-    dx = _from_groups(torch.bmm(dgik, w_ih), T) if ctx.needs_input_grad[0] else None
-    dw_ih = torch.bmm(dgik.transpose(1, 2), _to_groups(x, K))
-    dw_hh = torch.bmm(_to_groups(dgh[1:], K).transpose(1, 2), _to_groups(out[:-1], K)) if T > 1 else None
-    if dw_hh is None:
-        dw_hh = torch.zeros(K, dgh.shape[2], out.shape[2], dtype=x.dtype)
-    if h0.any():
-        dw_hh = dw_hh + torch.bmm(_to_groups(dgh[:1], K).transpose(1, 2), _to_groups(h0.unsqueeze(0), K))
-    return dx, dw_ih, dw_hh, dgik.sum(1), _to_groups(dgh, K).sum(1)
+def _input_grad(dgi: torch.Tensor | None, dx: torch.Tensor | None, w_ih: torch.Tensor, steps: int):
+    """dx as the kernel computed it, or from the gate gradients dgi (one bmm)."""
+    if dgi is None:
+        return dx
+    return _from_groups(torch.bmm(_to_groups(dgi, len(w_ih)), w_ih), steps)
+
+
+def _grad_buffers(ctx, x: torch.Tensor, w_ih: torch.Tensor, H: int):
+    """dx (kernel-computed when the input width equals H) or dgi for the bmm fallback."""
+    T, B, I = x.shape
+    G = w_ih.shape[1]
+    if not ctx.needs_input_grad[0]:
+        return None, None
+    return (x.new_empty(T, B, I), None) if I == H else (None, x.new_empty(T, B, G))
 
 
 class GRULayer(torch.autograd.Function):
@@ -134,30 +137,31 @@ class GRULayer(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None):
-        T, B, _ = x.shape
+        T, B, I = x.shape
         K, G, H = w_hh.shape
-        x, h0, b_hh, lengths = x.contiguous(), h0.contiguous(), b_hh.contiguous(), _lengths(lengths)
-        gi = _input_gates(x, w_ih, b_ih)
+        x, h0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, w_ih, w_hh, b_ih, b_hh)
+        lengths = _lengths(lengths)
         out, gates, ghn = x.new_empty(T, B, H), x.new_empty(T, B, G), x.new_empty(T, B, H)
-        w_hh_c = w_hh.contiguous()
-        _kernel("gru_forward", x.dtype, H)(T, B, B // K, H, _ptr(gi), _ptr(w_hh_c), _ptr(b_hh), _ptr(h0),
-                                        _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths))
+        _kernel("gru_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
+                                           _ptr(b_hh), _ptr(h0), _ptr(out), _ptr(gates), _ptr(ghn),
+                                           _ptr(lengths))
         ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
         return out
 
     @staticmethod
     def backward(ctx, dout):
         x, h0, w_ih, w_hh, out, gates, ghn, lengths = ctx.saved_tensors
-        T, B, _ = x.shape
+        T, B, I = x.shape
         K, G, H = w_hh.shape
-        dgi, dgh, dh0 = x.new_empty(T, B, G), x.new_empty(T, B, G), x.new_empty(B, H)
-        # Keep contiguous copies referenced: a pointer to a freed temporary would be read.
-        dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
-        _kernel("gru_backward", x.dtype, H)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(ghn),
-                                         _ptr(out), _ptr(h0), _ptr(w_hh_c), _ptr(dgi), _ptr(dgh), _ptr(dh0),
-                                         _ptr(lengths))
-        dx, dw_ih, dw_hh, db_ih, db_hh = _weight_grads(ctx, x, w_ih, dgi, dgh, out, h0)
-        return dx, dh0, dw_ih, dw_hh, db_ih, db_hh, None
+        dout = dout.contiguous()
+        dx, dgi = _grad_buffers(ctx, x, w_ih, H)
+        dh0, dw_ih, dw_hh = x.new_empty(B, H), torch.empty_like(w_ih), torch.empty_like(w_hh)
+        db_ih, db_hh = x.new_empty(K, G), x.new_empty(K, G)
+        _kernel("gru_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(w_ih),
+                                            _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
+                                            _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dw_ih), _ptr(dw_hh),
+                                            _ptr(db_ih), _ptr(db_hh))
+        return _input_grad(dgi, dx, w_ih, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
 class LSTMLayer(torch.autograd.Function):
@@ -168,15 +172,14 @@ class LSTMLayer(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None):
-        T, B, _ = x.shape
+        T, B, I = x.shape
         K, G, H = w_hh.shape
-        x, h0, c0, b_hh = x.contiguous(), h0.contiguous(), c0.contiguous(), b_hh.contiguous()
+        x, h0, c0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, c0, w_ih, w_hh, b_ih, b_hh)
         lengths = _lengths(lengths)
-        gi = _input_gates(x, w_ih, b_ih)
         out, cell, gates = x.new_empty(T, B, H), x.new_empty(T, B, H), x.new_empty(T, B, G)
-        w_hh_c = w_hh.contiguous()
-        _kernel("lstm_forward", x.dtype, H)(T, B, B // K, H, _ptr(gi), _ptr(w_hh_c), _ptr(b_hh), _ptr(h0), _ptr(c0),
-                                         _ptr(out), _ptr(cell), _ptr(gates), _ptr(lengths))
+        _kernel("lstm_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
+                                            _ptr(b_hh), _ptr(h0), _ptr(c0), _ptr(out), _ptr(cell),
+                                            _ptr(gates), _ptr(lengths))
         ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates, lengths)
         ctx.mark_non_differentiable(cell)
         return out, cell
@@ -184,15 +187,17 @@ class LSTMLayer(torch.autograd.Function):
     @staticmethod
     def backward(ctx, dout, _dcell):
         x, h0, c0, w_ih, w_hh, out, cell, gates, lengths = ctx.saved_tensors
-        T, B, _ = x.shape
+        T, B, I = x.shape
         K, G, H = w_hh.shape
-        dpre, dh0, dc0 = x.new_empty(T, B, G), x.new_empty(B, H), x.new_empty(B, H)
-        dout, w_hh_c = dout.contiguous(), w_hh.contiguous()
-        _kernel("lstm_backward", x.dtype, H)(T, B, B // K, H, _ptr(dout), _ptr(gates), _ptr(cell),
-                                          _ptr(c0), _ptr(w_hh_c), _ptr(dpre), _ptr(dh0), _ptr(dc0),
-                                          _ptr(lengths))
-        dx, dw_ih, dw_hh, db, _ = _weight_grads(ctx, x, w_ih, dpre, dpre, out, h0)
-        return dx, dh0, dc0, dw_ih, dw_hh, db, db, None
+        dout = dout.contiguous()
+        dx, dgi = _grad_buffers(ctx, x, w_ih, H)
+        dh0, dc0 = x.new_empty(B, H), x.new_empty(B, H)
+        dw_ih, dw_hh, db_ih, db_hh = torch.empty_like(w_ih), torch.empty_like(w_hh), x.new_empty(K, G), x.new_empty(K, G)
+        _kernel("lstm_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(c0),
+                                             _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
+                                             _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
+                                             _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh))
+        return _input_grad(dgi, dx, w_ih, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
 def _layer_params(module: nn.RNNBase, layer: int, suffix: str = ""):

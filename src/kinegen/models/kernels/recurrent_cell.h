@@ -1,0 +1,520 @@
+/* The layer kernels for one floating-point type; included by recurrent.c once per type with
+ * REAL, INT (same-width integer), NAME(x) (type suffix), and the exponential's constants. */
+
+typedef REAL NAME(vec) __attribute__((vector_size(VBYTES)));
+typedef INT NAME(ivec) __attribute__((vector_size(VBYTES)));
+#define V NAME(vec)
+#define VI NAME(ivec)
+#define VL ((int)(VBYTES / sizeof(REAL)))
+#define NVH CEIL(H, VL)            /* vectors per padded gate */
+#define HP (NVH * VL)              /* padded gate width */
+#define NBH MIN(8, MAX(1, 24 / NVH)) /* block rows of the backward products */
+#define LOAD(p) (*(const V*)(p))
+#define STORE(p, v) (*(V*)(p) = (v))
+
+ALWAYS V NAME(splat)(REAL s) { return (V){0} + s; }
+ALWAYS V NAME(select)(VI mask, V a, V b) { return (V)((mask & (VI)a) | (~mask & (VI)b)); }
+
+/* exp(x): x = n ln2 + r with n = floor(x log2e + 1/2), exp(r) by its Taylor polynomial
+ * (|r| <= ln2/2; degree 7 for float, 13 for double: below the type's rounding), times 2^n. */
+ALWAYS V NAME(vexp)(V x) {
+    const V hi = NAME(splat)(EXP_MAX), lo = NAME(splat)(EXP_MIN);
+    x = NAME(select)(x > hi, hi, x);
+    x = NAME(select)(x < lo, lo, x);
+    const V t = x * (REAL)1.44269504088896340736 + (REAL)0.5;
+    VI n = __builtin_convertvector(t, VI);
+    n += (VI)(__builtin_convertvector(n, V) > t); /* truncation -> floor: -1 where it rounded up */
+    const V nf = __builtin_convertvector(n, V);
+    const V r = x - nf * (REAL)0.693145751953125 - nf * (REAL)1.42860682030941723212e-6;
+    REAL coef = 1;
+    for (int k = 1; k <= POLY_DEGREE; ++k) coef /= k; /* 1/degree!, folded by the compiler */
+    V p = NAME(splat)(coef);
+    for (int k = POLY_DEGREE - 1; k >= 0; --k) {
+        coef *= (REAL)(k + 1);
+        p = p * r + coef;
+    }
+    const VI bits = (n + EXP_BIAS) << MANTISSA;
+    return p * (V)bits;
+}
+ALWAYS V NAME(vsigmoid)(V x) { return (REAL)1 / ((REAL)1 + NAME(vexp)(-x)); }
+ALWAYS V NAME(vtanh)(V x) { return (REAL)2 / ((REAL)1 + NAME(vexp)((REAL)-2 * x)) - (REAL)1; }
+
+/* out[bb, :nv*VL] (=|+=) bias + in[bb, :kdim] @ wt for nb rows; wt (kdim, nv*VL), rows of `in`
+ * ld apart. Tiles of nb rows x nj vectors stay in registers while k runs. */
+ALWAYS void NAME(rows_wt)(int nv, int nj, int nb, int kdim, const REAL* restrict in, int ld,
+                          const REAL* restrict wt, const REAL* restrict bias, int accumulate,
+                          REAL* restrict out) {
+    const int gp = nv * VL;
+    for (int jt = 0; jt < nv; jt += nj) {
+        V acc[8][6];
+        UNROLL for (int bb = 0; bb < nb; ++bb)
+            UNROLL for (int v = 0; v < nj; ++v) {
+                V a = accumulate ? LOAD(out + bb * gp + (jt + v) * VL) : NAME(splat)(0);
+                acc[bb][v] = bias ? a + LOAD(bias + (jt + v) * VL) : a;
+            }
+        for (int k = 0; k < kdim; ++k) {
+            V w[6];
+            UNROLL for (int v = 0; v < nj; ++v) w[v] = LOAD(wt + (size_t)k * gp + (jt + v) * VL);
+            UNROLL for (int bb = 0; bb < nb; ++bb) {
+                const REAL s = in[bb * ld + k];
+                UNROLL for (int v = 0; v < nj; ++v) acc[bb][v] += s * w[v];
+            }
+        }
+        UNROLL for (int bb = 0; bb < nb; ++bb)
+            UNROLL for (int v = 0; v < nj; ++v) STORE(out + bb * gp + (jt + v) * VL, acc[bb][v]);
+    }
+}
+
+/* out[bb, :HP] += sum over gates and units u < H of in[bb, gate*HP + u] * w[gate*H + u, :HP],
+ * for NBH rows: the gradient through a weight matrix w (G, HP) back to its input. */
+ALWAYS void NAME(rows_w)(int ng, const REAL* restrict in, const REAL* restrict w, REAL* restrict out) {
+    V acc[NBH][NVH];
+    UNROLL for (int bb = 0; bb < NBH; ++bb)
+        UNROLL for (int v = 0; v < NVH; ++v) acc[bb][v] = LOAD(out + bb * HP + v * VL);
+    for (int gate = 0; gate < ng; ++gate)
+        for (int u = 0; u < H; ++u) {
+            const REAL* wj = w + (size_t)(gate * H + u) * HP;
+            V wv[NVH];
+            UNROLL for (int v = 0; v < NVH; ++v) wv[v] = LOAD(wj + v * VL);
+            UNROLL for (int bb = 0; bb < NBH; ++bb) {
+                const REAL s = in[bb * ng * HP + gate * HP + u];
+                UNROLL for (int v = 0; v < NVH; ++v) acc[bb][v] += s * wv[v];
+            }
+        }
+    UNROLL for (int bb = 0; bb < NBH; ++bb)
+        UNROLL for (int v = 0; v < NVH; ++v) STORE(out + bb * HP + v * VL, acc[bb][v]);
+}
+
+/* dwt[k, :nv*VL] += sum over NBH rows of in[bb, k] * d[bb, :]: a weight gradient, accumulated. */
+ALWAYS void NAME(acc_outer)(int nv, int kdim, const REAL* restrict in, int ld, const REAL* restrict d,
+                            REAL* restrict dwt) {
+    enum { NJ = 2 };
+    const int gp = nv * VL;
+    int jt = 0;
+    for (; jt + NJ <= nv; jt += NJ) {
+        V dv[NBH][NJ];
+        UNROLL for (int bb = 0; bb < NBH; ++bb)
+            UNROLL for (int v = 0; v < NJ; ++v) dv[bb][v] = LOAD(d + bb * gp + (jt + v) * VL);
+        for (int k = 0; k < kdim; ++k) {
+            REAL* row = dwt + (size_t)k * gp + jt * VL;
+            V acc[NJ];
+            UNROLL for (int v = 0; v < NJ; ++v) acc[v] = LOAD(row + v * VL);
+            UNROLL for (int bb = 0; bb < NBH; ++bb) {
+                const REAL s = in[bb * ld + k];
+                UNROLL for (int v = 0; v < NJ; ++v) acc[v] += s * dv[bb][v];
+            }
+            UNROLL for (int v = 0; v < NJ; ++v) STORE(row + v * VL, acc[v]);
+        }
+    }
+    for (; jt < nv; ++jt)
+        for (int k = 0; k < kdim; ++k) {
+            V acc = LOAD(dwt + (size_t)k * gp + jt * VL);
+            UNROLL for (int bb = 0; bb < NBH; ++bb) acc += in[bb * ld + k] * LOAD(d + bb * gp + jt * VL);
+            STORE(dwt + (size_t)k * gp + jt * VL, acc);
+        }
+}
+
+/* Gate-padded copies: W (G, I) -> W^T (I, ng*HP) and bias (G) -> (ng*HP); W (G, H) -> (G, HP). */
+static void NAME(pad_t)(int ng, int in, const REAL* w, REAL* wt) {
+    for (int gate = 0; gate < ng; ++gate)
+        for (int u = 0; u < H; ++u)
+            for (int k = 0; k < in; ++k) wt[(size_t)k * ng * HP + gate * HP + u] = w[(size_t)(gate * H + u) * in + k];
+}
+static void NAME(pad_bias)(int ng, const REAL* b, REAL* bp) {
+    for (int gate = 0; gate < ng; ++gate)
+        for (int u = 0; u < H; ++u) bp[gate * HP + u] = b[gate * H + u];
+}
+static void NAME(pad_rows)(int ng, const REAL* w, REAL* wp) {
+    for (int j = 0; j < ng * H; ++j) memcpy(wp + (size_t)j * HP, w + (size_t)j * H, sizeof(REAL) * H);
+}
+/* Inverse of pad_t / pad_bias for gradients. */
+static void NAME(unpad_t)(int ng, int in, const REAL* wt, REAL* w) {
+    for (int gate = 0; gate < ng; ++gate)
+        for (int u = 0; u < H; ++u)
+            for (int k = 0; k < in; ++k) w[(size_t)(gate * H + u) * in + k] = wt[(size_t)k * ng * HP + gate * HP + u];
+}
+static void NAME(unpad_bias)(int ng, const REAL* bp, REAL* b) {
+    for (int gate = 0; gate < ng; ++gate)
+        for (int u = 0; u < H; ++u) b[gate * H + u] = bp[gate * HP + u];
+}
+/* Gate-padded row (ng*HP) <-> PyTorch row (ng*H). */
+static inline void NAME(split)(int ng, const REAL* src, REAL* dst) {
+    for (int gate = 0; gate < ng; ++gate) memcpy(dst + gate * HP, src + gate * H, sizeof(REAL) * H);
+}
+static inline void NAME(join)(int ng, const REAL* src, REAL* dst) {
+    for (int gate = 0; gate < ng; ++gate) memcpy(dst + gate * H, src + gate * HP, sizeof(REAL) * H);
+}
+
+/* Weights of all K groups, padded, and the gradient accumulators. */
+struct NAME(layer) {
+    int T, B, Bg, K, I, ng;
+    const int* len;
+    REAL *wih_t, *whh_t, *bih, *bhh; /* forward: (K, I, GP), (K, H, GP), (K, GP), (K, GP) */
+    REAL *whh_p, *wih_p;             /* backward: (K, G, HP); wih_p only when dx is wanted */
+    REAL *dwih_t, *dwhh_t, *dbih, *dbhh, *xl;
+};
+
+static void NAME(layer_forward_weights)(struct NAME(layer)* L, const REAL* w_ih, const REAL* b_ih,
+                                        const REAL* w_hh, const REAL* b_hh) {
+    const int ng = L->ng, G = ng * H, GP = ng * HP, I = L->I, K = L->K;
+    L->wih_t = scratch(sizeof(REAL) * (size_t)K * I * GP);
+    L->whh_t = scratch(sizeof(REAL) * (size_t)K * H * GP);
+    L->bih = scratch(sizeof(REAL) * (size_t)K * GP);
+    L->bhh = scratch(sizeof(REAL) * (size_t)K * GP);
+    for (int g = 0; g < K; ++g) {
+        NAME(pad_t)(ng, I, w_ih + (size_t)g * G * I, L->wih_t + (size_t)g * I * GP);
+        NAME(pad_t)(ng, H, w_hh + (size_t)g * G * H, L->whh_t + (size_t)g * H * GP);
+        NAME(pad_bias)(ng, b_ih + (size_t)g * G, L->bih + (size_t)g * GP);
+        NAME(pad_bias)(ng, b_hh + (size_t)g * G, L->bhh + (size_t)g * GP);
+    }
+}
+
+static void NAME(layer_backward_buffers)(struct NAME(layer)* L, const REAL* w_ih, const REAL* w_hh, int want_dx) {
+    const int ng = L->ng, G = ng * H, GP = ng * HP, I = L->I, K = L->K;
+    L->whh_p = scratch(sizeof(REAL) * (size_t)K * G * HP);
+    L->wih_p = want_dx ? scratch(sizeof(REAL) * (size_t)K * G * HP) : NULL;
+    for (int g = 0; g < K; ++g) {
+        NAME(pad_rows)(ng, w_hh + (size_t)g * G * H, L->whh_p + (size_t)g * G * HP);
+        if (want_dx) NAME(pad_rows)(ng, w_ih + (size_t)g * G * H, L->wih_p + (size_t)g * G * HP);
+    }
+    L->dwih_t = scratch(sizeof(REAL) * (size_t)K * I * GP);
+    L->dwhh_t = scratch(sizeof(REAL) * (size_t)K * H * GP);
+    L->dbih = scratch(sizeof(REAL) * (size_t)K * GP);
+    L->dbhh = scratch(sizeof(REAL) * (size_t)K * GP);
+}
+
+static void NAME(layer_gradients_out)(struct NAME(layer)* L, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh) {
+    const int ng = L->ng, G = ng * H, GP = ng * HP, I = L->I;
+    for (int g = 0; g < L->K; ++g) {
+        NAME(unpad_t)(ng, I, L->dwih_t + (size_t)g * I * GP, dw_ih + (size_t)g * G * I);
+        NAME(unpad_t)(ng, H, L->dwhh_t + (size_t)g * H * GP, dw_hh + (size_t)g * G * H);
+        NAME(unpad_bias)(ng, L->dbih + (size_t)g * GP, db_ih + (size_t)g * G);
+        NAME(unpad_bias)(ng, L->dbhh + (size_t)g * GP, db_hh + (size_t)g * G);
+    }
+}
+
+static void NAME(layer_free)(struct NAME(layer)* L) {
+    free(L->wih_t); free(L->whh_t); free(L->bih); free(L->bhh); free(L->whh_p); free(L->wih_p);
+    free(L->dwih_t); free(L->dwhh_t); free(L->dbih); free(L->dbhh); free(L->xl);
+}
+
+/* The block's input rows at step t (consecutive in the time-major layout), zero past nb. */
+static inline const REAL* NAME(input_rows)(const struct NAME(layer)* L, const REAL* x, int t, int b0, int nb, int rows) {
+    memcpy(L->xl, x + ((size_t)t * L->B + b0) * L->I, sizeof(REAL) * (size_t)nb * L->I);
+    memset(L->xl + (size_t)nb * L->I, 0, sizeof(REAL) * (size_t)(rows - nb) * L->I);
+    return L->xl;
+}
+
+static inline int NAME(any_live)(const int* len, int t, int b0, int nb) {
+    for (int bb = 0; bb < nb; ++bb)
+        if (!done(len, t, b0 + bb)) return 1;
+    return 0;
+}
+
+#define GP3 (3 * HP)
+#define NV3 (3 * NVH)
+#define NJ3 TILE(NV3)
+#define NB3 MIN(8, MAX(1, 24 / NJ3))
+#define GP4 (4 * HP)
+#define NV4 (4 * NVH)
+#define NJ4 TILE(NV4)
+#define NB4 MIN(8, MAX(1, 24 / NJ4))
+
+/* ---- GRU ------------------------------------------------------------------------------------ */
+static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, int nb, const REAL* x,
+                                    const REAL* h0, REAL* out, REAL* gates, REAL* ghn) {
+    enum { G = 3 * H };
+    const int B = L->B, I = L->I;
+    const REAL *wih = L->wih_t + (size_t)g * I * GP3, *whh = L->whh_t + (size_t)g * H * GP3;
+    const REAL *bi = L->bih + (size_t)g * GP3, *bh = L->bhh + (size_t)g * GP3;
+    REAL ALIGNED hl[NB3 * HP], ALIGNED gx[NB3 * GP3], ALIGNED gh[NB3 * GP3], ALIGNED sl[GP3];
+    memset(hl, 0, sizeof hl);
+    for (int bb = 0; bb < nb; ++bb) memcpy(hl + bb * HP, h0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
+    for (int t = 0; t < L->T; ++t) {
+        const int live = NAME(any_live)(L->len, t, b0, nb);
+        if (live) {
+            const REAL* xr = NAME(input_rows)(L, x, t, b0, nb, NB3);
+            NAME(rows_wt)(NV3, NJ3, NB3, I, xr, I, wih, bi, 0, gx);
+            NAME(rows_wt)(NV3, NJ3, NB3, H, hl, HP, whh, bh, 0, gh);
+        }
+        for (int bb = 0; bb < nb; ++bb) {
+            const size_t o = (size_t)t * B + b0 + bb;
+            if (!live || done(L->len, t, b0 + bb)) {
+                memset(gates + o * G, 0, sizeof(REAL) * G);
+                memset(out + o * H, 0, sizeof(REAL) * H); memset(ghn + o * H, 0, sizeof(REAL) * H);
+                continue;
+            }
+            const REAL *ax = gx + bb * GP3, *ah = gh + bb * GP3;
+            REAL* h = hl + bb * HP;
+            UNROLL for (int v = 0; v < NVH; ++v) {
+                const int q = v * VL;
+                const V r = NAME(vsigmoid)(LOAD(ax + q) + LOAD(ah + q));
+                const V z = NAME(vsigmoid)(LOAD(ax + HP + q) + LOAD(ah + HP + q));
+                const V an = LOAD(ah + 2 * HP + q);
+                const V n = NAME(vtanh)(LOAD(ax + 2 * HP + q) + r * an);
+                STORE(sl + q, r); STORE(sl + HP + q, z); STORE(sl + 2 * HP + q, n);
+                STORE(h + q, ((REAL)1 - z) * n + z * LOAD(h + q));
+            }
+            NAME(join)(3, sl, gates + o * G);
+            memcpy(ghn + o * H, ah + 2 * HP, sizeof(REAL) * H);
+            memcpy(out + o * H, h, sizeof(REAL) * H);
+        }
+    }
+}
+
+static void NAME(gru_backward_block)(struct NAME(layer)* L, int g, int b0, int nb, const REAL* dout,
+                                     const REAL* x, const REAL* h0, const REAL* out, const REAL* gates,
+                                     const REAL* ghn, REAL* dx, REAL* dgi, REAL* dh0) {
+    enum { G = 3 * H };
+    const int B = L->B, I = L->I;
+    const REAL* whh = L->whh_p + (size_t)g * G * HP;
+    const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
+    REAL *dwih = L->dwih_t + (size_t)g * I * GP3, *dwhh = L->dwhh_t + (size_t)g * H * GP3;
+    REAL *dbi = L->dbih + (size_t)g * GP3, *dbh = L->dbhh + (size_t)g * GP3;
+    REAL ALIGNED dn[NBH * HP], ALIGNED di[NBH * GP3], ALIGNED dh[NBH * GP3], ALIGNED hp[NBH * HP];
+    REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP], ALIGNED dxl[NBH * HP];
+    memset(dn, 0, sizeof dn); memset(sl, 0, sizeof sl); memset(an, 0, sizeof an); memset(dy, 0, sizeof dy);
+    for (int t = L->T - 1; t >= 0; --t) {
+        if (!NAME(any_live)(L->len, t, b0, nb)) {
+            for (int bb = 0; bb < nb; ++bb) {
+                const size_t o = (size_t)t * B + b0 + bb;
+                if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
+                if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
+            }
+            continue;
+        }
+        memset(di, 0, sizeof di); memset(dh, 0, sizeof dh); memset(hp, 0, sizeof hp);
+        REAL ALIGNED dz[NBH * HP];
+        memset(dz, 0, sizeof dz);
+        for (int bb = 0; bb < nb; ++bb) {
+            const int b = b0 + bb;
+            const size_t o = (size_t)t * B + b;
+            if (done(L->len, t, b)) continue;
+            NAME(split)(3, gates + o * G, sl);
+            memcpy(an, ghn + o * H, sizeof(REAL) * H);
+            memcpy(dy, dout + o * H, sizeof(REAL) * H);
+            memcpy(hp + bb * HP, t ? out + (o - B) * H : h0 + (size_t)b * H, sizeof(REAL) * H);
+            REAL *dib = di + bb * GP3, *dhb = dh + bb * GP3;
+            UNROLL for (int v = 0; v < NVH; ++v) {
+                const int q = v * VL;
+                const V r = LOAD(sl + q), z = LOAD(sl + HP + q), n = LOAD(sl + 2 * HP + q);
+                const V dhk = LOAD(dy + q) + LOAD(dn + bb * HP + q);
+                const V dnp = dhk * ((REAL)1 - z) * ((REAL)1 - n * n);
+                const V dzp = dhk * (LOAD(hp + bb * HP + q) - n) * z * ((REAL)1 - z);
+                const V drp = dnp * LOAD(an + q) * r * ((REAL)1 - r);
+                STORE(dib + q, drp); STORE(dib + HP + q, dzp); STORE(dib + 2 * HP + q, dnp);
+                STORE(dhb + q, drp); STORE(dhb + HP + q, dzp); STORE(dhb + 2 * HP + q, dnp * r);
+                STORE(dz + bb * HP + q, dhk * z);
+            }
+        }
+        NAME(rows_w)(3, dh, whh, dz);
+        memcpy(dn, dz, sizeof dn);
+        if (dx) {
+            memset(dxl, 0, sizeof dxl);
+            NAME(rows_w)(3, di, wih, dxl);
+            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + b0 + bb) * I, dxl + bb * HP, sizeof(REAL) * I);
+        }
+        if (dgi)
+            for (int bb = 0; bb < nb; ++bb) NAME(join)(3, di + bb * GP3, dgi + ((size_t)t * B + b0 + bb) * G);
+        NAME(acc_outer)(NV3, H, hp, HP, dh, dwhh);
+        NAME(acc_outer)(NV3, I, NAME(input_rows)(L, x, t, b0, nb, NBH), I, di, dwih);
+        UNROLL for (int bb = 0; bb < NBH; ++bb)
+            for (int v = 0; v < NV3; ++v) {
+                STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(di + bb * GP3 + v * VL));
+                STORE(dbh + v * VL, LOAD(dbh + v * VL) + LOAD(dh + bb * GP3 + v * VL));
+            }
+    }
+    for (int bb = 0; bb < nb; ++bb) memcpy(dh0 + (size_t)(b0 + bb) * H, dn + bb * HP, sizeof(REAL) * H);
+}
+
+void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
+                       const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
+                       REAL* out, REAL* gates, REAL* ghn, const int* len) {
+    if (hidden != H) abort();
+    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len};
+    NAME(layer_forward_weights)(&L, w_ih, b_ih, w_hh, b_hh);
+    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB3, NBH) * I);
+    for (int g = 0; g < L.K; ++g)
+        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NB3)
+            NAME(gru_forward_block)(&L, g, b0, MIN(NB3, (g + 1) * Bg - b0), x, h0, out, gates, ghn);
+    NAME(layer_free)(&L);
+}
+
+/* dx (T, B, I) needs I == H (else pass NULL and use dgi); dgi (T, B, G) optional. */
+void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
+                        const REAL* h0, const REAL* w_ih, const REAL* w_hh, const REAL* out,
+                        const REAL* gates, const REAL* ghn, const int* len, REAL* dx, REAL* dgi,
+                        REAL* dh0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh) {
+    if (hidden != H || (dx && I != H)) abort();
+    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len};
+    NAME(layer_backward_buffers)(&L, w_ih, w_hh, dx != NULL);
+    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB3, NBH) * I);
+    for (int g = 0; g < L.K; ++g)
+        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NBH)
+            NAME(gru_backward_block)(&L, g, b0, MIN(NBH, (g + 1) * Bg - b0), dout, x, h0, out, gates, ghn,
+                                     dx, dgi, dh0);
+    NAME(layer_gradients_out)(&L, dw_ih, dw_hh, db_ih, db_hh);
+    NAME(layer_free)(&L);
+}
+
+/* ---- LSTM ----------------------------------------------------------------------------------- */
+static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0, int nb, const REAL* x,
+                                     const REAL* h0, const REAL* c0, REAL* out, REAL* cell, REAL* gates) {
+    enum { G = 4 * H };
+    const int B = L->B, I = L->I;
+    const REAL *wih = L->wih_t + (size_t)g * I * GP4, *whh = L->whh_t + (size_t)g * H * GP4;
+    const REAL *bi = L->bih + (size_t)g * GP4, *bh = L->bhh + (size_t)g * GP4;
+    REAL ALIGNED hl[NB4 * HP], ALIGNED cl[NB4 * HP], ALIGNED ga[NB4 * GP4], ALIGNED sl[GP4];
+    memset(hl, 0, sizeof hl); memset(cl, 0, sizeof cl);
+    for (int bb = 0; bb < nb; ++bb) {
+        memcpy(hl + bb * HP, h0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
+        memcpy(cl + bb * HP, c0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
+    }
+    for (int t = 0; t < L->T; ++t) {
+        const int live = NAME(any_live)(L->len, t, b0, nb);
+        if (live) {
+            const REAL* xr = NAME(input_rows)(L, x, t, b0, nb, NB4);
+            NAME(rows_wt)(NV4, NJ4, NB4, I, xr, I, wih, bi, 0, ga);
+            NAME(rows_wt)(NV4, NJ4, NB4, H, hl, HP, whh, bh, 1, ga);
+        }
+        for (int bb = 0; bb < nb; ++bb) {
+            const size_t o = (size_t)t * B + b0 + bb;
+            if (!live || done(L->len, t, b0 + bb)) {
+                memset(gates + o * G, 0, sizeof(REAL) * G);
+                memset(out + o * H, 0, sizeof(REAL) * H); memset(cell + o * H, 0, sizeof(REAL) * H);
+                continue;
+            }
+            const REAL* a = ga + bb * GP4;
+            REAL *h = hl + bb * HP, *c = cl + bb * HP;
+            UNROLL for (int v = 0; v < NVH; ++v) {
+                const int q = v * VL;
+                const V i = NAME(vsigmoid)(LOAD(a + q)), f = NAME(vsigmoid)(LOAD(a + HP + q));
+                const V gg = NAME(vtanh)(LOAD(a + 2 * HP + q)), og = NAME(vsigmoid)(LOAD(a + 3 * HP + q));
+                const V cn = f * LOAD(c + q) + i * gg;
+                STORE(sl + q, i); STORE(sl + HP + q, f); STORE(sl + 2 * HP + q, gg); STORE(sl + 3 * HP + q, og);
+                STORE(c + q, cn); STORE(h + q, og * NAME(vtanh)(cn));
+            }
+            NAME(join)(4, sl, gates + o * G);
+            memcpy(cell + o * H, c, sizeof(REAL) * H);
+            memcpy(out + o * H, h, sizeof(REAL) * H);
+        }
+    }
+}
+
+static void NAME(lstm_backward_block)(struct NAME(layer)* L, int g, int b0, int nb, const REAL* dout,
+                                      const REAL* x, const REAL* h0, const REAL* c0, const REAL* out,
+                                      const REAL* cell, const REAL* gates, REAL* dx, REAL* dgi,
+                                      REAL* dh0, REAL* dc0) {
+    enum { G = 4 * H };
+    const int B = L->B, I = L->I;
+    const REAL* whh = L->whh_p + (size_t)g * G * HP;
+    const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
+    REAL *dwih = L->dwih_t + (size_t)g * I * GP4, *dwhh = L->dwhh_t + (size_t)g * H * GP4;
+    REAL* dbi = L->dbih + (size_t)g * GP4;
+    REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP], ALIGNED d[NBH * GP4], ALIGNED hp[NBH * HP];
+    REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP], ALIGNED dxl[NBH * HP];
+    memset(dhn, 0, sizeof dhn); memset(dcn, 0, sizeof dcn); memset(sl, 0, sizeof sl);
+    memset(c, 0, sizeof c); memset(cp, 0, sizeof cp); memset(dy, 0, sizeof dy);
+    for (int t = L->T - 1; t >= 0; --t) {
+        if (!NAME(any_live)(L->len, t, b0, nb)) {
+            for (int bb = 0; bb < nb; ++bb) {
+                const size_t o = (size_t)t * B + b0 + bb;
+                if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
+                if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
+            }
+            continue;
+        }
+        memset(d, 0, sizeof d); memset(hp, 0, sizeof hp);
+        REAL ALIGNED dh[NBH * HP];
+        memset(dh, 0, sizeof dh);
+        for (int bb = 0; bb < nb; ++bb) {
+            const int b = b0 + bb;
+            const size_t o = (size_t)t * B + b;
+            if (done(L->len, t, b)) continue;
+            NAME(split)(4, gates + o * G, sl);
+            memcpy(c, cell + o * H, sizeof(REAL) * H);
+            memcpy(cp, t ? cell + (o - B) * H : c0 + (size_t)b * H, sizeof(REAL) * H);
+            memcpy(dy, dout + o * H, sizeof(REAL) * H);
+            memcpy(hp + bb * HP, t ? out + (o - B) * H : h0 + (size_t)b * H, sizeof(REAL) * H);
+            REAL* db = d + bb * GP4;
+            UNROLL for (int v = 0; v < NVH; ++v) {
+                const int q = v * VL;
+                const V i = LOAD(sl + q), f = LOAD(sl + HP + q), gg = LOAD(sl + 2 * HP + q), og = LOAD(sl + 3 * HP + q);
+                const V th = NAME(vtanh)(LOAD(c + q));
+                const V dhk = LOAD(dy + q) + LOAD(dhn + bb * HP + q);
+                const V dc = LOAD(dcn + bb * HP + q) + dhk * og * ((REAL)1 - th * th);
+                STORE(db + q, dc * gg * i * ((REAL)1 - i));
+                STORE(db + HP + q, dc * LOAD(cp + q) * f * ((REAL)1 - f));
+                STORE(db + 2 * HP + q, dc * i * ((REAL)1 - gg * gg));
+                STORE(db + 3 * HP + q, dhk * th * og * ((REAL)1 - og));
+                STORE(dcn + bb * HP + q, dc * f);
+            }
+        }
+        NAME(rows_w)(4, d, whh, dh);
+        memcpy(dhn, dh, sizeof dhn);
+        if (dx) {
+            memset(dxl, 0, sizeof dxl);
+            NAME(rows_w)(4, d, wih, dxl);
+            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + b0 + bb) * I, dxl + bb * HP, sizeof(REAL) * I);
+        }
+        if (dgi)
+            for (int bb = 0; bb < nb; ++bb) NAME(join)(4, d + bb * GP4, dgi + ((size_t)t * B + b0 + bb) * G);
+        NAME(acc_outer)(NV4, H, hp, HP, d, dwhh);
+        NAME(acc_outer)(NV4, I, NAME(input_rows)(L, x, t, b0, nb, NBH), I, d, dwih);
+        UNROLL for (int bb = 0; bb < NBH; ++bb)
+            for (int v = 0; v < NV4; ++v) STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(d + bb * GP4 + v * VL));
+    }
+    for (int bb = 0; bb < nb; ++bb) {
+        memcpy(dh0 + (size_t)(b0 + bb) * H, dhn + bb * HP, sizeof(REAL) * H);
+        memcpy(dc0 + (size_t)(b0 + bb) * H, dcn + bb * HP, sizeof(REAL) * H);
+    }
+}
+
+void NAME(lstm_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
+                        const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
+                        const REAL* c0, REAL* out, REAL* cell, REAL* gates, const int* len) {
+    if (hidden != H) abort();
+    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len};
+    NAME(layer_forward_weights)(&L, w_ih, b_ih, w_hh, b_hh);
+    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB4, NBH) * I);
+    for (int g = 0; g < L.K; ++g)
+        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NB4)
+            NAME(lstm_forward_block)(&L, g, b0, MIN(NB4, (g + 1) * Bg - b0), x, h0, c0, out, cell, gates);
+    NAME(layer_free)(&L);
+}
+
+/* As gru_backward; both bias gradients are the same for an LSTM. */
+void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
+                         const REAL* h0, const REAL* c0, const REAL* w_ih, const REAL* w_hh,
+                         const REAL* out, const REAL* cell, const REAL* gates, const int* len, REAL* dx,
+                         REAL* dgi, REAL* dh0, REAL* dc0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih,
+                         REAL* db_hh) {
+    if (hidden != H || (dx && I != H)) abort();
+    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len};
+    NAME(layer_backward_buffers)(&L, w_ih, w_hh, dx != NULL);
+    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB4, NBH) * I);
+    for (int g = 0; g < L.K; ++g)
+        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NBH)
+            NAME(lstm_backward_block)(&L, g, b0, MIN(NBH, (g + 1) * Bg - b0), dout, x, h0, c0, out, cell,
+                                      gates, dx, dgi, dh0, dc0);
+    memcpy(L.dbhh, L.dbih, sizeof(REAL) * (size_t)L.K * GP4);
+    NAME(layer_gradients_out)(&L, dw_ih, dw_hh, db_ih, db_hh);
+    NAME(layer_free)(&L);
+}
+
+#undef V
+#undef VI
+#undef VL
+#undef NVH
+#undef HP
+#undef NBH
+#undef LOAD
+#undef STORE
+#undef GP3
+#undef NV3
+#undef NJ3
+#undef NB3
+#undef GP4
+#undef NV4
+#undef NJ4
+#undef NB4
