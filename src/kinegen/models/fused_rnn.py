@@ -77,14 +77,18 @@ def available() -> bool:
     return library() is not None
 
 
-def _ptr(t: torch.Tensor | None) -> ctypes.c_void_p:
-    return ctypes.c_void_p(None if t is None else t.data_ptr())
+def _ptr(t: torch.Tensor | None) -> int | None:
+    return None if t is None else t.data_ptr()
 
 
 def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
     return None if lengths is None else lengths.to(torch.int32).contiguous()
 
 
+SIZES = 5  # every kernel starts with T, B, Bg, I, H; pointers follow
+
+
+@lru_cache(maxsize=None)
 def _kernel(name: str, dtype: torch.dtype, hidden: int):
     suffix = {torch.float32: "f32", torch.float64: "f64"}.get(dtype)
     if suffix is None:
@@ -92,7 +96,12 @@ def _kernel(name: str, dtype: torch.dtype, hidden: int):
     lib = library(hidden)
     if lib is None:
         raise RuntimeError(f"the fused RNN kernels for hidden size {hidden} could not be built (see log)")
-    return getattr(lib, f"{name}_{suffix}")
+    fn = getattr(lib, f"{name}_{suffix}")
+    pointers = {"gru_forward": 10, "gru_backward": 16, "lstm_forward": 11, "lstm_backward": 18}[name]
+    # Declared argument types: ctypes converts plain ints/None itself, no wrapper objects per call.
+    fn.argtypes = [ctypes.c_int] * SIZES + [ctypes.c_void_p] * pointers
+    fn.restype = None
+    return fn
 
 
 def _to_groups(t: torch.Tensor, groups: int) -> torch.Tensor:
@@ -206,20 +215,25 @@ def _layer_params(module: nn.RNNBase, layer: int, suffix: str = ""):
             for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
 
 
-def fused_forward(module: nn.RNNBase, x: torch.Tensor) -> torch.Tensor:
-    """Outputs of a unidirectional, biased, batch-first stock GRU/LSTM `module` on x, via the kernels."""
-    if module.bidirectional or not module.bias or not module.batch_first or module.dropout:
-        raise ValueError("fused path supports unidirectional, biased, batch-first RNNs without dropout")
-    seq = x.transpose(0, 1)
-    B, H = x.shape[0], module.hidden_size
-    zeros = x.new_zeros(B, H)
+def fused_time_major(module: nn.RNNBase, seq: torch.Tensor) -> torch.Tensor:
+    """States (T, B, H) of a unidirectional, biased stock GRU/LSTM `module` on time-major seq."""
+    if module.bidirectional or not module.bias or module.dropout:
+        raise ValueError("fused path supports unidirectional, biased RNNs without dropout")
+    zeros = seq.new_zeros(seq.shape[1], module.hidden_size)
     for layer in range(module.num_layers):
         params = _layer_params(module, layer)
         if isinstance(module, nn.GRU):
             seq = GRULayer.apply(seq, zeros, *params)
         else:
             seq, _ = LSTMLayer.apply(seq, zeros, zeros, *params)
-    return seq.transpose(0, 1)
+    return seq
+
+
+def fused_forward(module: nn.RNNBase, x: torch.Tensor) -> torch.Tensor:
+    """Outputs of a batch-first stock GRU/LSTM `module` on x (B, T, I), via the kernels."""
+    if not module.batch_first:
+        raise ValueError("fused_forward expects a batch-first module")
+    return fused_time_major(module, x.transpose(0, 1)).transpose(0, 1)
 
 
 def use_fused(impl: str, x: torch.Tensor) -> bool:

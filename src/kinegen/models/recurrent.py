@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from kinegen.models.fused_rnn import fused_forward, use_fused
+from kinegen.models.fused_rnn import fused_time_major, use_fused
 
 CELLS = {"gru": nn.GRU, "lstm": nn.LSTM}
 IMPLS = ("auto", "fused", "stock")
@@ -31,6 +31,9 @@ class RecurrentNet(nn.Module):
         self.sigmoid, self.impl = sigmoid, impl
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        states = fused_forward(self.rnn, x) if use_fused(self.impl, x) else self.rnn(x)[0]
-        out = self.head(states)
+        if use_fused(self.impl, x):
+            # Time-major inside, a transposed view outside: nets fed by nets then copy nothing.
+            out = self.head(fused_time_major(self.rnn, x.transpose(0, 1))).transpose(0, 1)
+        else:
+            out = self.head(self.rnn(x)[0])
         return torch.sigmoid(out) if self.sigmoid else out

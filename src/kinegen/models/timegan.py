@@ -76,11 +76,11 @@ class TimeGAN(L.LightningModule):
         optimizer.step()
 
     # -- losses -----------------------------------------------------------------------------
-    def embedder_losses(self, x, mask):
+    def embedder_losses(self, x, mask, supervised: bool = True):
+        """E_loss_T0 and (unless `supervised=False`, as the embedding phase needs) G_loss_S."""
         h = self.embedder(x)
-        x_tilde = self.recovery(h)
-        e_loss0 = losses.embedding_loss(x, x_tilde, mask)
-        g_loss_s = losses.supervised_loss(h, self.supervisor(h), mask)
+        e_loss0 = losses.embedding_loss(x, self.recovery(h), mask)
+        g_loss_s = losses.supervised_loss(h, self.supervisor(h), mask) if supervised else None
         return e_loss0, g_loss_s
 
     def generator_loss(self, x, lengths, mask):
@@ -111,7 +111,8 @@ class TimeGAN(L.LightningModule):
         p = self.hparams
         if phase == "embedding":
             x, lengths = xs[0], ls[0]
-            e_loss0, _ = self.embedder_losses(x, self._mask(x, lengths))
+            # The reference runs only E0_solver here: no supervisor pass.
+            e_loss0, _ = self.embedder_losses(x, self._mask(x, lengths), supervised=False)
             self._step(opt_e0, e_loss0)
             self.log("embedding/e_loss_t0", (e_loss0 / 10) ** 2, prog_bar=True)
         elif phase == "supervised":

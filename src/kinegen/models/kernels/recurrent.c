@@ -65,7 +65,8 @@ static inline int done(const int* len, int t, int b) { return len && t >= len[b]
 #define EXP_BIAS 127
 #define EXP_MAX 88.0f
 #define EXP_MIN -87.0f
-#define POLY_DEGREE 7
+#define POLY_DEGREE 6
+#define ROUND_MAGIC 12582912.0f
 #include "recurrent_cell.h"
 #undef REAL
 #undef INT
@@ -75,6 +76,7 @@ static inline int done(const int* len, int t, int b) { return len && t >= len[b]
 #undef EXP_MAX
 #undef EXP_MIN
 #undef POLY_DEGREE
+#undef ROUND_MAGIC
 
 #define REAL double
 #define INT int64_t
@@ -83,5 +85,6 @@ static inline int done(const int* len, int t, int b) { return len && t >= len[b]
 #define EXP_BIAS 1023
 #define EXP_MAX 708.0
 #define EXP_MIN -707.0
-#define POLY_DEGREE 13
+#define POLY_DEGREE 12
+#define ROUND_MAGIC 6755399441055744.0
 #include "recurrent_cell.h"

@@ -15,15 +15,16 @@ typedef INT NAME(ivec) __attribute__((vector_size(VBYTES)));
 ALWAYS V NAME(splat)(REAL s) { return (V){0} + s; }
 ALWAYS V NAME(select)(VI mask, V a, V b) { return (V)((mask & (VI)a) | (~mask & (VI)b)); }
 
-/* exp(x): x = n ln2 + r with n = floor(x log2e + 1/2), exp(r) by its Taylor polynomial
- * (|r| <= ln2/2; degree 7 for float, 13 for double: below the type's rounding), times 2^n. */
+/* exp(x): x = n ln2 + r with n = round(x log2e), exp(r) by its Taylor polynomial (|r| <= ln2/2;
+ * degree 6 for float, 12 for double: at the type's rounding), times 2^n. n is rounded by adding
+ * 1.5 * 2^mantissa, whose sum has unit spacing; its bits are read as an integer, which no
+ * floating-point simplification (-ffast-math) can fold away. */
 ALWAYS V NAME(vexp)(V x) {
-    const V hi = NAME(splat)(EXP_MAX), lo = NAME(splat)(EXP_MIN);
+    const V hi = NAME(splat)(EXP_MAX), lo = NAME(splat)(EXP_MIN), magic = NAME(splat)(ROUND_MAGIC);
     x = NAME(select)(x > hi, hi, x);
     x = NAME(select)(x < lo, lo, x);
-    const V t = x * (REAL)1.44269504088896340736 + (REAL)0.5;
-    VI n = __builtin_convertvector(t, VI);
-    n += (VI)(__builtin_convertvector(n, V) > t); /* truncation -> floor: -1 where it rounded up */
+    const VI shifted = (VI)(x * (REAL)1.44269504088896340736 + magic);
+    const VI n = shifted - (VI)magic;
     const V nf = __builtin_convertvector(n, V);
     const V r = x - nf * (REAL)0.693145751953125 - nf * (REAL)1.42860682030941723212e-6;
     REAL coef = 1;
@@ -33,8 +34,7 @@ ALWAYS V NAME(vexp)(V x) {
         coef *= (REAL)(k + 1);
         p = p * r + coef;
     }
-    const VI bits = (n + EXP_BIAS) << MANTISSA;
-    return p * (V)bits;
+    return p * (V)((n + EXP_BIAS) << MANTISSA);
 }
 ALWAYS V NAME(vsigmoid)(V x) { return (REAL)1 / ((REAL)1 + NAME(vexp)(-x)); }
 ALWAYS V NAME(vtanh)(V x) { return (REAL)2 / ((REAL)1 + NAME(vexp)((REAL)-2 * x)) - (REAL)1; }
@@ -227,7 +227,7 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
     const int B = L->B, I = L->I;
     const REAL *wih = L->wih_t + (size_t)g * I * GP3, *whh = L->whh_t + (size_t)g * H * GP3;
     const REAL *bi = L->bih + (size_t)g * GP3, *bh = L->bhh + (size_t)g * GP3;
-    REAL ALIGNED hl[NB3 * HP], ALIGNED gx[NB3 * GP3], ALIGNED gh[NB3 * GP3], ALIGNED sl[GP3];
+    REAL ALIGNED hl[NB3 * HP], ALIGNED gx[NB3 * GP3], ALIGNED gh[NB3 * GP3];
     memset(hl, 0, sizeof hl);
     for (int bb = 0; bb < nb; ++bb) memcpy(hl + bb * HP, h0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
     for (int t = 0; t < L->T; ++t) {
@@ -237,6 +237,19 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
             NAME(rows_wt)(NV3, NJ3, NB3, I, xr, I, wih, bi, 0, gx);
             NAME(rows_wt)(NV3, NJ3, NB3, H, hl, HP, whh, bh, 0, gh);
         }
+        /* All rows at once (padding and finished rows compute on harmless values): more
+         * independent work in flight than row by row. Gates overwrite gx. */
+        if (live)
+            UNROLL for (int bb = 0; bb < NB3; ++bb)
+                UNROLL for (int v = 0; v < NVH; ++v) {
+                    REAL *ax = gx + bb * GP3 + v * VL, *h = hl + bb * HP + v * VL;
+                    const REAL* ah = gh + bb * GP3 + v * VL;
+                    const V r = NAME(vsigmoid)(LOAD(ax) + LOAD(ah));
+                    const V z = NAME(vsigmoid)(LOAD(ax + HP) + LOAD(ah + HP));
+                    const V n = NAME(vtanh)(LOAD(ax + 2 * HP) + r * LOAD(ah + 2 * HP));
+                    STORE(ax, r); STORE(ax + HP, z); STORE(ax + 2 * HP, n);
+                    STORE(h, ((REAL)1 - z) * n + z * LOAD(h));
+                }
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + b0 + bb;
             if (!live || done(L->len, t, b0 + bb)) {
@@ -244,20 +257,9 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
                 memset(out + o * H, 0, sizeof(REAL) * H); memset(ghn + o * H, 0, sizeof(REAL) * H);
                 continue;
             }
-            const REAL *ax = gx + bb * GP3, *ah = gh + bb * GP3;
-            REAL* h = hl + bb * HP;
-            UNROLL for (int v = 0; v < NVH; ++v) {
-                const int q = v * VL;
-                const V r = NAME(vsigmoid)(LOAD(ax + q) + LOAD(ah + q));
-                const V z = NAME(vsigmoid)(LOAD(ax + HP + q) + LOAD(ah + HP + q));
-                const V an = LOAD(ah + 2 * HP + q);
-                const V n = NAME(vtanh)(LOAD(ax + 2 * HP + q) + r * an);
-                STORE(sl + q, r); STORE(sl + HP + q, z); STORE(sl + 2 * HP + q, n);
-                STORE(h + q, ((REAL)1 - z) * n + z * LOAD(h + q));
-            }
-            NAME(join)(3, sl, gates + o * G);
-            memcpy(ghn + o * H, ah + 2 * HP, sizeof(REAL) * H);
-            memcpy(out + o * H, h, sizeof(REAL) * H);
+            NAME(join)(3, gx + bb * GP3, gates + o * G);
+            memcpy(ghn + o * H, gh + bb * GP3 + 2 * HP, sizeof(REAL) * H);
+            memcpy(out + o * H, hl + bb * HP, sizeof(REAL) * H);
         }
     }
 }
