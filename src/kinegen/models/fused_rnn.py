@@ -120,17 +120,23 @@ def _weights(*tensors: torch.Tensor) -> list[torch.Tensor]:
     return [t.contiguous() for t in tensors]
 
 
-def _input_grad(dgi: torch.Tensor | None, dx: torch.Tensor | None, w_ih: torch.Tensor, steps: int):
+def _groups(w_hh: torch.Tensor) -> tuple[int, int, int]:
+    """(K, G, H) of stacked (K, G, H) weights, or K = 1 for one model's own (G, H) parameter."""
+    return (w_hh.shape[0], *w_hh.shape[1:]) if w_hh.dim() == 3 else (1, *w_hh.shape)
+
+
+def _input_grad(dgi: torch.Tensor | None, dx: torch.Tensor | None, w_ih: torch.Tensor, K: int, steps: int):
     """dx as the kernel computed it, or from the gate gradients dgi (one bmm)."""
     if dgi is None:
         return dx
-    return _from_groups(torch.bmm(_to_groups(dgi, len(w_ih)), w_ih), steps)
+    w = w_ih.view(K, -1, w_ih.shape[-1])
+    return _from_groups(torch.bmm(_to_groups(dgi, K), w), steps)
 
 
 def _grad_buffers(ctx, x: torch.Tensor, w_ih: torch.Tensor, H: int):
     """dx (kernel-computed when the input width equals H) or dgi for the bmm fallback."""
     T, B, I = x.shape
-    G = w_ih.shape[1]
+    G = w_ih.shape[-2]
     if not ctx.needs_input_grad[0]:
         return None, None
     return (x.new_empty(T, B, I), None) if I == H else (None, x.new_empty(T, B, G))
@@ -140,17 +146,20 @@ class GRULayer(torch.autograd.Function):
     """One GRU layer for K independent models at once.
 
     x: (T, K*Bg, I) time-major, h0: (K*Bg, H); weights stacked per model: w_ih (K, 3H, I),
-    w_hh (K, 3H, H), biases (K, 3H). Returns all outputs (T, K*Bg, H). With `lengths` (K*Bg,),
+    w_hh (K, 3H, H), biases (K, 3H), or one model's own parameters (3H, I), (3H, H), (3H,) for
+    K = 1 (no reshaping nodes in the graph). Returns all outputs (T, K*Bg, H). With `lengths` (K*Bg,),
     steps past each length are skipped (zero outputs, no gradient).
     """
 
     @staticmethod
     def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None):
         T, B, I = x.shape
-        K, G, H = w_hh.shape
+        K, G, H = _groups(w_hh)
         x, h0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, w_ih, w_hh, b_ih, b_hh)
         lengths = _lengths(lengths)
-        out, gates, ghn = x.new_empty(T, B, H), x.new_empty(T, B, G), x.new_empty(T, B, H)
+        out = x.new_empty(T, B, H)
+        # Saved gates only when a backward pass can follow (not under no_grad, e.g. generation).
+        gates, ghn = (x.new_empty(T, B, G), x.new_empty(T, B, H)) if any(ctx.needs_input_grad) else (None, None)
         _kernel("gru_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                            _ptr(b_hh), _ptr(h0), _ptr(out), _ptr(gates), _ptr(ghn),
                                            _ptr(lengths))
@@ -161,16 +170,16 @@ class GRULayer(torch.autograd.Function):
     def backward(ctx, dout):
         x, h0, w_ih, w_hh, out, gates, ghn, lengths = ctx.saved_tensors
         T, B, I = x.shape
-        K, G, H = w_hh.shape
+        K, G, H = _groups(w_hh)
         dout = dout.contiguous()
         dx, dgi = _grad_buffers(ctx, x, w_ih, H)
         dh0, dw_ih, dw_hh = x.new_empty(B, H), torch.empty_like(w_ih), torch.empty_like(w_hh)
-        db_ih, db_hh = x.new_empty(K, G), x.new_empty(K, G)
+        db_ih, db_hh = x.new_empty(w_hh.shape[:-1]), x.new_empty(w_hh.shape[:-1])  # bias shapes
         _kernel("gru_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(w_ih),
                                             _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
                                             _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dw_ih), _ptr(dw_hh),
                                             _ptr(db_ih), _ptr(db_hh))
-        return _input_grad(dgi, dx, w_ih, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
 class LSTMLayer(torch.autograd.Function):
@@ -182,10 +191,11 @@ class LSTMLayer(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None):
         T, B, I = x.shape
-        K, G, H = w_hh.shape
+        K, G, H = _groups(w_hh)
         x, h0, c0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, c0, w_ih, w_hh, b_ih, b_hh)
         lengths = _lengths(lengths)
-        out, cell, gates = x.new_empty(T, B, H), x.new_empty(T, B, H), x.new_empty(T, B, G)
+        out, cell = x.new_empty(T, B, H), x.new_empty(T, B, H)
+        gates = x.new_empty(T, B, G) if any(ctx.needs_input_grad) else None
         _kernel("lstm_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                             _ptr(b_hh), _ptr(h0), _ptr(c0), _ptr(out), _ptr(cell),
                                             _ptr(gates), _ptr(lengths))
@@ -197,22 +207,22 @@ class LSTMLayer(torch.autograd.Function):
     def backward(ctx, dout, _dcell):
         x, h0, c0, w_ih, w_hh, out, cell, gates, lengths = ctx.saved_tensors
         T, B, I = x.shape
-        K, G, H = w_hh.shape
+        K, G, H = _groups(w_hh)
         dout = dout.contiguous()
         dx, dgi = _grad_buffers(ctx, x, w_ih, H)
         dh0, dc0 = x.new_empty(B, H), x.new_empty(B, H)
-        dw_ih, dw_hh, db_ih, db_hh = torch.empty_like(w_ih), torch.empty_like(w_hh), x.new_empty(K, G), x.new_empty(K, G)
+        dw_ih, dw_hh = torch.empty_like(w_ih), torch.empty_like(w_hh)
+        db_ih, db_hh = x.new_empty(w_hh.shape[:-1]), x.new_empty(w_hh.shape[:-1])  # bias shapes
         _kernel("lstm_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(c0),
                                              _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
                                              _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
                                              _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh))
-        return _input_grad(dgi, dx, w_ih, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
-def _layer_params(module: nn.RNNBase, layer: int, suffix: str = ""):
-    """A stock module's layer parameters as a group of one model."""
-    return [getattr(module, f"{name}_l{layer}{suffix}").unsqueeze(0)
-            for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
+def _layer_params(module: nn.RNNBase, layer: int) -> list[torch.Tensor]:
+    """A stock module's layer parameters, passed as they are (one model)."""
+    return [getattr(module, f"{name}_l{layer}") for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
 
 
 def fused_time_major(module: nn.RNNBase, seq: torch.Tensor) -> torch.Tensor:

@@ -8,6 +8,7 @@
  * Layouts (time-major, contiguous): x (T, B, I), states (T, B, H), saved gates (T, B, G) with
  * PyTorch's gate order (GRU: r, z, n; LSTM: i, f, g, o), weights per model group w_ih (K, G, I),
  * w_hh (K, G, H), biases (K, G). B = K * Bg: K independent models with Bg sequences each.
+ * Forward kernels take gates (and GRU ghn) = NULL when no backward pass will follow.
  *
  * Why it is fast: HIDDEN is a compile-time constant (one build per hidden size), so all inner
  * sizes are fixed. Sequences are independent, so a block of NB sequences runs all its steps on

@@ -253,12 +253,14 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + b0 + bb;
             if (!live || done(L->len, t, b0 + bb)) {
-                memset(gates + o * G, 0, sizeof(REAL) * G);
-                memset(out + o * H, 0, sizeof(REAL) * H); memset(ghn + o * H, 0, sizeof(REAL) * H);
+                memset(out + o * H, 0, sizeof(REAL) * H);
+                if (gates) { memset(gates + o * G, 0, sizeof(REAL) * G); memset(ghn + o * H, 0, sizeof(REAL) * H); }
                 continue;
             }
-            NAME(join)(3, gx + bb * GP3, gates + o * G);
-            memcpy(ghn + o * H, gh + bb * GP3 + 2 * HP, sizeof(REAL) * H);
+            if (gates) {
+                NAME(join)(3, gx + bb * GP3, gates + o * G);
+                memcpy(ghn + o * H, gh + bb * GP3 + 2 * HP, sizeof(REAL) * H);
+            }
             memcpy(out + o * H, hl + bb * HP, sizeof(REAL) * H);
         }
     }
@@ -382,7 +384,7 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0,
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + b0 + bb;
             if (!live || done(L->len, t, b0 + bb)) {
-                memset(gates + o * G, 0, sizeof(REAL) * G);
+                if (gates) memset(gates + o * G, 0, sizeof(REAL) * G);
                 memset(out + o * H, 0, sizeof(REAL) * H); memset(cell + o * H, 0, sizeof(REAL) * H);
                 continue;
             }
@@ -396,7 +398,7 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0,
                 STORE(sl + q, i); STORE(sl + HP + q, f); STORE(sl + 2 * HP + q, gg); STORE(sl + 3 * HP + q, og);
                 STORE(c + q, cn); STORE(h + q, og * NAME(vtanh)(cn));
             }
-            NAME(join)(4, sl, gates + o * G);
+            if (gates) NAME(join)(4, sl, gates + o * G);
             memcpy(cell + o * H, c, sizeof(REAL) * H);
             memcpy(out + o * H, h, sizeof(REAL) * H);
         }
