@@ -2,7 +2,9 @@
 
 python benchmarks/classifier_speed.py [--repeats 5]
 Shapes as the evaluation on the surrogate data: batch 32, 133 padded steps, lengths drawn from
-the real length distribution (mean ~50). Reports ms per training step and per model-step.
+the real length distribution (mean ~62). Reports ms per training step and per model-step, first
+with glibc's default allocation, then (rows marked "retained") after
+kinegen.models.allocator.retain_freed_memory(), as the evaluation stage runs.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, median_ms, table  # noqa: E402
 
 from kinegen.evaluation.classifier import BankClassifier  # noqa: E402
+from kinegen.models.allocator import retain_freed_memory  # noqa: E402
 
 B, T, UNITS = 32, 133, 64
 
@@ -49,41 +52,55 @@ def lengths_like_data(n: int, gen: torch.Generator) -> torch.Tensor:
     return torch.where(torch.rand(n, generator=gen) < 0.5, short, long)
 
 
+def stock_step(packed: bool, gen: torch.Generator, repeats: int) -> float:
+    torch.manual_seed(0)
+    m = StockClassifier(packed)
+    opt = torch.optim.Adam(m.parameters())
+    x, lengths, y = torch.rand(B, T, generator=gen), lengths_like_data(B, gen), torch.randint(0, 2, (B,), generator=gen)
+
+    def step():
+        opt.zero_grad()
+        F.cross_entropy(m(x, lengths), y).backward()
+        opt.step()
+    return median_ms(step, repeats)
+
+
+def bank_step(k: int, impl: str, gen: torch.Generator, repeats: int) -> float:
+    torch.manual_seed(0)
+    bank = BankClassifier(k, 2, UNITS, 64, impl=impl)
+    opt = torch.optim.Adam(bank.parameters(), fused=True)
+    x = torch.rand(k, B, T, generator=gen)
+    lengths, y = lengths_like_data(k * B, gen).view(k, B), torch.randint(0, 2, (k, B), generator=gen)
+
+    def step():
+        opt.zero_grad()
+        (F.cross_entropy(bank(x, lengths).flatten(0, 1), y.flatten()) * k).backward()
+        opt.step()
+    return median_ms(step, max(2, repeats // 2), warmup=1)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     gen = torch.Generator().manual_seed(0)
     rows = []
-    for packed in (False, True):
-        torch.manual_seed(0)
-        m = StockClassifier(packed)
-        opt = torch.optim.Adam(m.parameters())
-        x, lengths, y = torch.rand(B, T, generator=gen), lengths_like_data(B, gen), torch.randint(0, 2, (B,), generator=gen)
-
-        def step():
-            opt.zero_grad()
-            F.cross_entropy(m(x, lengths), y).backward()
-            opt.step()
-        ms = median_ms(step, args.repeats)
-        rows.append((f"stock nn.LSTM, 1 model, {'packed' if packed else 'padded'}", ms, ms, (rows[0][1] if rows else ms) / ms))
-    base = rows[0][1]
+    base = stock_step(False, gen, args.repeats)
+    rows.append(("stock nn.LSTM, 1 model, padded", base, base, 1.0))
+    packed = stock_step(True, gen, args.repeats)
+    rows.append(("stock nn.LSTM, 1 model, packed", packed, packed, base / packed))
     for impl in ("stock", "fused"):
         for k in (10, 60):
-            torch.manual_seed(0)
-            bank = BankClassifier(k, 2, UNITS, 64, impl=impl)
-            opt = torch.optim.Adam(bank.parameters(), fused=True)
-            x = torch.rand(k, B, T, generator=gen)
-            lengths, y = lengths_like_data(k * B, gen).view(k, B), torch.randint(0, 2, (k, B), generator=gen)
-
-            def step():
-                opt.zero_grad()
-                (F.cross_entropy(bank(x, lengths).flatten(0, 1), y.flatten()) * k).backward()
-                opt.step()
-            ms = median_ms(step, max(2, args.repeats // 2), warmup=1)
+            ms = bank_step(k, impl, gen, args.repeats)
             rows.append((f"bank of {k}, {impl}", ms, ms / k, base / (ms / k)))
+    retain_freed_memory()
+    base_r = stock_step(False, gen, args.repeats)
+    rows.append(("stock nn.LSTM, 1 model, padded, retained", base_r, base_r, base / base_r))
+    for k in (10, 60):
+        ms = bank_step(k, "fused", gen, args.repeats)
+        rows.append((f"bank of {k}, fused, retained", ms, ms / k, base / (ms / k)))
     print(f"# BiLSTM {UNITS} units, batch {B}, {T} padded steps, mean length ~{lengths_like_data(10000, gen).float().mean():.0f}; "
-          f"{machine()}")
+          f"{machine()}; speed-up against the first row (default allocation)")
     print(table(rows, ("classifier training step", "ms per step", "ms per model-step", "speed-up vs stock padded")))
 
 

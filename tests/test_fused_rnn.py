@@ -81,3 +81,44 @@ def test_model_groups_and_lengths_match_stock_per_sequence(cell, layer, dtype, h
     per_model = [stock[1 + 4 * k:5 + 4 * k] for k in range(K)]
     for i in range(4):
         assert _rel(fused[1 + i], torch.stack([grads[i] for grads in per_model])) <= TOL[dtype]
+
+
+@pytest.mark.parametrize("layer", ["gru", "lstm"])
+def test_threaded_model_groups_give_the_same_bytes(monkeypatch, layer):
+    """Groups split over threads compute exactly what one thread computes."""
+    from kinegen.models import fused_rnn
+    gen = torch.Generator().manual_seed(3)
+    K, Bg, T, H = 3, 4, 11, 28
+    g = 3 if layer == "gru" else 4
+    x = torch.randn(T, K * Bg, 2, generator=gen).requires_grad_()
+    weights = [torch.randn(K, g * H, 2, generator=gen), torch.randn(K, g * H, H, generator=gen),
+               torch.randn(K, g * H, generator=gen), torch.randn(K, g * H, generator=gen)]
+    weights = [w.mul(0.2).requires_grad_() for w in weights]
+    lengths = torch.randint(1, T + 1, (K * Bg,), generator=gen)
+    zeros = x.new_zeros(K * Bg, H)
+
+    def run():
+        fn = fused_rnn.GRULayer if layer == "gru" else fused_rnn.LSTMLayer
+        out = fn.apply(x, zeros, *weights, lengths) if layer == "gru" else fn.apply(x, zeros, zeros, *weights, lengths)[0]
+        return [out, *torch.autograd.grad(out.square().sum(), [x, *weights])]
+
+    single = run()
+    monkeypatch.setattr(fused_rnn, "PARALLEL_WORK", 0)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        assert fused_rnn._threads(K, T, K * Bg, H) == 2
+        parallel = run()
+    finally:
+        torch.set_num_threads(threads)
+    for a, b in zip(single, parallel):
+        assert torch.equal(a, b)
+
+
+def test_retaining_freed_memory_is_idempotent_on_glibc():
+    import platform
+
+    from kinegen.models.allocator import retain_freed_memory
+    if platform.libc_ver()[0] != "glibc":
+        pytest.skip("mallopt is glibc's")
+    assert retain_freed_memory() and retain_freed_memory()

@@ -27,7 +27,7 @@ from torch import nn
 log = logging.getLogger(__name__)
 KERNELS = Path(__file__).with_name("kernels")
 SOURCE = KERNELS / "recurrent.c"
-COMPILE = ["-O3", "-march=native", "-ffast-math", "-fPIC"]
+COMPILE = ["-O3", "-march=native", "-ffast-math", "-fPIC", "-pthread"]
 
 
 def _cache_dir() -> Path:
@@ -64,7 +64,7 @@ def library(hidden: int = 28) -> ctypes.CDLL | None:
                 # -ffast-math only when compiling: linking with it would switch the whole process
                 # to flush-to-zero (crtfastmath).
                 subprocess.run([cc, *flags, f"-I{KERNELS}", "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
-                subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm"], check=True, capture_output=True)
+                subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm", "-pthread"], check=True, capture_output=True)
             except (OSError, subprocess.CalledProcessError) as exc:
                 err = getattr(exc, "stderr", b"") or b""
                 log.warning("building fused RNN kernels failed (%s): using stock RNNs", err.decode()[:300] or exc)
@@ -85,7 +85,13 @@ def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
     return None if lengths is None else lengths.to(torch.int32).contiguous()
 
 
-SIZES = 5  # every kernel starts with T, B, Bg, I, H; pointers follow
+SIZES = 5  # every kernel starts with T, B, Bg, I, H; pointers follow, then the thread count
+PARALLEL_WORK = 1 << 20  # T * B * H below which one thread is faster (thread start-up, measured)
+
+
+def _threads(K: int, T: int, B: int, H: int) -> int:
+    """Threads for one call: model groups run in parallel only when the call is large."""
+    return torch.get_num_threads() if K > 1 and T * B * H >= PARALLEL_WORK else 1
 
 
 @lru_cache(maxsize=None)
@@ -99,7 +105,7 @@ def _kernel(name: str, dtype: torch.dtype, hidden: int):
     fn = getattr(lib, f"{name}_{suffix}")
     pointers = {"gru_forward": 10, "gru_backward": 16, "lstm_forward": 11, "lstm_backward": 18}[name]
     # Declared argument types: ctypes converts plain ints/None itself, no wrapper objects per call.
-    fn.argtypes = [ctypes.c_int] * SIZES + [ctypes.c_void_p] * pointers
+    fn.argtypes = [ctypes.c_int] * SIZES + [ctypes.c_void_p] * pointers + [ctypes.c_int]  # ..., threads
     fn.restype = None
     return fn
 
@@ -162,7 +168,7 @@ class GRULayer(torch.autograd.Function):
         gates, ghn = (x.new_empty(T, B, G), x.new_empty(T, B, H)) if any(ctx.needs_input_grad) else (None, None)
         _kernel("gru_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                            _ptr(b_hh), _ptr(h0), _ptr(out), _ptr(gates), _ptr(ghn),
-                                           _ptr(lengths))
+                                           _ptr(lengths), _threads(K, T, B, H))
         ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
         return out
 
@@ -178,14 +184,15 @@ class GRULayer(torch.autograd.Function):
         _kernel("gru_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(w_ih),
                                             _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
                                             _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dw_ih), _ptr(dw_hh),
-                                            _ptr(db_ih), _ptr(db_hh))
+                                            _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
         return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None
 
 
 class LSTMLayer(torch.autograd.Function):
     """One LSTM layer for K independent models at once (layouts as GRULayer, 4H gates).
 
-    Returns outputs and cell states (T, K*Bg, H); gradients flow through the outputs only.
+    Returns outputs (zero past each length) and cell states (T, K*Bg, H; unspecified past each
+    length); gradients flow through the outputs only.
     """
 
     @staticmethod
@@ -198,7 +205,7 @@ class LSTMLayer(torch.autograd.Function):
         gates = x.new_empty(T, B, G) if any(ctx.needs_input_grad) else None
         _kernel("lstm_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                             _ptr(b_hh), _ptr(h0), _ptr(c0), _ptr(out), _ptr(cell),
-                                            _ptr(gates), _ptr(lengths))
+                                            _ptr(gates), _ptr(lengths), _threads(K, T, B, H))
         ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates, lengths)
         ctx.mark_non_differentiable(cell)
         return out, cell
@@ -216,7 +223,7 @@ class LSTMLayer(torch.autograd.Function):
         _kernel("lstm_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(c0),
                                              _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
                                              _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
-                                             _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh))
+                                             _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
         return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
 
 

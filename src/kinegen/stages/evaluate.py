@@ -29,6 +29,7 @@ from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.evaluation.seeds import load_and_combine
 from kinegen.plots import save_figure
+from kinegen.models.allocator import retain_freed_memory
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
 from kinegen.stages.train import run_dir
 from kinegen.tracking.tracker import flatten
@@ -122,6 +123,7 @@ def collect_robot_results(outputs: Path, report: Path, figure_file: dict[str, st
 def evaluate(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
+    retain_freed_memory()  # the classifier banks re-allocate large buffers every step
     L.seed_everything(cfg.seed, verbose=False)  # classifier and post-hoc network initialisation
     ev = cfg.evaluation
     dataset = prepare_dataset(cfg.data)

@@ -18,10 +18,12 @@
  * lanes hold zeros throughout. Vectors are GCC/Clang vector extensions (AVX-512, AVX or SSE
  * width as the CPU has; any other target gets 16-byte vectors).
  *
- * Splitting blocks over two POSIX threads was measured slower on the 2-core VM (thread wake-up
- * and PyTorch's spinning OpenMP workers), so the kernels are single-threaded.
+ * Independent model groups (the evaluation's banks) can run on `threads` POSIX threads. Python
+ * asks for threads only for large calls: for a TimeGAN layer (a few hundred microseconds)
+ * starting threads and waking the second core cost more than they save (measured).
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +60,30 @@ static void* scratch(size_t bytes) {
 }
 
 static inline int done(const int* len, int t, int b) { return len && t >= len[b]; }
+
+/* fn(job, g) for every model group g, the groups split in contiguous ranges over threads. */
+typedef void (*group_fn)(const void* job, int g);
+struct range { group_fn fn; const void* job; int begin, end; };
+static void* run_range(void* p) {
+    const struct range* r = (const struct range*)p;
+    for (int g = r->begin; g < r->end; ++g) r->fn(r->job, g);
+    return NULL;
+}
+static void run_groups(int groups, int threads, group_fn fn, const void* job) {
+    enum { MAX_THREADS = 64 };
+    threads = MAX(1, MIN(MIN(threads, groups), MAX_THREADS));
+    struct range ranges[MAX_THREADS];
+    pthread_t tid[MAX_THREADS];
+    int started[MAX_THREADS] = {0};
+    for (int i = 0; i < threads; ++i)
+        ranges[i] = (struct range){fn, job, (int)((long)groups * i / threads), (int)((long)groups * (i + 1) / threads)};
+    for (int i = 1; i < threads; ++i) started[i] = pthread_create(&tid[i], NULL, run_range, &ranges[i]) == 0;
+    run_range(&ranges[0]);
+    for (int i = 1; i < threads; ++i) {
+        if (started[i]) pthread_join(tid[i], NULL);
+        else run_range(&ranges[i]); /* no thread to spare: run it here */
+    }
+}
 
 #define REAL float
 #define INT int32_t

@@ -151,7 +151,7 @@ struct NAME(layer) {
     const int* len;
     REAL *wih_t, *whh_t, *bih, *bhh; /* forward: (K, I, GP), (K, H, GP), (K, GP), (K, GP) */
     REAL *whh_p, *wih_p;             /* backward: (K, G, HP); wih_p only when dx is wanted */
-    REAL *dwih_t, *dwhh_t, *dbih, *dbhh, *xl;
+    REAL *dwih_t, *dwhh_t, *dbih, *dbhh;
 };
 
 static void NAME(layer_forward_weights)(struct NAME(layer)* L, const REAL* w_ih, const REAL* b_ih,
@@ -195,19 +195,21 @@ static void NAME(layer_gradients_out)(struct NAME(layer)* L, REAL* dw_ih, REAL* 
 
 static void NAME(layer_free)(struct NAME(layer)* L) {
     free(L->wih_t); free(L->whh_t); free(L->bih); free(L->bhh); free(L->whh_p); free(L->wih_p);
-    free(L->dwih_t); free(L->dwhh_t); free(L->dbih); free(L->dbhh); free(L->xl);
+    free(L->dwih_t); free(L->dwhh_t); free(L->dbih); free(L->dbhh);
 }
 
 /* The block's input rows at step t (consecutive in the time-major layout), zero past nb. */
-static inline const REAL* NAME(input_rows)(const struct NAME(layer)* L, const REAL* x, int t, int b0, int nb, int rows) {
-    memcpy(L->xl, x + ((size_t)t * L->B + b0) * L->I, sizeof(REAL) * (size_t)nb * L->I);
-    memset(L->xl + (size_t)nb * L->I, 0, sizeof(REAL) * (size_t)(rows - nb) * L->I);
-    return L->xl;
+static inline const REAL* NAME(input_rows)(const struct NAME(layer)* L, REAL* xl, const REAL* x, int t, const int* idx,
+                                           int nb, int rows) {
+    for (int bb = 0; bb < nb; ++bb)
+        memcpy(xl + (size_t)bb * L->I, x + ((size_t)t * L->B + idx[bb]) * L->I, sizeof(REAL) * L->I);
+    memset(xl + (size_t)nb * L->I, 0, sizeof(REAL) * (size_t)(rows - nb) * L->I);
+    return xl;
 }
 
-static inline int NAME(any_live)(const int* len, int t, int b0, int nb) {
+static inline int NAME(any_live)(const int* len, int t, const int* idx, int nb) {
     for (int bb = 0; bb < nb; ++bb)
-        if (!done(len, t, b0 + bb)) return 1;
+        if (!done(len, t, idx[bb])) return 1;
     return 0;
 }
 
@@ -221,7 +223,7 @@ static inline int NAME(any_live)(const int* len, int t, int b0, int nb) {
 #define NB4 MIN(8, MAX(1, 24 / NJ4))
 
 /* ---- GRU ------------------------------------------------------------------------------------ */
-static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, int nb, const REAL* x,
+static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* x,
                                     const REAL* h0, REAL* out, REAL* gates, REAL* ghn) {
     enum { G = 3 * H };
     const int B = L->B, I = L->I;
@@ -229,11 +231,11 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
     const REAL *bi = L->bih + (size_t)g * GP3, *bh = L->bhh + (size_t)g * GP3;
     REAL ALIGNED hl[NB3 * HP], ALIGNED gx[NB3 * GP3], ALIGNED gh[NB3 * GP3];
     memset(hl, 0, sizeof hl);
-    for (int bb = 0; bb < nb; ++bb) memcpy(hl + bb * HP, h0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
+    for (int bb = 0; bb < nb; ++bb) memcpy(hl + bb * HP, h0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
     for (int t = 0; t < L->T; ++t) {
-        const int live = NAME(any_live)(L->len, t, b0, nb);
+        const int live = NAME(any_live)(L->len, t, idx, nb);
         if (live) {
-            const REAL* xr = NAME(input_rows)(L, x, t, b0, nb, NB3);
+            const REAL* xr = NAME(input_rows)(L, xl, x, t, idx, nb, NB3);
             NAME(rows_wt)(NV3, NJ3, NB3, I, xr, I, wih, bi, 0, gx);
             NAME(rows_wt)(NV3, NJ3, NB3, H, hl, HP, whh, bh, 0, gh);
         }
@@ -251,10 +253,9 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
                     STORE(h, ((REAL)1 - z) * n + z * LOAD(h));
                 }
         for (int bb = 0; bb < nb; ++bb) {
-            const size_t o = (size_t)t * B + b0 + bb;
-            if (!live || done(L->len, t, b0 + bb)) {
-                memset(out + o * H, 0, sizeof(REAL) * H);
-                if (gates) { memset(gates + o * G, 0, sizeof(REAL) * G); memset(ghn + o * H, 0, sizeof(REAL) * H); }
+            const size_t o = (size_t)t * B + idx[bb];
+            if (!live || done(L->len, t, idx[bb])) {
+                memset(out + o * H, 0, sizeof(REAL) * H);  /* gates past a length are never read */
                 continue;
             }
             if (gates) {
@@ -266,7 +267,7 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, int g, int b0, 
     }
 }
 
-static void NAME(gru_backward_block)(struct NAME(layer)* L, int g, int b0, int nb, const REAL* dout,
+static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* dout,
                                      const REAL* x, const REAL* h0, const REAL* out, const REAL* gates,
                                      const REAL* ghn, REAL* dx, REAL* dgi, REAL* dh0) {
     enum { G = 3 * H };
@@ -279,9 +280,9 @@ static void NAME(gru_backward_block)(struct NAME(layer)* L, int g, int b0, int n
     REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP], ALIGNED dxl[NBH * HP];
     memset(dn, 0, sizeof dn); memset(sl, 0, sizeof sl); memset(an, 0, sizeof an); memset(dy, 0, sizeof dy);
     for (int t = L->T - 1; t >= 0; --t) {
-        if (!NAME(any_live)(L->len, t, b0, nb)) {
+        if (!NAME(any_live)(L->len, t, idx, nb)) {
             for (int bb = 0; bb < nb; ++bb) {
-                const size_t o = (size_t)t * B + b0 + bb;
+                const size_t o = (size_t)t * B + idx[bb];
                 if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
                 if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
             }
@@ -291,7 +292,7 @@ static void NAME(gru_backward_block)(struct NAME(layer)* L, int g, int b0, int n
         REAL ALIGNED dz[NBH * HP];
         memset(dz, 0, sizeof dz);
         for (int bb = 0; bb < nb; ++bb) {
-            const int b = b0 + bb;
+            const int b = idx[bb];
             const size_t o = (size_t)t * B + b;
             if (done(L->len, t, b)) continue;
             NAME(split)(3, gates + o * G, sl);
@@ -316,53 +317,23 @@ static void NAME(gru_backward_block)(struct NAME(layer)* L, int g, int b0, int n
         if (dx) {
             memset(dxl, 0, sizeof dxl);
             NAME(rows_w)(3, di, wih, dxl);
-            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + b0 + bb) * I, dxl + bb * HP, sizeof(REAL) * I);
+            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
         }
         if (dgi)
-            for (int bb = 0; bb < nb; ++bb) NAME(join)(3, di + bb * GP3, dgi + ((size_t)t * B + b0 + bb) * G);
+            for (int bb = 0; bb < nb; ++bb) NAME(join)(3, di + bb * GP3, dgi + ((size_t)t * B + idx[bb]) * G);
         NAME(acc_outer)(NV3, H, hp, HP, dh, dwhh);
-        NAME(acc_outer)(NV3, I, NAME(input_rows)(L, x, t, b0, nb, NBH), I, di, dwih);
+        NAME(acc_outer)(NV3, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, di, dwih);
         UNROLL for (int bb = 0; bb < NBH; ++bb)
             for (int v = 0; v < NV3; ++v) {
                 STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(di + bb * GP3 + v * VL));
                 STORE(dbh + v * VL, LOAD(dbh + v * VL) + LOAD(dh + bb * GP3 + v * VL));
             }
     }
-    for (int bb = 0; bb < nb; ++bb) memcpy(dh0 + (size_t)(b0 + bb) * H, dn + bb * HP, sizeof(REAL) * H);
-}
-
-void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
-                       const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
-                       REAL* out, REAL* gates, REAL* ghn, const int* len) {
-    if (hidden != H) abort();
-    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len};
-    NAME(layer_forward_weights)(&L, w_ih, b_ih, w_hh, b_hh);
-    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB3, NBH) * I);
-    for (int g = 0; g < L.K; ++g)
-        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NB3)
-            NAME(gru_forward_block)(&L, g, b0, MIN(NB3, (g + 1) * Bg - b0), x, h0, out, gates, ghn);
-    NAME(layer_free)(&L);
-}
-
-/* dx (T, B, I) needs I == H (else pass NULL and use dgi); dgi (T, B, G) optional. */
-void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
-                        const REAL* h0, const REAL* w_ih, const REAL* w_hh, const REAL* out,
-                        const REAL* gates, const REAL* ghn, const int* len, REAL* dx, REAL* dgi,
-                        REAL* dh0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh) {
-    if (hidden != H || (dx && I != H)) abort();
-    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len};
-    NAME(layer_backward_buffers)(&L, w_ih, w_hh, dx != NULL);
-    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB3, NBH) * I);
-    for (int g = 0; g < L.K; ++g)
-        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NBH)
-            NAME(gru_backward_block)(&L, g, b0, MIN(NBH, (g + 1) * Bg - b0), dout, x, h0, out, gates, ghn,
-                                     dx, dgi, dh0);
-    NAME(layer_gradients_out)(&L, dw_ih, dw_hh, db_ih, db_hh);
-    NAME(layer_free)(&L);
+    for (int bb = 0; bb < nb; ++bb) memcpy(dh0 + (size_t)(idx[bb]) * H, dn + bb * HP, sizeof(REAL) * H);
 }
 
 /* ---- LSTM ----------------------------------------------------------------------------------- */
-static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0, int nb, const REAL* x,
+static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* x,
                                      const REAL* h0, const REAL* c0, REAL* out, REAL* cell, REAL* gates) {
     enum { G = 4 * H };
     const int B = L->B, I = L->I;
@@ -371,21 +342,20 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0,
     REAL ALIGNED hl[NB4 * HP], ALIGNED cl[NB4 * HP], ALIGNED ga[NB4 * GP4], ALIGNED sl[GP4];
     memset(hl, 0, sizeof hl); memset(cl, 0, sizeof cl);
     for (int bb = 0; bb < nb; ++bb) {
-        memcpy(hl + bb * HP, h0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
-        memcpy(cl + bb * HP, c0 + (size_t)(b0 + bb) * H, sizeof(REAL) * H);
+        memcpy(hl + bb * HP, h0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
+        memcpy(cl + bb * HP, c0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
     }
     for (int t = 0; t < L->T; ++t) {
-        const int live = NAME(any_live)(L->len, t, b0, nb);
+        const int live = NAME(any_live)(L->len, t, idx, nb);
         if (live) {
-            const REAL* xr = NAME(input_rows)(L, x, t, b0, nb, NB4);
+            const REAL* xr = NAME(input_rows)(L, xl, x, t, idx, nb, NB4);
             NAME(rows_wt)(NV4, NJ4, NB4, I, xr, I, wih, bi, 0, ga);
             NAME(rows_wt)(NV4, NJ4, NB4, H, hl, HP, whh, bh, 1, ga);
         }
         for (int bb = 0; bb < nb; ++bb) {
-            const size_t o = (size_t)t * B + b0 + bb;
-            if (!live || done(L->len, t, b0 + bb)) {
-                if (gates) memset(gates + o * G, 0, sizeof(REAL) * G);
-                memset(out + o * H, 0, sizeof(REAL) * H); memset(cell + o * H, 0, sizeof(REAL) * H);
+            const size_t o = (size_t)t * B + idx[bb];
+            if (!live || done(L->len, t, idx[bb])) {
+                memset(out + o * H, 0, sizeof(REAL) * H);  /* gates and cells past a length are never read */
                 continue;
             }
             const REAL* a = ga + bb * GP4;
@@ -405,7 +375,7 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, int g, int b0,
     }
 }
 
-static void NAME(lstm_backward_block)(struct NAME(layer)* L, int g, int b0, int nb, const REAL* dout,
+static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* dout,
                                       const REAL* x, const REAL* h0, const REAL* c0, const REAL* out,
                                       const REAL* cell, const REAL* gates, REAL* dx, REAL* dgi,
                                       REAL* dh0, REAL* dc0) {
@@ -420,9 +390,9 @@ static void NAME(lstm_backward_block)(struct NAME(layer)* L, int g, int b0, int 
     memset(dhn, 0, sizeof dhn); memset(dcn, 0, sizeof dcn); memset(sl, 0, sizeof sl);
     memset(c, 0, sizeof c); memset(cp, 0, sizeof cp); memset(dy, 0, sizeof dy);
     for (int t = L->T - 1; t >= 0; --t) {
-        if (!NAME(any_live)(L->len, t, b0, nb)) {
+        if (!NAME(any_live)(L->len, t, idx, nb)) {
             for (int bb = 0; bb < nb; ++bb) {
-                const size_t o = (size_t)t * B + b0 + bb;
+                const size_t o = (size_t)t * B + idx[bb];
                 if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
                 if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
             }
@@ -432,7 +402,7 @@ static void NAME(lstm_backward_block)(struct NAME(layer)* L, int g, int b0, int 
         REAL ALIGNED dh[NBH * HP];
         memset(dh, 0, sizeof dh);
         for (int bb = 0; bb < nb; ++bb) {
-            const int b = b0 + bb;
+            const int b = idx[bb];
             const size_t o = (size_t)t * B + b;
             if (done(L->len, t, b)) continue;
             NAME(split)(4, gates + o * G, sl);
@@ -459,32 +429,93 @@ static void NAME(lstm_backward_block)(struct NAME(layer)* L, int g, int b0, int 
         if (dx) {
             memset(dxl, 0, sizeof dxl);
             NAME(rows_w)(4, d, wih, dxl);
-            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + b0 + bb) * I, dxl + bb * HP, sizeof(REAL) * I);
+            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
         }
         if (dgi)
-            for (int bb = 0; bb < nb; ++bb) NAME(join)(4, d + bb * GP4, dgi + ((size_t)t * B + b0 + bb) * G);
+            for (int bb = 0; bb < nb; ++bb) NAME(join)(4, d + bb * GP4, dgi + ((size_t)t * B + idx[bb]) * G);
         NAME(acc_outer)(NV4, H, hp, HP, d, dwhh);
-        NAME(acc_outer)(NV4, I, NAME(input_rows)(L, x, t, b0, nb, NBH), I, d, dwih);
+        NAME(acc_outer)(NV4, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, d, dwih);
         UNROLL for (int bb = 0; bb < NBH; ++bb)
             for (int v = 0; v < NV4; ++v) STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(d + bb * GP4 + v * VL));
     }
     for (int bb = 0; bb < nb; ++bb) {
-        memcpy(dh0 + (size_t)(b0 + bb) * H, dhn + bb * HP, sizeof(REAL) * H);
-        memcpy(dc0 + (size_t)(b0 + bb) * H, dcn + bb * HP, sizeof(REAL) * H);
+        memcpy(dh0 + (size_t)(idx[bb]) * H, dhn + bb * HP, sizeof(REAL) * H);
+        memcpy(dc0 + (size_t)(idx[bb]) * H, dcn + bb * HP, sizeof(REAL) * H);
     }
+}
+
+/* One kernel call: the layer and every buffer; run_group does one model group's blocks. */
+struct NAME(call) {
+    struct NAME(layer) L;
+    int kind; /* 0 GRU forward, 1 GRU backward, 2 LSTM forward, 3 LSTM backward */
+    const REAL *x, *h0, *c0, *dout, *out_c, *gates_c, *aux_c;
+    REAL *out, *gates, *aux, *dx, *dgi, *dh0, *dc0;
+};
+
+static void NAME(run_group)(const void* p, int g) {
+    const struct NAME(call)* c = (const struct NAME(call)*)p;
+    const struct NAME(layer)* L = &c->L;
+    const int Bg = L->Bg, rows = c->kind == 0 ? NB3 : c->kind == 2 ? NB4 : NBH;
+    REAL* xl = scratch(sizeof(REAL) * (size_t)rows * L->I);
+    /* Length bucketing: blocks of sequences of similar length (longest first), so that a block
+     * stops soon after its own sequences do instead of running to the longest in the group. */
+    int* order = (int*)malloc(sizeof(int) * (size_t)Bg);
+    for (int i = 0; i < Bg; ++i) {
+        int j = i, b = g * Bg + i;
+        for (; L->len && j > 0 && L->len[order[j - 1]] < L->len[b]; --j) order[j] = order[j - 1];
+        order[j] = b;
+    }
+    for (int s = 0; s < Bg; s += rows) {
+        const int nb = MIN(rows, Bg - s);
+        const int* idx = order + s;
+        switch (c->kind) {
+        case 0: NAME(gru_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->out, c->gates, c->aux); break;
+        case 1: NAME(gru_backward_block)(L, xl, g, idx, nb, c->dout, c->x, c->h0, c->out_c, c->gates_c, c->aux_c,
+                                         c->dx, c->dgi, c->dh0); break;
+        case 2: NAME(lstm_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->c0, c->out, c->aux, c->gates); break;
+        default: NAME(lstm_backward_block)(L, xl, g, idx, nb, c->dout, c->x, c->h0, c->c0, c->out_c, c->aux_c,
+                                           c->gates_c, c->dx, c->dgi, c->dh0, c->dc0);
+        }
+    }
+    free(order);
+    free(xl);
+}
+
+void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
+                       const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
+                       REAL* out, REAL* gates, REAL* ghn, const int* len, int threads) {
+    if (hidden != H) abort();
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len}, .kind = 0,
+                           .x = x, .h0 = h0, .out = out, .gates = gates, .aux = ghn};
+    NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
+    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(layer_free)(&c.L);
+}
+
+/* dx (T, B, I) needs I == H (else pass NULL and use dgi); dgi (T, B, G) optional. */
+void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
+                        const REAL* h0, const REAL* w_ih, const REAL* w_hh, const REAL* out,
+                        const REAL* gates, const REAL* ghn, const int* len, REAL* dx, REAL* dgi,
+                        REAL* dh0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh, int threads) {
+    if (hidden != H || (dx && I != H)) abort();
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len}, .kind = 1,
+                           .x = x, .h0 = h0, .dout = dout, .out_c = out, .gates_c = gates, .aux_c = ghn,
+                           .dx = dx, .dgi = dgi, .dh0 = dh0};
+    NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
+    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(layer_gradients_out)(&c.L, dw_ih, dw_hh, db_ih, db_hh);
+    NAME(layer_free)(&c.L);
 }
 
 void NAME(lstm_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
                         const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
-                        const REAL* c0, REAL* out, REAL* cell, REAL* gates, const int* len) {
+                        const REAL* c0, REAL* out, REAL* cell, REAL* gates, const int* len, int threads) {
     if (hidden != H) abort();
-    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len};
-    NAME(layer_forward_weights)(&L, w_ih, b_ih, w_hh, b_hh);
-    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB4, NBH) * I);
-    for (int g = 0; g < L.K; ++g)
-        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NB4)
-            NAME(lstm_forward_block)(&L, g, b0, MIN(NB4, (g + 1) * Bg - b0), x, h0, c0, out, cell, gates);
-    NAME(layer_free)(&L);
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len}, .kind = 2,
+                           .x = x, .h0 = h0, .c0 = c0, .out = out, .gates = gates, .aux = cell};
+    NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
+    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(layer_free)(&c.L);
 }
 
 /* As gru_backward; both bias gradients are the same for an LSTM. */
@@ -492,18 +523,16 @@ void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* do
                          const REAL* h0, const REAL* c0, const REAL* w_ih, const REAL* w_hh,
                          const REAL* out, const REAL* cell, const REAL* gates, const int* len, REAL* dx,
                          REAL* dgi, REAL* dh0, REAL* dc0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih,
-                         REAL* db_hh) {
+                         REAL* db_hh, int threads) {
     if (hidden != H || (dx && I != H)) abort();
-    struct NAME(layer) L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len};
-    NAME(layer_backward_buffers)(&L, w_ih, w_hh, dx != NULL);
-    L.xl = scratch(sizeof(REAL) * (size_t)MAX(NB4, NBH) * I);
-    for (int g = 0; g < L.K; ++g)
-        for (int b0 = g * Bg; b0 < (g + 1) * Bg; b0 += NBH)
-            NAME(lstm_backward_block)(&L, g, b0, MIN(NBH, (g + 1) * Bg - b0), dout, x, h0, c0, out, cell,
-                                      gates, dx, dgi, dh0, dc0);
-    memcpy(L.dbhh, L.dbih, sizeof(REAL) * (size_t)L.K * GP4);
-    NAME(layer_gradients_out)(&L, dw_ih, dw_hh, db_ih, db_hh);
-    NAME(layer_free)(&L);
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len}, .kind = 3,
+                           .x = x, .h0 = h0, .c0 = c0, .dout = dout, .out_c = out, .gates_c = gates,
+                           .aux_c = cell, .dx = dx, .dgi = dgi, .dh0 = dh0, .dc0 = dc0};
+    NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
+    run_groups(c.L.K, threads, NAME(run_group), &c);
+    memcpy(c.L.dbhh, c.L.dbih, sizeof(REAL) * (size_t)c.L.K * GP4);
+    NAME(layer_gradients_out)(&c.L, dw_ih, dw_hh, db_ih, db_hh);
+    NAME(layer_free)(&c.L);
 }
 
 #undef V
