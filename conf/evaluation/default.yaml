@@ -6,7 +6,7 @@ classifier:            # the paper's: BiLSTM 64 units, two fully connected layer
   batch_size: 32
   epochs: 20           # not given by the paper
   folds: 5             # paper: 5-fold cross-validation
-  impl: stock          # stock | fused | auto; at 64 units the stock (oneDNN) LSTM is faster here
+  impl: auto           # auto (fused CPU kernels, cuDNN on GPU) | fused | stock: same mathematics
 scores:                # TimeGAN's discriminative and predictive scores, 1-D variants
   repeats: 5
   units: 8
