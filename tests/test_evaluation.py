@@ -122,3 +122,13 @@ def test_discriminative_score_near_zero_for_same_and_half_for_different_distribu
     assert scores["discriminative"]["W1-NC"][0] < 0.15
     assert scores["discriminative"]["W2-C"][0] > 0.4
     assert scores["predictive"]["W1-NC"][0] < scores["predictive"]["W2-C"][0]
+
+
+def test_pool_predictions_do_not_depend_on_the_memory_bound_chunking():
+    torch.manual_seed(0)
+    bank = BankClassifier(3, 2, units=8, fc_units=8)
+    rng = np.random.default_rng(0)
+    x, lengths = rng.random((23, 17)).astype(np.float32), rng.integers(2, 18, 23)
+    whole = bank.predict_pool(x, lengths)
+    small = bank.predict_pool(x, lengths, row_steps=3 * 17 * 2)  # two sequences per chunk
+    assert whole.shape == (3, 23, 2) and np.allclose(whole, small, atol=1e-6)

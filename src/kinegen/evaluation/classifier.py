@@ -61,10 +61,16 @@ class BankClassifier(L.LightningModule):
         return torch.optim.Adam(self.parameters(), lr=self.hparams.lr, fused=True)
 
     @torch.no_grad()
-    def predict_pool(self, x: np.ndarray, lengths: np.ndarray, chunk: int = 256) -> np.ndarray:
-        """Class probabilities of every model on every pool sequence: (K, N, classes)."""
+    def predict_pool(self, x: np.ndarray, lengths: np.ndarray, chunk: int = 256,
+                     row_steps: int = 1 << 18) -> np.ndarray:
+        """Class probabilities of every model on every pool sequence: (K, N, classes).
+
+        Chunks hold at most `row_steps` model x sequence x step rows: every model's states of a
+        chunk exist at once (60 models x 256 sequences x 133 steps of 64 units would be 0.5 GB each).
+        """
         self.eval()
         K, out = self.hparams.models, []
+        chunk = max(1, min(chunk, row_steps // (K * max(1, x.shape[1]))))
         for start in range(0, len(x), chunk):
             lx = torch.as_tensor(lengths[start:start + chunk])
             xs = torch.as_tensor(x[start:start + chunk, : int(lx.max())], dtype=torch.float32)
