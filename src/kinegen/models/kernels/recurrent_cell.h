@@ -213,6 +213,41 @@ static inline int NAME(any_live)(const int* len, int t, const int* idx, int nb) 
     return 0;
 }
 
+/* A step where all of a block's sequences have ended: zero input gradients for its rows. */
+static inline void NAME(clear_step)(const struct NAME(layer)* L, int ng, int t, const int* idx, int nb, REAL* dx,
+                                    REAL* dgi) {
+    for (int bb = 0; bb < nb; ++bb) {
+        const size_t o = (size_t)t * L->B + idx[bb];
+        if (dx) memset(dx + o * L->I, 0, sizeof(REAL) * L->I);
+        if (dgi) memset(dgi + o * ng * H, 0, sizeof(REAL) * ng * H);
+    }
+}
+
+/* What one backward step leaves besides the state gradient, for the block's NBH rows: dx (via
+ * w_ih, when wanted), dgi (when wanted), dW_hh, dW_ih and the bias gradients (dbh: NULL when it
+ * equals dbi, as for an LSTM). di / dh: the gate gradients at the input / at W_hh h. */
+ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xl, int ng, int t, const int* idx, int nb,
+                                 const REAL* x, const REAL* hp, const REAL* di, const REAL* dh,
+                                 const REAL* wih, REAL* dx, REAL* dgi, REAL* dwih, REAL* dwhh, REAL* dbi,
+                                 REAL* dbh) {
+    const int B = L->B, I = L->I, G = ng * H, GP = ng * HP, NV = ng * NVH;
+    if (dx) {
+        REAL ALIGNED dxl[NBH * HP];
+        memset(dxl, 0, sizeof dxl);
+        NAME(rows_w)(ng, di, wih, dxl);
+        for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
+    }
+    if (dgi)
+        for (int bb = 0; bb < nb; ++bb) NAME(join)(ng, di + bb * GP, dgi + ((size_t)t * B + idx[bb]) * G);
+    NAME(acc_outer)(NV, H, hp, HP, dh, dwhh);
+    NAME(acc_outer)(NV, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, di, dwih);
+    UNROLL for (int bb = 0; bb < NBH; ++bb)
+        for (int v = 0; v < NV; ++v) {
+            STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(di + bb * GP + v * VL));
+            if (dbh) STORE(dbh + v * VL, LOAD(dbh + v * VL) + LOAD(dh + bb * GP + v * VL));
+        }
+}
+
 #define GP3 (3 * HP)
 #define NV3 (3 * NVH)
 #define NJ3 TILE(NV3)
@@ -277,15 +312,11 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
     REAL *dwih = L->dwih_t + (size_t)g * I * GP3, *dwhh = L->dwhh_t + (size_t)g * H * GP3;
     REAL *dbi = L->dbih + (size_t)g * GP3, *dbh = L->dbhh + (size_t)g * GP3;
     REAL ALIGNED dn[NBH * HP], ALIGNED di[NBH * GP3], ALIGNED dh[NBH * GP3], ALIGNED hp[NBH * HP];
-    REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP], ALIGNED dxl[NBH * HP];
+    REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP];
     memset(dn, 0, sizeof dn); memset(sl, 0, sizeof sl); memset(an, 0, sizeof an); memset(dy, 0, sizeof dy);
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
-            for (int bb = 0; bb < nb; ++bb) {
-                const size_t o = (size_t)t * B + idx[bb];
-                if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
-                if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
-            }
+            NAME(clear_step)(L, 3, t, idx, nb, dx, dgi);
             continue;
         }
         memset(di, 0, sizeof di); memset(dh, 0, sizeof dh); memset(hp, 0, sizeof hp);
@@ -314,20 +345,7 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
         }
         NAME(rows_w)(3, dh, whh, dz);
         memcpy(dn, dz, sizeof dn);
-        if (dx) {
-            memset(dxl, 0, sizeof dxl);
-            NAME(rows_w)(3, di, wih, dxl);
-            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
-        }
-        if (dgi)
-            for (int bb = 0; bb < nb; ++bb) NAME(join)(3, di + bb * GP3, dgi + ((size_t)t * B + idx[bb]) * G);
-        NAME(acc_outer)(NV3, H, hp, HP, dh, dwhh);
-        NAME(acc_outer)(NV3, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, di, dwih);
-        UNROLL for (int bb = 0; bb < NBH; ++bb)
-            for (int v = 0; v < NV3; ++v) {
-                STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(di + bb * GP3 + v * VL));
-                STORE(dbh + v * VL, LOAD(dbh + v * VL) + LOAD(dh + bb * GP3 + v * VL));
-            }
+        NAME(step_gradients)(L, xl, 3, t, idx, nb, x, hp, di, dh, wih, dx, dgi, dwih, dwhh, dbi, dbh);
     }
     for (int bb = 0; bb < nb; ++bb) memcpy(dh0 + (size_t)(idx[bb]) * H, dn + bb * HP, sizeof(REAL) * H);
 }
@@ -386,16 +404,12 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
     REAL *dwih = L->dwih_t + (size_t)g * I * GP4, *dwhh = L->dwhh_t + (size_t)g * H * GP4;
     REAL* dbi = L->dbih + (size_t)g * GP4;
     REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP], ALIGNED d[NBH * GP4], ALIGNED hp[NBH * HP];
-    REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP], ALIGNED dxl[NBH * HP];
+    REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP];
     memset(dhn, 0, sizeof dhn); memset(dcn, 0, sizeof dcn); memset(sl, 0, sizeof sl);
     memset(c, 0, sizeof c); memset(cp, 0, sizeof cp); memset(dy, 0, sizeof dy);
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
-            for (int bb = 0; bb < nb; ++bb) {
-                const size_t o = (size_t)t * B + idx[bb];
-                if (dx) memset(dx + o * I, 0, sizeof(REAL) * I);
-                if (dgi) memset(dgi + o * G, 0, sizeof(REAL) * G);
-            }
+            NAME(clear_step)(L, 4, t, idx, nb, dx, dgi);
             continue;
         }
         memset(d, 0, sizeof d); memset(hp, 0, sizeof hp);
@@ -426,17 +440,7 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
         }
         NAME(rows_w)(4, d, whh, dh);
         memcpy(dhn, dh, sizeof dhn);
-        if (dx) {
-            memset(dxl, 0, sizeof dxl);
-            NAME(rows_w)(4, d, wih, dxl);
-            for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
-        }
-        if (dgi)
-            for (int bb = 0; bb < nb; ++bb) NAME(join)(4, d + bb * GP4, dgi + ((size_t)t * B + idx[bb]) * G);
-        NAME(acc_outer)(NV4, H, hp, HP, d, dwhh);
-        NAME(acc_outer)(NV4, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, d, dwih);
-        UNROLL for (int bb = 0; bb < NBH; ++bb)
-            for (int v = 0; v < NV4; ++v) STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(d + bb * GP4 + v * VL));
+        NAME(step_gradients)(L, xl, 4, t, idx, nb, x, hp, d, d, wih, dx, dgi, dwih, dwhh, dbi, NULL);
     }
     for (int bb = 0; bb < nb; ++bb) {
         memcpy(dh0 + (size_t)(idx[bb]) * H, dhn + bb * HP, sizeof(REAL) * H);
