@@ -313,15 +313,16 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
     REAL *dbi = L->dbih + (size_t)g * GP3, *dbh = L->dbhh + (size_t)g * GP3;
     REAL ALIGNED dn[NBH * HP], ALIGNED di[NBH * GP3], ALIGNED dh[NBH * GP3], ALIGNED hp[NBH * HP];
     REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP];
+    REAL ALIGNED dz[NBH * HP];
+    /* Zeroed once: live rows overwrite every lane of di, dh and dz each step (padding lanes with
+     * zeros) and the first H of hp; a row that has ended stays ended, so its rows stay zero. */
     memset(dn, 0, sizeof dn); memset(sl, 0, sizeof sl); memset(an, 0, sizeof an); memset(dy, 0, sizeof dy);
+    memset(di, 0, sizeof di); memset(dh, 0, sizeof dh); memset(hp, 0, sizeof hp); memset(dz, 0, sizeof dz);
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
             NAME(clear_step)(L, 3, t, idx, nb, dx, dgi);
             continue;
         }
-        memset(di, 0, sizeof di); memset(dh, 0, sizeof dh); memset(hp, 0, sizeof hp);
-        REAL ALIGNED dz[NBH * HP];
-        memset(dz, 0, sizeof dz);
         for (int bb = 0; bb < nb; ++bb) {
             const int b = idx[bb];
             const size_t o = (size_t)t * B + b;
@@ -405,14 +406,15 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
     REAL* dbi = L->dbih + (size_t)g * GP4;
     REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP], ALIGNED d[NBH * GP4], ALIGNED hp[NBH * HP];
     REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP];
+    /* d and hp zeroed once, as in the GRU backward. */
     memset(dhn, 0, sizeof dhn); memset(dcn, 0, sizeof dcn); memset(sl, 0, sizeof sl);
+    memset(d, 0, sizeof d); memset(hp, 0, sizeof hp);
     memset(c, 0, sizeof c); memset(cp, 0, sizeof cp); memset(dy, 0, sizeof dy);
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
             NAME(clear_step)(L, 4, t, idx, nb, dx, dgi);
             continue;
         }
-        memset(d, 0, sizeof d); memset(hp, 0, sizeof hp);
         REAL ALIGNED dh[NBH * HP];
         memset(dh, 0, sizeof dh);
         for (int bb = 0; bb < nb; ++bb) {
