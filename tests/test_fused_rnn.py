@@ -122,3 +122,21 @@ def test_retaining_freed_memory_is_idempotent_on_glibc():
     if platform.libc_ver()[0] != "glibc":
         pytest.skip("mallopt is glibc's")
     assert retain_freed_memory() and retain_freed_memory()
+
+
+def test_a_failing_compiler_falls_back_to_the_stock_path(monkeypatch, tmp_path, caplog):
+    from kinegen.models import fused_rnn
+    monkeypatch.setenv("CC", "false")  # a "compiler" that always fails
+    monkeypatch.setenv("KINEGEN_CACHE", str(tmp_path))
+    fused_rnn.library.cache_clear()
+    try:
+        assert fused_rnn.library(28) is None and "building fused RNN kernels failed" in caplog.text
+        x = torch.rand(2, 5, 1)
+        assert not use_fused("auto", x)
+        with pytest.raises(RuntimeError, match="could not be built"):
+            use_fused("fused", x)
+        net = RecurrentNet(1, 28, 28, 2, impl="auto")
+        assert net(x).shape == (2, 5, 28)  # the stock modules ran
+    finally:
+        fused_rnn.library.cache_clear()
+    assert list(tmp_path.iterdir()) == []  # nothing half-built left behind
