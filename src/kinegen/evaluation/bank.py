@@ -77,7 +77,7 @@ class RecurrentBank(nn.Module):
         K, Bg, T, I = x.shape
         seq = x.permute(2, 0, 1, 3).reshape(T, K * Bg, I)
         flat = lengths.reshape(-1).to(torch.long)
-        fused = use_fused(self.impl, x)
+        fused = use_fused(self.impl, x, self.units)
         last = (flat - 1).clamp_min(0)
         pick = lambda states: states[last, torch.arange(K * Bg, device=x.device)]
         feats = [pick(self._direction(seq, flat, 0, fused))]
@@ -91,7 +91,7 @@ class RecurrentBank(nn.Module):
             x = x.unsqueeze(-1)
         K, Bg, T, I = x.shape
         seq = x.permute(2, 0, 1, 3).reshape(T, K * Bg, I)
-        states = self._direction(seq, lengths.reshape(-1).to(torch.long), 0, use_fused(self.impl, x))
+        states = self._direction(seq, lengths.reshape(-1).to(torch.long), 0, use_fused(self.impl, x, self.units))
         return states.view(T, K, Bg, -1).permute(1, 2, 0, 3)
 
 

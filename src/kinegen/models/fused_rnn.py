@@ -73,8 +73,8 @@ def library(hidden: int = 28) -> ctypes.CDLL | None:
     return ctypes.CDLL(str(target))
 
 
-def available() -> bool:
-    return library() is not None
+def available(hidden: int = 28) -> bool:
+    return library(hidden) is not None
 
 
 def _ptr(t: torch.Tensor | None) -> int | None:
@@ -253,12 +253,13 @@ def fused_forward(module: nn.RNNBase, x: torch.Tensor) -> torch.Tensor:
     return fused_time_major(module, x.transpose(0, 1)).transpose(0, 1)
 
 
-def use_fused(impl: str, x: torch.Tensor) -> bool:
-    """`impl`: stock | fused | auto (fused on CPU when the kernels build, stock/cuDNN on GPU)."""
+def use_fused(impl: str, x: torch.Tensor, hidden: int = 28) -> bool:
+    """`impl`: stock | fused | auto (fused on CPU when the kernels for `hidden` build, else stock)."""
     if impl == "stock" or x.device.type != "cpu":
         return False
     if impl == "fused":
-        if not available():
-            raise RuntimeError("model.rnn_impl=fused but the fused kernels could not be built (see log)")
+        if not available(hidden):
+            raise RuntimeError(f"rnn impl=fused but the fused kernels for hidden size {hidden} could not be built "
+                               "(see log)")
         return True
-    return available()
+    return available(hidden)

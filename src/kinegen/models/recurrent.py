@@ -31,7 +31,7 @@ class RecurrentNet(nn.Module):
         self.sigmoid, self.impl = sigmoid, impl
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        if use_fused(self.impl, x):
+        if use_fused(self.impl, x, self.rnn.hidden_size):
             # Time-major inside, a transposed view outside: nets fed by nets then copy nothing.
             out = self.head(fused_time_major(self.rnn, x.transpose(0, 1))).transpose(0, 1)
         else:

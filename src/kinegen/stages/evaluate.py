@@ -28,8 +28,8 @@ from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.evaluation.seeds import load_and_combine
-from kinegen.plots import save_figure
 from kinegen.models.allocator import retain_freed_memory
+from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
 from kinegen.stages.train import run_dir
 from kinegen.tracking.tracker import flatten

@@ -273,10 +273,8 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
             const REAL* xr = NAME(input_rows)(L, xl, x, t, idx, nb, NB3);
             NAME(rows_wt)(NV3, NJ3, NB3, I, xr, I, wih, bi, 0, gx);
             NAME(rows_wt)(NV3, NJ3, NB3, H, hl, HP, whh, bh, 0, gh);
-        }
-        /* All rows at once (padding and finished rows compute on harmless values): more
-         * independent work in flight than row by row. Gates overwrite gx. */
-        if (live)
+            /* Gates of all rows at once (padding and finished rows compute on harmless values);
+             * they overwrite gx. */
             UNROLL for (int bb = 0; bb < NB3; ++bb)
                 UNROLL for (int v = 0; v < NVH; ++v) {
                     REAL *ax = gx + bb * GP3 + v * VL, *h = hl + bb * HP + v * VL;
@@ -287,6 +285,7 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
                     STORE(ax, r); STORE(ax + HP, z); STORE(ax + 2 * HP, n);
                     STORE(h, ((REAL)1 - z) * n + z * LOAD(h));
                 }
+        }
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + idx[bb];
             if (!live || done(L->len, t, idx[bb])) {
