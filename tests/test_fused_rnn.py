@@ -45,6 +45,40 @@ def test_recurrent_net_paths_agree_and_share_parameters():
     assert set(net.state_dict()) == set(RecurrentNet(1, 28, 28, 3, impl="fused").state_dict())
 
 
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+@pytest.mark.parametrize("hidden,outputs,sigmoid", [(28, 28, True), (28, 1, False), (5, 3, True), (64, 40, False)])
+def test_read_out_head_matches_linear_and_sigmoid(dtype, hidden, outputs, sigmoid):
+    """LinearHead on time-major states = nn.Linear (+ sigmoid), outputs and all three gradients,
+    with the incoming gradient in a transposed (batch-first) layout as the nets' losses give it."""
+    from kinegen.models.fused_rnn import LinearHead
+    gen = torch.Generator().manual_seed(outputs)
+    T, B = 13, 7  # T * B = 91 rows: not a multiple of any block size
+    states = torch.randn(T, B, hidden, dtype=dtype, generator=gen).requires_grad_()
+    linear = nn.Linear(hidden, outputs).to(dtype)
+    g = torch.randn(B, T, outputs, dtype=dtype, generator=gen).transpose(0, 1)  # non-contiguous
+    ref = linear(states)
+    ref = torch.sigmoid(ref) if sigmoid else ref
+    out = LinearHead.apply(states, linear.weight, linear.bias, sigmoid)
+    assert _rel(out, ref) <= TOL[dtype]
+    params = [states, linear.weight, linear.bias]
+    for fused, stock in zip(torch.autograd.grad((out * g).sum(), params), torch.autograd.grad((ref * g).sum(), params)):
+        assert _rel(fused, stock) <= TOL[dtype]
+
+
+@pytest.mark.parametrize("sigmoid", [True, False])
+def test_recurrent_net_gradients_agree_between_paths(sigmoid):
+    torch.manual_seed(1)
+    net = RecurrentNet(2, 28, 3, 2, sigmoid=sigmoid, impl="stock").double()
+    x = torch.randn(4, 9, 2, dtype=torch.float64)
+    grads = {}
+    for impl in ("stock", "fused"):
+        net.impl = impl
+        y = net(x)
+        grads[impl] = [y, *torch.autograd.grad(y.square().sum(), list(net.parameters()))]
+    for fused, stock in zip(grads["fused"], grads["stock"]):
+        assert _rel(fused, stock) <= 1e-5
+
+
 def test_non_cpu_tensors_take_the_stock_path():
     assert use_fused("auto", torch.empty(1, 2, 3)) and not use_fused("auto", torch.empty(1, 2, 3, device="meta"))
     assert not use_fused("stock", torch.empty(1, 2, 3))

@@ -85,7 +85,9 @@ def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
     return None if lengths is None else lengths.to(torch.int32).contiguous()
 
 
-SIZES = 5  # every kernel starts with T, B, Bg, I, H; pointers follow, then the thread count
+# Each kernel's arguments: leading ints (sizes), pointers, trailing ints (the thread count).
+SIGNATURES = {"gru_forward": (5, 10, 1), "gru_backward": (5, 16, 1), "lstm_forward": (5, 11, 1),
+              "lstm_backward": (5, 18, 1), "head_forward": (4, 4, 0), "head_backward": (7, 7, 0)}
 PARALLEL_WORK = 1 << 20  # T * B * H below which one thread is faster (thread start-up, measured)
 
 
@@ -103,9 +105,9 @@ def _kernel(name: str, dtype: torch.dtype, hidden: int):
     if lib is None:
         raise RuntimeError(f"the fused RNN kernels for hidden size {hidden} could not be built (see log)")
     fn = getattr(lib, f"{name}_{suffix}")
-    pointers = {"gru_forward": 10, "gru_backward": 16, "lstm_forward": 11, "lstm_backward": 18}[name]
+    sizes, pointers, trailing = SIGNATURES[name]
     # Declared argument types: ctypes converts plain ints/None itself, no wrapper objects per call.
-    fn.argtypes = [ctypes.c_int] * SIZES + [ctypes.c_void_p] * pointers + [ctypes.c_int]  # ..., threads
+    fn.argtypes = [ctypes.c_int] * sizes + [ctypes.c_void_p] * pointers + [ctypes.c_int] * trailing
     fn.restype = None
     return fn
 
@@ -225,6 +227,39 @@ class LSTMLayer(torch.autograd.Function):
                                              _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
                                              _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
         return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
+
+
+class LinearHead(torch.autograd.Function):
+    """A per-step read-out act(states @ weight.T + bias) of time-major states (T, B, H) in one call.
+
+    act is the logistic sigmoid when `sigmoid`, else the identity: nn.Linear (+ torch.sigmoid) on
+    every step. Why: on the nets' small states, the stock ops (addmm, sigmoid, a layout copy and
+    four ops in the backward) cost more than the arithmetic; one kernel per direction does it.
+    """
+
+    @staticmethod
+    def forward(ctx, states, weight, bias, sigmoid: bool):
+        T, B, H = states.shape
+        states, weight, bias = _weights(states, weight, bias)
+        y = states.new_empty(T, B, weight.shape[0])
+        _kernel("head_forward", states.dtype, H)(T * B, weight.shape[0], H, int(sigmoid), _ptr(states),
+                                                 _ptr(weight), _ptr(bias), _ptr(y))
+        ctx.sigmoid = sigmoid
+        ctx.save_for_backward(states, weight, y)
+        return y
+
+    @staticmethod
+    def backward(ctx, dy):
+        states, weight, y = ctx.saved_tensors
+        T, B, H = states.shape
+        if dy.stride(-1) != 1:
+            dy = dy.contiguous()
+        dstates = torch.empty_like(states) if ctx.needs_input_grad[0] else None
+        dw, db = torch.empty_like(weight), weight.new_empty(weight.shape[0])
+        _kernel("head_backward", states.dtype, H)(T, B, weight.shape[0], H, int(ctx.sigmoid), dy.stride(0),
+                                                  dy.stride(1), _ptr(dy), _ptr(states), _ptr(weight), _ptr(y),
+                                                  _ptr(dstates), _ptr(dw), _ptr(db))
+        return dstates, dw, db, None
 
 
 def _layer_params(module: nn.RNNBase, layer: int) -> list[torch.Tensor]:

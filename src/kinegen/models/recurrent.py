@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from kinegen.models.fused_rnn import fused_time_major, use_fused
+from kinegen.models.fused_rnn import LinearHead, fused_time_major, use_fused
 
 CELLS = {"gru": nn.GRU, "lstm": nn.LSTM}
 IMPLS = ("auto", "fused", "stock")
@@ -33,7 +33,7 @@ class RecurrentNet(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if use_fused(self.impl, x, self.rnn.hidden_size):
             # Time-major inside, a transposed view outside: nets fed by nets then copy nothing.
-            out = self.head(fused_time_major(self.rnn, x.transpose(0, 1))).transpose(0, 1)
-        else:
-            out = self.head(self.rnn(x)[0])
+            states = fused_time_major(self.rnn, x.transpose(0, 1))
+            return LinearHead.apply(states, self.head.weight, self.head.bias, self.sigmoid).transpose(0, 1)
+        out = self.head(self.rnn(x)[0])
         return torch.sigmoid(out) if self.sigmoid else out

@@ -65,19 +65,20 @@ ALWAYS void NAME(rows_wt)(int nv, int nj, int nb, int kdim, const REAL* restrict
     }
 }
 
-/* out[bb, :HP] += sum over gates and units u < H of in[bb, gate*HP + u] * w[gate*H + u, :HP],
- * for NBH rows: the gradient through a weight matrix w (G, HP) back to its input. */
-ALWAYS void NAME(rows_w)(int ng, const REAL* restrict in, const REAL* restrict w, REAL* restrict out) {
+/* out[bb, :HP] += sum over gates and k < kdim of in[bb * ld + gate * HP + k] * w[gate * kdim + k, :HP],
+ * for NBH rows: the gradient through a weight matrix w (ng * kdim, HP) back to its input. */
+ALWAYS void NAME(rows_w)(int ng, int kdim, int ld, const REAL* restrict in, const REAL* restrict w,
+                         REAL* restrict out) {
     V acc[NBH][NVH];
     UNROLL for (int bb = 0; bb < NBH; ++bb)
         UNROLL for (int v = 0; v < NVH; ++v) acc[bb][v] = LOAD(out + bb * HP + v * VL);
     for (int gate = 0; gate < ng; ++gate)
-        for (int u = 0; u < H; ++u) {
-            const REAL* wj = w + (size_t)(gate * H + u) * HP;
+        for (int u = 0; u < kdim; ++u) {
+            const REAL* wj = w + (size_t)(gate * kdim + u) * HP;
             V wv[NVH];
             UNROLL for (int v = 0; v < NVH; ++v) wv[v] = LOAD(wj + v * VL);
             UNROLL for (int bb = 0; bb < NBH; ++bb) {
-                const REAL s = in[bb * ng * HP + gate * HP + u];
+                const REAL s = in[bb * ld + gate * HP + u];
                 UNROLL for (int v = 0; v < NVH; ++v) acc[bb][v] += s * wv[v];
             }
         }
@@ -234,7 +235,7 @@ ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xl, int ng, 
     if (dx) {
         REAL ALIGNED dxl[NBH * HP];
         memset(dxl, 0, sizeof dxl);
-        NAME(rows_w)(ng, di, wih, dxl);
+        NAME(rows_w)(ng, H, ng * HP, di, wih, dxl);
         for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
     }
     if (dgi)
@@ -343,7 +344,7 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
                 STORE(dz + bb * HP + q, dhk * z);
             }
         }
-        NAME(rows_w)(3, dh, whh, dz);
+        NAME(rows_w)(3, H, GP3, dh, whh, dz);
         memcpy(dn, dz, sizeof dn);
         NAME(step_gradients)(L, xl, 3, t, idx, nb, x, hp, di, dh, wih, dx, dgi, dwih, dwhh, dbi, dbh);
     }
@@ -439,7 +440,7 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
                 STORE(dcn + bb * HP + q, dc * f);
             }
         }
-        NAME(rows_w)(4, d, whh, dh);
+        NAME(rows_w)(4, H, GP4, d, whh, dh);
         memcpy(dhn, dh, sizeof dhn);
         NAME(step_gradients)(L, xl, 4, t, idx, nb, x, hp, d, d, wih, dx, dgi, dwih, dwhh, dbi, NULL);
     }
@@ -538,6 +539,84 @@ void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* do
     memcpy(c.L.dbhh, c.L.dbih, sizeof(REAL) * (size_t)c.L.K * GP4);
     NAME(layer_gradients_out)(&c.L, dw_ih, dw_hh, db_ih, db_hh);
     NAME(layer_free)(&c.L);
+}
+
+/* ---- Per-step read-out: y = act(W h + b) on every state row (the nets' Linear + sigmoid) ------
+ * Rows are independent, so they go in blocks of NBH through the same register-tiled products as
+ * the layers; O outputs are padded to nv vectors inside the kernel only. */
+ALWAYS void NAME(head_block)(int nv, const REAL* rows, const REAL* wt, const REAL* bp, REAL* yl) {
+    /* Constant tile sizes for the two common widths (O = 1, O <= HP), so the tiles are registers. */
+    if (nv == 1) NAME(rows_wt)(1, 1, NBH, H, rows, H, wt, bp, 0, yl);
+    else if (nv == NVH) NAME(rows_wt)(NVH, TILE(NVH), NBH, H, rows, H, wt, bp, 0, yl);
+    else NAME(rows_wt)(nv, TILE(nv), NBH, H, rows, H, wt, bp, 0, yl);
+}
+
+/* h (N, H) states, w (O, H), b (O) -> y (N, O); act = sigmoid when `sigmoid`, else identity. */
+void NAME(head_forward)(int N, int O, int hidden, int sigmoid, const REAL* h, const REAL* w, const REAL* b,
+                        REAL* y) {
+    if (hidden != H) abort();
+    const int nv = CEIL(O, VL), op = nv * VL;
+    REAL *wt = scratch(sizeof(REAL) * (size_t)H * op), *bp = scratch(sizeof(REAL) * op);
+    REAL *hl = scratch(sizeof(REAL) * NBH * H), *yl = scratch(sizeof(REAL) * NBH * op);
+    for (int o = 0; o < O; ++o) {
+        bp[o] = b[o];
+        for (int k = 0; k < H; ++k) wt[(size_t)k * op + o] = w[(size_t)o * H + k];
+    }
+    for (int n0 = 0; n0 < N; n0 += NBH) {
+        const int nb = MIN(NBH, N - n0);
+        const REAL* rows = h + (size_t)n0 * H;
+        if (nb < NBH) { /* the last, partial block: zero rows past N */
+            memcpy(hl, rows, sizeof(REAL) * (size_t)nb * H);
+            rows = hl;
+        }
+        NAME(head_block)(nv, rows, wt, bp, yl);
+        for (int bb = 0; bb < nb; ++bb) {
+            REAL* yr = yl + bb * op;
+            if (sigmoid)
+                for (int v = 0; v < nv; ++v) STORE(yr + v * VL, NAME(vsigmoid)(LOAD(yr + v * VL)));
+            memcpy(y + (size_t)(n0 + bb) * O, yr, sizeof(REAL) * O);
+        }
+    }
+    free(wt); free(bp); free(hl); free(yl);
+}
+
+/* Gradients of head_forward: dy (T, B, O) with row strides st, sb (elements; outputs contiguous),
+ * h (T*B, H), y (T*B, O) as forward returned -> dh (T*B, H) (skipped when NULL), dw (O, H), db (O). */
+void NAME(head_backward)(int T, int B, int O, int hidden, int sigmoid, int st, int sb, const REAL* dy,
+                         const REAL* h, const REAL* w, const REAL* y, REAL* dh, REAL* dw, REAL* db) {
+    if (hidden != H) abort();
+    const int N = T * B, nv = CEIL(O, VL), op = nv * VL;
+    REAL *wp = scratch(sizeof(REAL) * (size_t)O * HP), *dwp = scratch(sizeof(REAL) * (size_t)O * HP);
+    REAL *dbp = scratch(sizeof(REAL) * op), *dz = scratch(sizeof(REAL) * NBH * op);
+    REAL *hl = scratch(sizeof(REAL) * NBH * HP), *dhl = scratch(sizeof(REAL) * NBH * HP);
+    for (int o = 0; o < O; ++o) memcpy(wp + (size_t)o * HP, w + (size_t)o * H, sizeof(REAL) * H);
+    for (int n0 = 0; n0 < N; n0 += NBH) {
+        const int nb = MIN(NBH, N - n0);
+        for (int bb = 0; bb < nb; ++bb) {
+            const int n = n0 + bb;
+            const REAL *g = dy + (size_t)(n / B) * st + (size_t)(n % B) * sb, *yr = y + (size_t)n * O;
+            REAL* d = dz + bb * op;
+            for (int o = 0; o < O; ++o) d[o] = sigmoid ? g[o] * yr[o] * ((REAL)1 - yr[o]) : g[o];
+            memcpy(hl + bb * HP, h + (size_t)n * H, sizeof(REAL) * H);
+        }
+        if (nb < NBH) { /* the last, partial block: rows past N contribute nothing */
+            memset(dz + nb * op, 0, sizeof(REAL) * (NBH - nb) * op);
+            memset(hl + nb * HP, 0, sizeof(REAL) * (NBH - nb) * HP);
+        }
+        if (dh) {
+            memset(dhl, 0, sizeof(REAL) * NBH * HP);
+            NAME(rows_w)(1, O, op, dz, wp, dhl);
+            for (int bb = 0; bb < nb; ++bb) memcpy(dh + (size_t)(n0 + bb) * H, dhl + bb * HP, sizeof(REAL) * H);
+        }
+        NAME(acc_outer)(NVH, O, dz, op, hl, dwp);
+        UNROLL for (int bb = 0; bb < NBH; ++bb)
+            for (int v = 0; v < nv; ++v) STORE(dbp + v * VL, LOAD(dbp + v * VL) + LOAD(dz + bb * op + v * VL));
+    }
+    for (int o = 0; o < O; ++o) {
+        memcpy(dw + (size_t)o * H, dwp + (size_t)o * HP, sizeof(REAL) * H);
+        db[o] = dbp[o];
+    }
+    free(wp); free(dwp); free(dbp); free(dz); free(hl); free(dhl);
 }
 
 #undef V
