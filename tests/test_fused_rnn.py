@@ -149,6 +149,44 @@ def test_threaded_model_groups_give_the_same_bytes(monkeypatch, layer):
         assert torch.equal(a, b)
 
 
+@pytest.mark.parametrize("layer", ["gru", "lstm"])
+def test_streamed_calls_and_last_state_mode_match_small_calls(layer):
+    """A call whose saved arrays pass the kernels' streaming size (4 MB of gates) computes what
+    per-model calls below it compute, and last-state mode (only each sequence's last valid state
+    returned, its gradient injected in the kernel) equals picking those states from all outputs."""
+    from kinegen.models.fused_rnn import GRULayer, LSTMLayer
+    gen = torch.Generator().manual_seed(5)
+    K, Bg, T, H, I = 2, 64, 48, 64, 3
+    gates = (3 if layer == "gru" else 4) * H
+    assert T * K * Bg * gates * 4 >= 4 << 20 > T * Bg * gates * 4  # streamed together, not alone
+    x = torch.randn(T, K * Bg, I, generator=gen).requires_grad_()
+    weights = [w.mul(0.3).requires_grad_() for w in (torch.randn(K, gates, I, generator=gen),
+               torch.randn(K, gates, H, generator=gen), torch.randn(K, gates, generator=gen),
+               torch.randn(K, gates, generator=gen))]
+    lengths = torch.randint(1, T + 1, (K * Bg,), generator=gen)
+    g = torch.randn(K * Bg, H, generator=gen)
+
+    def run(xs, ws, lens, last):
+        zeros = xs.new_zeros(xs.shape[1], H)
+        if layer == "gru":
+            return GRULayer.apply(xs, zeros, *ws, lens, last)
+        return LSTMLayer.apply(xs, zeros, zeros, *ws, lens, last)[0]
+
+    def picked(out, lens):
+        return out[lens - 1, torch.arange(out.shape[1])]
+
+    def grads(states):
+        return [states, *torch.autograd.grad((states * g).sum(), [x, *weights])]
+
+    streamed_last = grads(run(x, weights, lengths, True))
+    streamed_all = grads(picked(run(x, weights, lengths, False), lengths))
+    rows = [slice(k * Bg, (k + 1) * Bg) for k in range(K)]
+    small = grads(torch.cat([picked(run(x[:, r], [w[k:k + 1] for w in weights], lengths[r], False), lengths[r])
+                             for k, r in enumerate(rows)]))
+    for a, b, c in zip(streamed_last, streamed_all, small):
+        assert _rel(a, c) <= 1e-5 and _rel(b, c) <= 1e-5
+
+
 def test_retaining_freed_memory_is_idempotent_on_glibc():
     import platform
 

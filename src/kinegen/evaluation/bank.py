@@ -55,20 +55,22 @@ class RecurrentBank(nn.Module):
     def _params(self, d: int) -> list[torch.Tensor]:
         return [getattr(self, f"{n}_{d}") for n in ("w_ih", "w_hh", "b_ih", "b_hh")]
 
-    def _direction(self, seq: torch.Tensor, lengths: torch.Tensor, d: int, fused: bool) -> torch.Tensor:
-        """All states (T, K*Bg, units) of direction d."""
+    def _direction(self, seq: torch.Tensor, lengths: torch.Tensor, d: int, fused: bool,
+                   last: bool = False) -> torch.Tensor:
+        """All states (T, K*Bg, units) of direction d, or with `last` each sequence's last valid one."""
         params = self._params(d)
         if fused:
             zeros = seq.new_zeros(seq.shape[1], self.units)
             if self.cell == "lstm":
-                return LSTMLayer.apply(seq, zeros, zeros, *params, lengths)[0]
-            return GRULayer.apply(seq, zeros, *params, lengths)
+                return LSTMLayer.apply(seq, zeros, zeros, *params, lengths, last)[0]
+            return GRULayer.apply(seq, zeros, *params, lengths, last)
         bg = seq.shape[1] // self.models
         outs = []
         for k in range(self.models):
             weights = dict(zip(("weight_ih_l0", "weight_hh_l0", "bias_ih_l0", "bias_hh_l0"), (p[k] for p in params)))
             outs.append(functional_call(self._template[0], weights, (seq[:, k * bg:(k + 1) * bg],))[0])
-        return torch.cat(outs, dim=1)
+        states = torch.cat(outs, dim=1)
+        return states[(lengths - 1).clamp_min(0), torch.arange(seq.shape[1], device=seq.device)] if last else states
 
     def forward(self, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
         """x: (K, Bg, T[, I]), lengths: (K, Bg) -> last valid states (K, Bg, directions*units)."""
@@ -78,11 +80,9 @@ class RecurrentBank(nn.Module):
         seq = x.permute(2, 0, 1, 3).reshape(T, K * Bg, I)
         flat = lengths.reshape(-1).to(torch.long)
         fused = use_fused(self.impl, x, self.units)
-        last = (flat - 1).clamp_min(0)
-        pick = lambda states: states[last, torch.arange(K * Bg, device=x.device)]
-        feats = [pick(self._direction(seq, flat, 0, fused))]
+        feats = [self._direction(seq, flat, 0, fused, last=True)]
         if self.directions == 2:
-            feats.append(pick(self._direction(reverse_within_lengths(seq, flat), flat, 1, fused)))
+            feats.append(self._direction(reverse_within_lengths(seq, flat), flat, 1, fused, last=True))
         return torch.cat(feats, dim=-1).view(K, Bg, -1)
 
     def all_states(self, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:

@@ -86,8 +86,8 @@ def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
 
 
 # Each kernel's arguments: leading ints (sizes), pointers, trailing ints (the thread count).
-SIGNATURES = {"gru_forward": (5, 10, 1), "gru_backward": (5, 16, 1), "lstm_forward": (5, 11, 1),
-              "lstm_backward": (5, 18, 1), "head_forward": (4, 4, 0), "head_backward": (7, 7, 0)}
+SIGNATURES = {"gru_forward": (5, 10, 1), "gru_backward": (5, 17, 1), "lstm_forward": (5, 11, 1),
+              "lstm_backward": (5, 19, 1), "head_forward": (4, 4, 0), "head_backward": (7, 7, 0)}
 PARALLEL_WORK = 1 << 20  # T * B * H below which one thread is faster (thread start-up, measured)
 
 
@@ -133,6 +133,14 @@ def _groups(w_hh: torch.Tensor) -> tuple[int, int, int]:
     return (w_hh.shape[0], *w_hh.shape[1:]) if w_hh.dim() == 3 else (1, *w_hh.shape)
 
 
+def _last_states(out: torch.Tensor, lengths: torch.Tensor | None) -> torch.Tensor:
+    """Each sequence's state at its last valid step (the last step without lengths)."""
+    if lengths is None:
+        return out[-1].clone()
+    rows = torch.arange(out.shape[1], device=out.device)
+    return out[(lengths.long() - 1).clamp_min(0), rows]
+
+
 def _input_grad(dgi: torch.Tensor | None, dx: torch.Tensor | None, w_ih: torch.Tensor, K: int, steps: int):
     """dx as the kernel computed it, or from the gate gradients dgi (one bmm)."""
     if dgi is None:
@@ -156,11 +164,12 @@ class GRULayer(torch.autograd.Function):
     x: (T, K*Bg, I) time-major, h0: (K*Bg, H); weights stacked per model: w_ih (K, 3H, I),
     w_hh (K, 3H, H), biases (K, 3H), or one model's own parameters (3H, I), (3H, H), (3H,) for
     K = 1 (no reshaping nodes in the graph). Returns all outputs (T, K*Bg, H). With `lengths` (K*Bg,),
-    steps past each length are skipped (zero outputs, no gradient).
+    steps past each length are skipped (zero outputs, no gradient). With `last`, returns only each
+    sequence's last valid state (K*Bg, H), and the backward needs no dense output gradient.
     """
 
     @staticmethod
-    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None):
+    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False):
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
         x, h0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, w_ih, w_hh, b_ih, b_hh)
@@ -172,7 +181,8 @@ class GRULayer(torch.autograd.Function):
                                            _ptr(b_hh), _ptr(h0), _ptr(out), _ptr(gates), _ptr(ghn),
                                            _ptr(lengths), _threads(K, T, B, H))
         ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
-        return out
+        ctx.last = last
+        return _last_states(out, lengths) if last else out
 
     @staticmethod
     def backward(ctx, dout):
@@ -183,22 +193,24 @@ class GRULayer(torch.autograd.Function):
         dx, dgi = _grad_buffers(ctx, x, w_ih, H)
         dh0, dw_ih, dw_hh = x.new_empty(B, H), torch.empty_like(w_ih), torch.empty_like(w_hh)
         db_ih, db_hh = x.new_empty(w_hh.shape[:-1]), x.new_empty(w_hh.shape[:-1])  # bias shapes
-        _kernel("gru_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(w_ih),
-                                            _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
+        dout, dlast = (None, dout) if ctx.last else (dout, None)
+        _kernel("gru_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(dlast), _ptr(x), _ptr(h0),
+                                            _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
                                             _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dw_ih), _ptr(dw_hh),
                                             _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
-        return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None, None
 
 
 class LSTMLayer(torch.autograd.Function):
     """One LSTM layer for K independent models at once (layouts as GRULayer, 4H gates).
 
-    Returns outputs (zero past each length) and cell states (T, K*Bg, H; unspecified past each
-    length); gradients flow through the outputs only.
+    Returns outputs (zero past each length; with `last`, each sequence's last valid state only, as
+    GRULayer) and cell states (T, K*Bg, H; unspecified past each length); gradients flow through
+    the outputs only.
     """
 
     @staticmethod
-    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None):
+    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False):
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
         x, h0, c0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, c0, w_ih, w_hh, b_ih, b_hh)
@@ -210,10 +222,14 @@ class LSTMLayer(torch.autograd.Function):
                                             _ptr(gates), _ptr(lengths), _threads(K, T, B, H))
         ctx.save_for_backward(x, h0, c0, w_ih, w_hh, out, cell, gates, lengths)
         ctx.mark_non_differentiable(cell)
-        return out, cell
+        ctx.set_materialize_grads(False)  # no (T, B, H) zeros built for the cell states' gradient
+        ctx.last = last
+        return (_last_states(out, lengths) if last else out), cell
 
     @staticmethod
     def backward(ctx, dout, _dcell):
+        if dout is None:  # the outputs were not used: no gradient for anything
+            return (None,) * 9
         x, h0, c0, w_ih, w_hh, out, cell, gates, lengths = ctx.saved_tensors
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
@@ -222,11 +238,12 @@ class LSTMLayer(torch.autograd.Function):
         dh0, dc0 = x.new_empty(B, H), x.new_empty(B, H)
         dw_ih, dw_hh = torch.empty_like(w_ih), torch.empty_like(w_hh)
         db_ih, db_hh = x.new_empty(w_hh.shape[:-1]), x.new_empty(w_hh.shape[:-1])  # bias shapes
-        _kernel("lstm_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(x), _ptr(h0), _ptr(c0),
-                                             _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
+        dout, dlast = (None, dout) if ctx.last else (dout, None)
+        _kernel("lstm_backward", x.dtype, H)(T, B, B // K, I, H, _ptr(dout), _ptr(dlast), _ptr(x), _ptr(h0),
+                                             _ptr(c0), _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
                                              _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
                                              _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
-        return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None, None
 
 
 class LinearHead(torch.autograd.Function):

@@ -39,6 +39,9 @@
 #else
 #define VBYTES 16
 #endif
+#if VBYTES == 64
+#include <immintrin.h> /* exp's rounding and scaling, non-temporal stores (VROUND, VSCALEF, VSTREAM) */
+#endif
 #define ALIGNED __attribute__((aligned(64)))
 #define ALWAYS static inline __attribute__((always_inline))
 #define UNROLL _Pragma("GCC unroll 32")
@@ -49,6 +52,7 @@
 #define TILE(nv) ((nv) % 6 == 0 ? 6 : (nv) % 4 == 0 ? 4 : (nv) % 5 == 0 ? 5 : (nv) % 3 == 0 ? 3 : (nv) % 2 == 0 ? 2 : 1)
 
 enum { H = HIDDEN };
+#define STREAM_BYTES ((size_t)4 << 20) /* beyond a core's L2 */
 
 /* Zeroed, 64-byte aligned scratch (padding lanes must start at zero). */
 static void* scratch(size_t bytes) {
@@ -94,6 +98,10 @@ static void run_groups(int groups, int threads, group_fn fn, const void* job) {
 #define EXP_MIN -87.0f
 #define POLY_DEGREE 6
 #define ROUND_MAGIC 12582912.0f
+#define VMIN(a, b) _mm512_min_ps((__m512)(a), (__m512)(b))
+#define VROUND(a) _mm512_roundscale_ps((__m512)(a), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)
+#define VSCALEF(a, b) _mm512_scalef_ps((__m512)(a), (__m512)(b))
+#define VSTREAM(p, v) _mm512_stream_ps((float*)(p), (__m512)(v))
 #include "recurrent_cell.h"
 #undef REAL
 #undef INT
@@ -104,6 +112,10 @@ static void run_groups(int groups, int threads, group_fn fn, const void* job) {
 #undef EXP_MIN
 #undef POLY_DEGREE
 #undef ROUND_MAGIC
+#undef VMIN
+#undef VROUND
+#undef VSCALEF
+#undef VSTREAM
 
 #define REAL double
 #define INT int64_t
@@ -114,4 +126,8 @@ static void run_groups(int groups, int threads, group_fn fn, const void* job) {
 #define EXP_MIN -707.0
 #define POLY_DEGREE 12
 #define ROUND_MAGIC 6755399441055744.0
+#define VMIN(a, b) _mm512_min_pd((__m512d)(a), (__m512d)(b))
+#define VROUND(a) _mm512_roundscale_pd((__m512d)(a), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC)
+#define VSCALEF(a, b) _mm512_scalef_pd((__m512d)(a), (__m512d)(b))
+#define VSTREAM(p, v) _mm512_stream_pd((double*)(p), (__m512d)(v))
 #include "recurrent_cell.h"

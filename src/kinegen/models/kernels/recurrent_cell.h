@@ -16,9 +16,29 @@ ALWAYS V NAME(splat)(REAL s) { return (V){0} + s; }
 ALWAYS V NAME(select)(VI mask, V a, V b) { return (V)((mask & (VI)a) | (~mask & (VI)b)); }
 
 /* exp(x): x = n ln2 + r with n = round(x log2e), exp(r) by its Taylor polynomial (|r| <= ln2/2;
- * degree 6 for float, 12 for double: at the type's rounding), times 2^n. n is rounded by adding
- * 1.5 * 2^mantissa, whose sum has unit spacing; its bits are read as an integer, which no
- * floating-point simplification (-ffast-math) can fold away. */
+ * degree 6 for float, 12 for double: at the type's rounding), times 2^n. With AVX-512, rounding
+ * and scaling by 2^n are one instruction each (vrndscale, vscalef: exact, and 0 for very
+ * negative x), so only the upper clamp is kept (sigmoid's reciprocal needs a finite sum).
+ * Elsewhere n is rounded by adding 1.5 * 2^mantissa, whose sum has unit spacing; its bits are
+ * read as an integer, which no floating-point simplification (-ffast-math) can fold away. */
+ALWAYS V NAME(vexp_poly)(V r) {
+    REAL coef = 1;
+    for (int k = 1; k <= POLY_DEGREE; ++k) coef /= k; /* 1/degree!, folded by the compiler */
+    V p = NAME(splat)(coef);
+    for (int k = POLY_DEGREE - 1; k >= 0; --k) {
+        coef *= (REAL)(k + 1);
+        p = p * r + coef;
+    }
+    return p;
+}
+#if VBYTES == 64
+ALWAYS V NAME(vexp)(V x) {
+    x = (V)VMIN(x, NAME(splat)(EXP_MAX));
+    const V n = (V)VROUND(x * (REAL)1.44269504088896340736);
+    const V r = x - n * (REAL)0.693145751953125 - n * (REAL)1.42860682030941723212e-6;
+    return (V)VSCALEF(NAME(vexp_poly)(r), n);
+}
+#else
 ALWAYS V NAME(vexp)(V x) {
     const V hi = NAME(splat)(EXP_MAX), lo = NAME(splat)(EXP_MIN), magic = NAME(splat)(ROUND_MAGIC);
     x = NAME(select)(x > hi, hi, x);
@@ -27,15 +47,9 @@ ALWAYS V NAME(vexp)(V x) {
     const VI n = shifted - (VI)magic;
     const V nf = __builtin_convertvector(n, V);
     const V r = x - nf * (REAL)0.693145751953125 - nf * (REAL)1.42860682030941723212e-6;
-    REAL coef = 1;
-    for (int k = 1; k <= POLY_DEGREE; ++k) coef /= k; /* 1/degree!, folded by the compiler */
-    V p = NAME(splat)(coef);
-    for (int k = POLY_DEGREE - 1; k >= 0; --k) {
-        coef *= (REAL)(k + 1);
-        p = p * r + coef;
-    }
-    return p * (V)((n + EXP_BIAS) << MANTISSA);
+    return NAME(vexp_poly)(r) * (V)((n + EXP_BIAS) << MANTISSA);
 }
+#endif
 ALWAYS V NAME(vsigmoid)(V x) { return (REAL)1 / ((REAL)1 + NAME(vexp)(-x)); }
 ALWAYS V NAME(vtanh)(V x) { return (REAL)2 / ((REAL)1 + NAME(vexp)((REAL)-2 * x)) - (REAL)1; }
 
@@ -142,14 +156,30 @@ static void NAME(unpad_bias)(int ng, const REAL* bp, REAL* b) {
 static inline void NAME(split)(int ng, const REAL* src, REAL* dst) {
     for (int gate = 0; gate < ng; ++gate) memcpy(dst + gate * HP, src + gate * H, sizeof(REAL) * H);
 }
-static inline void NAME(join)(int ng, const REAL* src, REAL* dst) {
-    for (int gate = 0; gate < ng; ++gate) memcpy(dst + gate * H, src + gate * HP, sizeof(REAL) * H);
+/* n values (zeros when src is NULL) to a row of a saved array. With `stream` (arrays far larger
+ * than a core's cache) aligned rows go by non-temporal stores, which skip reading each destination
+ * line first: the 64-unit bank's forward went from 94 to 56 ms (measured). */
+ALWAYS void NAME(put)(int stream, REAL* dst, const REAL* src, int n) {
+#if VBYTES == 64
+    if (stream && (uintptr_t)dst % VBYTES == 0 && n % VL == 0) {
+        for (int i = 0; i < n; i += VL) VSTREAM(dst + i, src ? LOAD(src + i) : NAME(splat)(0));
+        return;
+    }
+#endif
+    (void)stream;
+    if (src) memcpy(dst, src, sizeof(REAL) * (size_t)n);
+    else memset(dst, 0, sizeof(REAL) * (size_t)n);
+}
+static inline void NAME(join)(int stream, int ng, const REAL* src, REAL* dst) {
+    for (int gate = 0; gate < ng; ++gate) NAME(put)(stream, dst + gate * H, src + gate * HP, H);
 }
 
 /* Weights of all K groups, padded, and the gradient accumulators. */
 struct NAME(layer) {
     int T, B, Bg, K, I, ng;
+    int stream; /* saved arrays far larger than the cache: non-temporal stores (see put) */
     const int* len;
+    const REAL* dlast; /* backward, last-state mode: (B, H) gradient of each sequence's last state */
     REAL *wih_t, *whh_t, *bih, *bhh; /* forward: (K, I, GP), (K, H, GP), (K, GP), (K, GP) */
     REAL *whh_p, *wih_p;             /* backward: (K, G, HP); wih_p only when dx is wanted */
     REAL *dwih_t, *dwhh_t, *dbih, *dbhh;
@@ -214,6 +244,39 @@ static inline int NAME(any_live)(const int* len, int t, const int* idx, int nb) 
     return 0;
 }
 
+/* Loads the cache lines of n values ahead of use. The backward reads each saved array one row per
+ * sequence, a whole step (B rows) apart: a stride the hardware prefetcher does not follow. */
+ALWAYS void NAME(prefetch)(const REAL* p, int n) {
+    for (int i = 0; i < n; i += (int)(64 / sizeof(REAL))) __builtin_prefetch(p + i);
+}
+
+/* The saved rows a backward step at t - 1 reads (gates, aux: the cell / ghn row, the previous
+ * state), fetched one step ahead when the arrays are streamed (far larger than the cache). */
+ALWAYS void NAME(prefetch_step)(const struct NAME(layer)* L, int ng, int t, const int* idx, int nb,
+                                 const REAL* dout, const REAL* out, const REAL* gates, const REAL* aux) {
+    if (!L->stream || t < 1) return;
+    for (int bb = 0; bb < nb; ++bb) {
+        if (done(L->len, t - 1, idx[bb])) continue;
+        const size_t o = (size_t)(t - 1) * L->B + idx[bb];
+        NAME(prefetch)(gates + o * ng * H, ng * H);
+        NAME(prefetch)(aux + o * H, H);
+        if (dout) NAME(prefetch)(dout + o * H, H);
+        if (t > 1) {
+            NAME(prefetch)(out + (o - L->B) * H, H);
+            if (ng == 4) NAME(prefetch)(aux + (o - L->B) * H, H); /* LSTM: the previous cell */
+        }
+    }
+}
+
+/* The gradient reaching sequence b's output at step t: dout's row, or in last-state mode (dout
+ * NULL) dlast's row at the sequence's last valid step and zero elsewhere, so that no dense
+ * (T, B, H) gradient of mostly zeros has to be built and read. */
+static inline void NAME(output_grad)(const struct NAME(layer)* L, const REAL* dout, int t, int b, REAL* dy) {
+    if (dout) memcpy(dy, dout + ((size_t)t * L->B + b) * H, sizeof(REAL) * H);
+    else if (t == (L->len ? L->len[b] : L->T) - 1) memcpy(dy, L->dlast + (size_t)b * H, sizeof(REAL) * H);
+    else memset(dy, 0, sizeof(REAL) * H);
+}
+
 /* A step where all of a block's sequences have ended: zero input gradients for its rows. */
 static inline void NAME(clear_step)(const struct NAME(layer)* L, int ng, int t, const int* idx, int nb, REAL* dx,
                                     REAL* dgi) {
@@ -239,7 +302,7 @@ ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xl, int ng, 
         for (int bb = 0; bb < nb; ++bb) memcpy(dx + ((size_t)t * B + idx[bb]) * I, dxl + bb * HP, sizeof(REAL) * I);
     }
     if (dgi)
-        for (int bb = 0; bb < nb; ++bb) NAME(join)(ng, di + bb * GP, dgi + ((size_t)t * B + idx[bb]) * G);
+        for (int bb = 0; bb < nb; ++bb) NAME(join)(L->stream, ng, di + bb * GP, dgi + ((size_t)t * B + idx[bb]) * G);
     NAME(acc_outer)(NV, H, hp, HP, dh, dwhh);
     NAME(acc_outer)(NV, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, di, dwih);
     UNROLL for (int bb = 0; bb < NBH; ++bb)
@@ -290,14 +353,14 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + idx[bb];
             if (!live || done(L->len, t, idx[bb])) {
-                memset(out + o * H, 0, sizeof(REAL) * H);  /* gates past a length are never read */
+                NAME(put)(L->stream, out + o * H, NULL, H);  /* gates past a length are never read */
                 continue;
             }
             if (gates) {
-                NAME(join)(3, gx + bb * GP3, gates + o * G);
-                memcpy(ghn + o * H, gh + bb * GP3 + 2 * HP, sizeof(REAL) * H);
+                NAME(join)(L->stream, 3, gx + bb * GP3, gates + o * G);
+                NAME(put)(L->stream, ghn + o * H, gh + bb * GP3 + 2 * HP, H);
             }
-            memcpy(out + o * H, hl + bb * HP, sizeof(REAL) * H);
+            NAME(put)(L->stream, out + o * H, hl + bb * HP, H);
         }
     }
 }
@@ -323,13 +386,14 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
             NAME(clear_step)(L, 3, t, idx, nb, dx, dgi);
             continue;
         }
+        NAME(prefetch_step)(L, 3, t, idx, nb, dout, out, gates, ghn);
         for (int bb = 0; bb < nb; ++bb) {
             const int b = idx[bb];
             const size_t o = (size_t)t * B + b;
             if (done(L->len, t, b)) continue;
             NAME(split)(3, gates + o * G, sl);
             memcpy(an, ghn + o * H, sizeof(REAL) * H);
-            memcpy(dy, dout + o * H, sizeof(REAL) * H);
+            NAME(output_grad)(L, dout, t, b, dy);
             memcpy(hp + bb * HP, t ? out + (o - B) * H : h0 + (size_t)b * H, sizeof(REAL) * H);
             REAL *dib = di + bb * GP3, *dhb = dh + bb * GP3;
             UNROLL for (int v = 0; v < NVH; ++v) {
@@ -374,7 +438,7 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int 
         for (int bb = 0; bb < nb; ++bb) {
             const size_t o = (size_t)t * B + idx[bb];
             if (!live || done(L->len, t, idx[bb])) {
-                memset(out + o * H, 0, sizeof(REAL) * H);  /* gates and cells past a length are never read */
+                NAME(put)(L->stream, out + o * H, NULL, H);  /* gates and cells past a length are never read */
                 continue;
             }
             const REAL* a = ga + bb * GP4;
@@ -387,9 +451,9 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int 
                 STORE(sl + q, i); STORE(sl + HP + q, f); STORE(sl + 2 * HP + q, gg); STORE(sl + 3 * HP + q, og);
                 STORE(c + q, cn); STORE(h + q, og * NAME(vtanh)(cn));
             }
-            if (gates) NAME(join)(4, sl, gates + o * G);
-            memcpy(cell + o * H, c, sizeof(REAL) * H);
-            memcpy(out + o * H, h, sizeof(REAL) * H);
+            if (gates) NAME(join)(L->stream, 4, sl, gates + o * G);
+            NAME(put)(L->stream, cell + o * H, c, H);
+            NAME(put)(L->stream, out + o * H, h, H);
         }
     }
 }
@@ -415,6 +479,7 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
             NAME(clear_step)(L, 4, t, idx, nb, dx, dgi);
             continue;
         }
+        NAME(prefetch_step)(L, 4, t, idx, nb, dout, out, gates, cell);
         REAL ALIGNED dh[NBH * HP];
         memset(dh, 0, sizeof dh);
         for (int bb = 0; bb < nb; ++bb) {
@@ -424,7 +489,7 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
             NAME(split)(4, gates + o * G, sl);
             memcpy(c, cell + o * H, sizeof(REAL) * H);
             memcpy(cp, t ? cell + (o - B) * H : c0 + (size_t)b * H, sizeof(REAL) * H);
-            memcpy(dy, dout + o * H, sizeof(REAL) * H);
+            NAME(output_grad)(L, dout, t, b, dy);
             memcpy(hp + bb * HP, t ? out + (o - B) * H : h0 + (size_t)b * H, sizeof(REAL) * H);
             REAL* db = d + bb * GP4;
             UNROLL for (int v = 0; v < NVH; ++v) {
@@ -458,6 +523,10 @@ struct NAME(call) {
     REAL *out, *gates, *aux, *dx, *dgi, *dh0, *dc0;
 };
 
+/* Stream the saved arrays when the gates alone pass a core's L2 (the backward then reads them from
+ * memory anyway); TimeGAN-sized layers stay cached for their backward. */
+static int NAME(streams)(int T, int B, int ng) { return (size_t)T * B * ng * H * sizeof(REAL) >= STREAM_BYTES; }
+
 static void NAME(run_group)(const void* p, int g) {
     const struct NAME(call)* c = (const struct NAME(call)*)p;
     const struct NAME(layer)* L = &c->L;
@@ -485,26 +554,32 @@ static void NAME(run_group)(const void* p, int g) {
     }
     free(order);
     free(xl);
+#if VBYTES == 64
+    _mm_sfence(); /* order the non-temporal stores before the caller reads them */
+#endif
 }
 
 void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
                        const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
                        REAL* out, REAL* gates, REAL* ghn, const int* len, int threads) {
     if (hidden != H) abort();
-    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len}, .kind = 0,
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len,
+                                 .stream = NAME(streams)(T, B, 3)}, .kind = 0,
                            .x = x, .h0 = h0, .out = out, .gates = gates, .aux = ghn};
     NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
     run_groups(c.L.K, threads, NAME(run_group), &c);
     NAME(layer_free)(&c.L);
 }
 
-/* dx (T, B, I) needs I == H (else pass NULL and use dgi); dgi (T, B, G) optional. */
-void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
-                        const REAL* h0, const REAL* w_ih, const REAL* w_hh, const REAL* out,
+/* dx (T, B, I) needs I == H (else pass NULL and use dgi); dgi (T, B, G) optional. Either dout
+ * (T, B, H), or dout NULL and dlast (B, H): the gradient of each sequence's last valid state. */
+void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* dlast,
+                        const REAL* x, const REAL* h0, const REAL* w_ih, const REAL* w_hh, const REAL* out,
                         const REAL* gates, const REAL* ghn, const int* len, REAL* dx, REAL* dgi,
                         REAL* dh0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh, int threads) {
     if (hidden != H || (dx && I != H)) abort();
-    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len}, .kind = 1,
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len,
+                                 .stream = NAME(streams)(T, B, 3), .dlast = dlast}, .kind = 1,
                            .x = x, .h0 = h0, .dout = dout, .out_c = out, .gates_c = gates, .aux_c = ghn,
                            .dx = dx, .dgi = dgi, .dh0 = dh0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
@@ -517,7 +592,8 @@ void NAME(lstm_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, 
                         const REAL* b_ih, const REAL* w_hh, const REAL* b_hh, const REAL* h0,
                         const REAL* c0, REAL* out, REAL* cell, REAL* gates, const int* len, int threads) {
     if (hidden != H) abort();
-    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len}, .kind = 2,
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len,
+                                 .stream = NAME(streams)(T, B, 4)}, .kind = 2,
                            .x = x, .h0 = h0, .c0 = c0, .out = out, .gates = gates, .aux = cell};
     NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
     run_groups(c.L.K, threads, NAME(run_group), &c);
@@ -525,13 +601,14 @@ void NAME(lstm_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, 
 }
 
 /* As gru_backward; both bias gradients are the same for an LSTM. */
-void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* x,
-                         const REAL* h0, const REAL* c0, const REAL* w_ih, const REAL* w_hh,
+void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dout, const REAL* dlast,
+                         const REAL* x, const REAL* h0, const REAL* c0, const REAL* w_ih, const REAL* w_hh,
                          const REAL* out, const REAL* cell, const REAL* gates, const int* len, REAL* dx,
                          REAL* dgi, REAL* dh0, REAL* dc0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih,
                          REAL* db_hh, int threads) {
     if (hidden != H || (dx && I != H)) abort();
-    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len}, .kind = 3,
+    struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len,
+                                 .stream = NAME(streams)(T, B, 4), .dlast = dlast}, .kind = 3,
                            .x = x, .h0 = h0, .c0 = c0, .dout = dout, .out_c = out, .gates_c = gates,
                            .aux_c = cell, .dx = dx, .dgi = dgi, .dh0 = dh0, .dc0 = dc0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
