@@ -18,6 +18,8 @@ def masked_mean(values: torch.Tensor, mask: torch.Tensor | None) -> torch.Tensor
 
 
 def mse(a: torch.Tensor, b: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+    if mask is None:
+        return F.mse_loss(a, b)  # the same mean, as one op each way instead of four
     return masked_mean((a - b) ** 2, mask)
 
 
