@@ -79,6 +79,30 @@ def test_recurrent_net_gradients_agree_between_paths(sigmoid):
         assert _rel(fused, stock) <= 1e-5
 
 
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_no_grad_forward_saves_nothing_and_computes_the_same(cell, monkeypatch):
+    """Under no_grad the kernels get no buffers for saved gates (parameters still 'need' grad
+    inside an autograd Function), and the outputs are the same bytes."""
+    from kinegen.models import fused_rnn
+    torch.manual_seed(2)
+    net = RecurrentNet(1, 28, 28, 2, cell=cell, impl="fused")
+    x = torch.rand(3, 11, 1)
+    with_grad = net(x)
+    pointers = []
+    kernel = fused_rnn._kernel
+
+    def spy(name, dtype, hidden):
+        fn = kernel(name, dtype, hidden)
+        return (lambda *args: (pointers.append(args), fn(*args))[1]) if name.endswith("forward") else fn
+    monkeypatch.setattr(fused_rnn, "_kernel", spy)
+    with torch.no_grad():
+        without = net(x)
+    gate_args = {"gru_forward": slice(12, 14), "lstm_forward": slice(14, 15)}[f"{cell}_forward"]
+    layers = [args for args in pointers if len(args) > 10]
+    assert len(layers) == 2 and all(arg is None for args in layers for arg in args[gate_args])
+    assert torch.equal(with_grad, without)
+
+
 def test_non_cpu_tensors_take_the_stock_path():
     assert use_fused("auto", torch.empty(1, 2, 3)) and not use_fused("auto", torch.empty(1, 2, 3, device="meta"))
     assert not use_fused("stock", torch.empty(1, 2, 3))

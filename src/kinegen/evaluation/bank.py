@@ -18,7 +18,7 @@ import torch
 from torch import nn
 from torch.func import functional_call
 
-from kinegen.models.fused_rnn import GRULayer, LSTMLayer, use_fused
+from kinegen.models.fused_rnn import gru_layer, lstm_layer, use_fused
 
 GATES = {"lstm": 4, "gru": 3}
 
@@ -62,8 +62,8 @@ class RecurrentBank(nn.Module):
         if fused:
             zeros = seq.new_zeros(seq.shape[1], self.units)
             if self.cell == "lstm":
-                return LSTMLayer.apply(seq, zeros, zeros, *params, lengths, last)[0]
-            return GRULayer.apply(seq, zeros, *params, lengths, last)
+                return lstm_layer(seq, zeros, zeros, *params, lengths, last)[0]
+            return gru_layer(seq, zeros, *params, lengths, last)
         bg = seq.shape[1] // self.models
         outs = []
         for k in range(self.models):

@@ -166,17 +166,19 @@ class GRULayer(torch.autograd.Function):
     K = 1 (no reshaping nodes in the graph). Returns all outputs (T, K*Bg, H). With `lengths` (K*Bg,),
     steps past each length are skipped (zero outputs, no gradient). With `last`, returns only each
     sequence's last valid state (K*Bg, H), and the backward needs no dense output gradient.
+    `grad=False` saves no gates (gru_layer passes the grad mode).
     """
 
     @staticmethod
-    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False):
+    def forward(ctx, x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False, grad=True):
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
         x, h0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, w_ih, w_hh, b_ih, b_hh)
         lengths = _lengths(lengths)
         out = x.new_empty(T, B, H)
-        # Saved gates only when a backward pass can follow (not under no_grad, e.g. generation).
-        gates, ghn = (x.new_empty(T, B, G), x.new_empty(T, B, H)) if any(ctx.needs_input_grad) else (None, None)
+        # Saved gates only when a backward pass can follow (`grad`: False under no_grad, e.g. generation).
+        saving = grad and any(ctx.needs_input_grad)
+        gates, ghn = (x.new_empty(T, B, G), x.new_empty(T, B, H)) if saving else (None, None)
         _kernel("gru_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                            _ptr(b_hh), _ptr(h0), _ptr(out), _ptr(gates), _ptr(ghn),
                                            _ptr(lengths), _threads(K, T, B, H))
@@ -198,7 +200,7 @@ class GRULayer(torch.autograd.Function):
                                             _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(gates), _ptr(ghn), _ptr(lengths),
                                             _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dw_ih), _ptr(dw_hh),
                                             _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
-        return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dw_ih, dw_hh, db_ih, db_hh, None, None, None
 
 
 class LSTMLayer(torch.autograd.Function):
@@ -210,13 +212,13 @@ class LSTMLayer(torch.autograd.Function):
     """
 
     @staticmethod
-    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False):
+    def forward(ctx, x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False, grad=True):
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
         x, h0, c0, w_ih, w_hh, b_ih, b_hh = _weights(x, h0, c0, w_ih, w_hh, b_ih, b_hh)
         lengths = _lengths(lengths)
         out, cell = x.new_empty(T, B, H), x.new_empty(T, B, H)
-        gates = x.new_empty(T, B, G) if any(ctx.needs_input_grad) else None
+        gates = x.new_empty(T, B, G) if grad and any(ctx.needs_input_grad) else None
         _kernel("lstm_forward", x.dtype, H)(T, B, B // K, I, H, _ptr(x), _ptr(w_ih), _ptr(b_ih), _ptr(w_hh),
                                             _ptr(b_hh), _ptr(h0), _ptr(c0), _ptr(out), _ptr(cell),
                                             _ptr(gates), _ptr(lengths), _threads(K, T, B, H))
@@ -229,7 +231,7 @@ class LSTMLayer(torch.autograd.Function):
     @staticmethod
     def backward(ctx, dout, _dcell):
         if dout is None:  # the outputs were not used: no gradient for anything
-            return (None,) * 9
+            return (None,) * 10
         x, h0, c0, w_ih, w_hh, out, cell, gates, lengths = ctx.saved_tensors
         T, B, I = x.shape
         K, G, H = _groups(w_hh)
@@ -243,7 +245,7 @@ class LSTMLayer(torch.autograd.Function):
                                              _ptr(c0), _ptr(w_ih), _ptr(w_hh), _ptr(out), _ptr(cell), _ptr(gates),
                                              _ptr(lengths), _ptr(dx), _ptr(dgi), _ptr(dh0), _ptr(dc0),
                                              _ptr(dw_ih), _ptr(dw_hh), _ptr(db_ih), _ptr(db_hh), _threads(K, T, B, H))
-        return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None, None
+        return _input_grad(dgi, dx, w_ih, K, T), dh0, dc0, dw_ih, dw_hh, db_ih, db_hh, None, None, None
 
 
 class LinearHead(torch.autograd.Function):
@@ -279,6 +281,19 @@ class LinearHead(torch.autograd.Function):
         return dstates, dw, db, None
 
 
+def gru_layer(x, h0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False) -> torch.Tensor:
+    """GRULayer.apply, saving nothing for a backward pass under no_grad.
+
+    (Inside an autograd Function, needs_input_grad ignores grad mode: parameters still ask.)
+    """
+    return GRULayer.apply(x, h0, w_ih, w_hh, b_ih, b_hh, lengths, last, torch.is_grad_enabled())
+
+
+def lstm_layer(x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths=None, last=False) -> tuple[torch.Tensor, torch.Tensor]:
+    """LSTMLayer.apply, saving nothing for a backward pass under no_grad (as gru_layer)."""
+    return LSTMLayer.apply(x, h0, c0, w_ih, w_hh, b_ih, b_hh, lengths, last, torch.is_grad_enabled())
+
+
 def _layer_params(module: nn.RNNBase, layer: int) -> list[torch.Tensor]:
     """A stock module's layer parameters, passed as they are (one model)."""
     return [getattr(module, f"{name}_l{layer}") for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")]
@@ -292,9 +307,9 @@ def fused_time_major(module: nn.RNNBase, seq: torch.Tensor) -> torch.Tensor:
     for layer in range(module.num_layers):
         params = _layer_params(module, layer)
         if isinstance(module, nn.GRU):
-            seq = GRULayer.apply(seq, zeros, *params)
+            seq = gru_layer(seq, zeros, *params)
         else:
-            seq, _ = LSTMLayer.apply(seq, zeros, zeros, *params)
+            seq, _ = lstm_layer(seq, zeros, zeros, *params)
     return seq
 
 
