@@ -18,7 +18,7 @@ import torch
 from torch import nn
 from torch.func import functional_call
 
-from kinegen.models.fused_rnn import gru_layer, lstm_layer, use_fused
+from kinegen.models.fused_rnn import gru_layer, last_states, lstm_layer, use_fused
 
 GATES = {"lstm": 4, "gru": 3}
 
@@ -70,7 +70,7 @@ class RecurrentBank(nn.Module):
             weights = dict(zip(("weight_ih_l0", "weight_hh_l0", "bias_ih_l0", "bias_hh_l0"), (p[k] for p in params)))
             outs.append(functional_call(self._template[0], weights, (seq[:, k * bg:(k + 1) * bg],))[0])
         states = torch.cat(outs, dim=1)
-        return states[(lengths - 1).clamp_min(0), torch.arange(seq.shape[1], device=seq.device)] if last else states
+        return last_states(states, lengths) if last else states
 
     def forward(self, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
         """x: (K, Bg, T[, I]), lengths: (K, Bg) -> last valid states (K, Bg, directions*units)."""

@@ -133,8 +133,8 @@ def _groups(w_hh: torch.Tensor) -> tuple[int, int, int]:
     return (w_hh.shape[0], *w_hh.shape[1:]) if w_hh.dim() == 3 else (1, *w_hh.shape)
 
 
-def _last_states(out: torch.Tensor, lengths: torch.Tensor | None) -> torch.Tensor:
-    """Each sequence's state at its last valid step (the last step without lengths)."""
+def last_states(out: torch.Tensor, lengths: torch.Tensor | None) -> torch.Tensor:
+    """Each sequence's state (N, H) at its last valid step of out (T, N, H); the last step without lengths."""
     if lengths is None:
         return out[-1].clone()
     rows = torch.arange(out.shape[1], device=out.device)
@@ -184,7 +184,7 @@ class GRULayer(torch.autograd.Function):
                                            _ptr(lengths), _threads(K, T, B, H))
         ctx.save_for_backward(x, h0, w_ih, w_hh, out, gates, ghn, lengths)
         ctx.last = last
-        return _last_states(out, lengths) if last else out
+        return last_states(out, lengths) if last else out
 
     @staticmethod
     def backward(ctx, dout):
@@ -226,7 +226,7 @@ class LSTMLayer(torch.autograd.Function):
         ctx.mark_non_differentiable(cell)
         ctx.set_materialize_grads(False)  # no (T, B, H) zeros built for the cell states' gradient
         ctx.last = last
-        return (_last_states(out, lengths) if last else out), cell
+        return (last_states(out, lengths) if last else out), cell
 
     @staticmethod
     def backward(ctx, dout, _dcell):
