@@ -28,6 +28,18 @@ log = logging.getLogger(__name__)
 KERNELS = Path(__file__).with_name("kernels")
 SOURCE = KERNELS / "recurrent.c"
 COMPILE = ["-O3", "-march=native", "-ffast-math", "-fPIC", "-pthread"]
+# Threads from the process's OpenMP runtime, which is PyTorch's (its libgomp.so.1 is loaded first):
+# its workers are awake after any torch op, where threads of our own would compete with them
+# for the cores while they spin (measured: a bank of 10 spent half its forward waiting).
+def _torch_openmp() -> list[str]:
+    """-fopenmp when PyTorch's OpenMP runtime is GNU libgomp (else ours would be a second runtime)."""
+    try:
+        return ["-fopenmp"] if "libgomp" in Path("/proc/self/maps").read_text() else []
+    except OSError:
+        return []
+
+
+OPENMP = _torch_openmp()
 
 
 def _cache_dir() -> Path:
@@ -54,20 +66,26 @@ def library(hidden: int = 28) -> ctypes.CDLL | None:
         return None
     flags = [*COMPILE, f"-DHIDDEN={int(hidden)}"]
     sources = b"".join(p.read_bytes() for p in sorted(KERNELS.glob("recurrent*")))
-    key = hashlib.sha256(sources + " ".join(flags).encode() + _cpu_signature().encode()).hexdigest()[:16]
+    key = hashlib.sha256(sources + " ".join(flags + OPENMP).encode() + _cpu_signature().encode()).hexdigest()[:16]
     target = _cache_dir() / f"recurrent-h{hidden}-{key}.so"
     if not target.is_file():
         target.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
             obj, lib = Path(tmp) / "recurrent.o", Path(tmp) / "recurrent.so"
-            try:
-                # -ffast-math only when compiling: linking with it would switch the whole process
-                # to flush-to-zero (crtfastmath).
-                subprocess.run([cc, *flags, f"-I{KERNELS}", "-c", str(SOURCE), "-o", str(obj)], check=True, capture_output=True)
-                subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm", "-pthread"], check=True, capture_output=True)
-            except (OSError, subprocess.CalledProcessError) as exc:
-                err = getattr(exc, "stderr", b"") or b""
-                log.warning("building fused RNN kernels failed (%s): using stock RNNs", err.decode()[:300] or exc)
+            # With OpenMP the kernels run on PyTorch's own thread pool; without, on POSIX threads.
+            for threading in ([OPENMP, []] if OPENMP else [[]]):
+                try:
+                    # -ffast-math only when compiling: linking with it would switch the whole
+                    # process to flush-to-zero (crtfastmath).
+                    subprocess.run([cc, *flags, *threading, f"-I{KERNELS}", "-c", str(SOURCE), "-o", str(obj)],
+                                   check=True, capture_output=True)
+                    subprocess.run([cc, "-shared", str(obj), "-o", str(lib), "-lm", "-pthread", *threading],
+                                   check=True, capture_output=True)
+                    break
+                except (OSError, subprocess.CalledProcessError) as exc:
+                    err = (getattr(exc, "stderr", b"") or b"").decode()[:300] or str(exc)
+            else:
+                log.warning("building fused RNN kernels failed (%s): using stock RNNs", err)
                 return None
             os.replace(lib, target)
     return ctypes.CDLL(str(target))

@@ -67,15 +67,23 @@ static inline int done(const int* len, int t, int b) { return len && t >= len[b]
 
 /* fn(job, g) for every model group g, the groups split in contiguous ranges over threads. */
 typedef void (*group_fn)(const void* job, int g);
+#ifndef _OPENMP
 struct range { group_fn fn; const void* job; int begin, end; };
 static void* run_range(void* p) {
     const struct range* r = (const struct range*)p;
     for (int g = r->begin; g < r->end; ++g) r->fn(r->job, g);
     return NULL;
 }
+#endif
 static void run_groups(int groups, int threads, group_fn fn, const void* job) {
     enum { MAX_THREADS = 64 };
     threads = MAX(1, MIN(MIN(threads, groups), MAX_THREADS));
+#ifdef _OPENMP
+    /* The process's OpenMP runtime is PyTorch's (same soname, loaded first): its workers are awake
+     * after any torch op, where new threads would share the cores with them while they spin. */
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+    for (int g = 0; g < groups; ++g) fn(job, g);
+#else
     struct range ranges[MAX_THREADS];
     pthread_t tid[MAX_THREADS];
     int started[MAX_THREADS] = {0};
@@ -87,6 +95,7 @@ static void run_groups(int groups, int threads, group_fn fn, const void* job) {
         if (started[i]) pthread_join(tid[i], NULL);
         else run_range(&ranges[i]); /* no thread to spare: run it here */
     }
+#endif
 }
 
 #define REAL float
