@@ -162,6 +162,7 @@ def test_threaded_model_groups_give_the_same_bytes(monkeypatch, layer):
 
     single = run()
     monkeypatch.setattr(fused_rnn, "PARALLEL_WORK", 0)
+    monkeypatch.setattr(fused_rnn, "POSIX_PARALLEL_WORK", 0)
     threads = torch.get_num_threads()
     torch.set_num_threads(2)
     try:
@@ -209,6 +210,38 @@ def test_streamed_calls_and_last_state_mode_match_small_calls(layer):
                              for k, r in enumerate(rows)]))
     for a, b, c in zip(streamed_last, streamed_all, small):
         assert _rel(a, c) <= 1e-5 and _rel(b, c) <= 1e-5
+
+
+@pytest.mark.parametrize("layer", ["gru", "lstm"])
+def test_threads_over_one_models_blocks_match_one_thread(monkeypatch, layer):
+    """One model (a TimeGAN layer) on two threads: its blocks split over them, each thread adding
+    weight gradients in its own slot. Outputs are the same bytes; gradients differ only by the
+    order of the slots' sum; both still match stock."""
+    from kinegen.models import fused_rnn
+    if not fused_rnn.OPENMP:
+        pytest.skip("block threads need PyTorch's OpenMP runtime")
+    torch.manual_seed(4)
+    module = (nn.GRU if layer == "gru" else nn.LSTM)(28, 28, 2, batch_first=True).double()
+    x = torch.randn(23, 9, 28, dtype=torch.float64).requires_grad_()  # 23 sequences: several blocks
+
+    def run():
+        y = fused_forward(module, x)
+        return [y, *torch.autograd.grad(y.square().sum(), [x, *module.parameters()])]
+
+    single = run()
+    monkeypatch.setattr(fused_rnn, "PARALLEL_WORK", 0)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        assert fused_rnn._threads(1, 9, 23, 28) == 2
+        parallel = run()
+    finally:
+        torch.set_num_threads(threads)
+    y = module(x)[0]
+    stock = [y, *torch.autograd.grad(y.square().sum(), [x, *module.parameters()])]
+    assert torch.equal(single[0], parallel[0])
+    for a, b, c in zip(single, parallel, stock):
+        assert _rel(a, b) <= 1e-12 and _rel(b, c) <= 1e-5
 
 
 def test_retaining_freed_memory_is_idempotent_on_glibc():

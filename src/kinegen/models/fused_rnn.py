@@ -106,12 +106,18 @@ def _lengths(lengths: torch.Tensor | None) -> torch.Tensor | None:
 # Each kernel's arguments: leading ints (sizes), pointers, trailing ints (the thread count).
 SIGNATURES = {"gru_forward": (5, 10, 1), "gru_backward": (5, 17, 1), "lstm_forward": (5, 11, 1),
               "lstm_backward": (5, 19, 1), "head_forward": (4, 4, 0), "head_backward": (7, 7, 0)}
-PARALLEL_WORK = 1 << 20  # T * B * H below which one thread is faster (thread start-up, measured)
+PARALLEL_WORK = 1 << 14  # T * B * H below which one thread is faster (measured; a TimeGAN layer: 55k)
+POSIX_PARALLEL_WORK = 1 << 20  # the same without OpenMP, where each call starts its threads
 
 
 def _threads(K: int, T: int, B: int, H: int) -> int:
-    """Threads for one call: model groups run in parallel only when the call is large."""
-    return torch.get_num_threads() if K > 1 and T * B * H >= PARALLEL_WORK else 1
+    """Threads for one call: PyTorch's count, over model groups or one group's blocks (see kernels).
+
+    Without OpenMP the kernels start POSIX threads per call, over model groups only.
+    """
+    if not OPENMP:
+        return torch.get_num_threads() if K > 1 and T * B * H >= POSIX_PARALLEL_WORK else 1
+    return torch.get_num_threads() if T * B * H >= PARALLEL_WORK else 1
 
 
 @lru_cache(maxsize=None)

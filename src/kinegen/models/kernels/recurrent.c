@@ -18,11 +18,17 @@
  * lanes hold zeros throughout. Vectors are GCC/Clang vector extensions (AVX-512, AVX or SSE
  * width as the CPU has; any other target gets 16-byte vectors).
  *
- * Independent model groups (the evaluation's banks) can run on `threads` POSIX threads. Python
- * asks for threads only for large calls: for a TimeGAN layer (a few hundred microseconds)
- * starting threads and waking the second core cost more than they save (measured).
+ * Threads: built with OpenMP (the default where PyTorch's runtime is libgomp, which the process
+ * has loaded, so its warm, spinning workers are reused), a call runs on `threads` threads: over
+ * model groups when there are at least as many groups (the evaluation's banks), else over one
+ * group's blocks (a TimeGAN layer), each thread adding weight gradients into its own slot, summed
+ * in slot order afterwards. Without OpenMP, groups run on POSIX threads started per call, which
+ * Python asks for only for large banks (new threads compete with PyTorch's spinning workers).
  */
 #include <math.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>

@@ -178,11 +178,12 @@ static inline void NAME(join)(int stream, int ng, const REAL* src, REAL* dst) {
 struct NAME(layer) {
     int T, B, Bg, K, I, ng;
     int stream; /* saved arrays far larger than the cache: non-temporal stores (see put) */
+    int slots;  /* threads over one group's blocks; each accumulates weight gradients in its slot */
     const int* len;
     const REAL* dlast; /* backward, last-state mode: (B, H) gradient of each sequence's last state */
     REAL *wih_t, *whh_t, *bih, *bhh; /* forward: (K, I, GP), (K, H, GP), (K, GP), (K, GP) */
     REAL *whh_p, *wih_p;             /* backward: (K, G, HP); wih_p only when dx is wanted */
-    REAL *dwih_t, *dwhh_t, *dbih, *dbhh;
+    REAL *dwih_t, *dwhh_t, *dbih, *dbhh; /* per slot: (slots, K, ...), summed into slot 0 */
 };
 
 static void NAME(layer_forward_weights)(struct NAME(layer)* L, const REAL* w_ih, const REAL* b_ih,
@@ -208,10 +209,21 @@ static void NAME(layer_backward_buffers)(struct NAME(layer)* L, const REAL* w_ih
         NAME(pad_rows)(ng, w_hh + (size_t)g * G * H, L->whh_p + (size_t)g * G * HP);
         if (want_dx) NAME(pad_rows)(ng, w_ih + (size_t)g * G * H, L->wih_p + (size_t)g * G * HP);
     }
-    L->dwih_t = scratch(sizeof(REAL) * (size_t)K * I * GP);
-    L->dwhh_t = scratch(sizeof(REAL) * (size_t)K * H * GP);
-    L->dbih = scratch(sizeof(REAL) * (size_t)K * GP);
-    L->dbhh = scratch(sizeof(REAL) * (size_t)K * GP);
+    const size_t S = (size_t)MAX(1, L->slots);
+    L->dwih_t = scratch(sizeof(REAL) * S * K * I * GP);
+    L->dwhh_t = scratch(sizeof(REAL) * S * K * H * GP);
+    L->dbih = scratch(sizeof(REAL) * S * K * GP);
+    L->dbhh = scratch(sizeof(REAL) * S * K * GP);
+}
+
+/* The slots' weight gradients summed into slot 0, in slot order (deterministic for a thread count). */
+static void NAME(reduce_slots)(struct NAME(layer)* L) {
+    const size_t GP = (size_t)L->ng * HP, K = (size_t)L->K;
+    REAL* arrays[4] = {L->dwih_t, L->dwhh_t, L->dbih, L->dbhh};
+    const size_t sizes[4] = {K * L->I * GP, K * H * GP, K * GP, K * GP};
+    for (int a = 0; a < 4; ++a)
+        for (int s = 1; s < L->slots; ++s)
+            for (size_t i = 0; i < sizes[a]; ++i) arrays[a][i] += arrays[a][(size_t)s * sizes[a] + i];
 }
 
 static void NAME(layer_gradients_out)(struct NAME(layer)* L, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh) {
@@ -365,15 +377,17 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
     }
 }
 
-static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* dout,
+static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int slot, const int* idx, int nb,
+                                     const REAL* dout,
                                      const REAL* x, const REAL* h0, const REAL* out, const REAL* gates,
                                      const REAL* ghn, REAL* dx, REAL* dgi, REAL* dh0) {
     enum { G = 3 * H };
     const int B = L->B, I = L->I;
     const REAL* whh = L->whh_p + (size_t)g * G * HP;
     const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
-    REAL *dwih = L->dwih_t + (size_t)g * I * GP3, *dwhh = L->dwhh_t + (size_t)g * H * GP3;
-    REAL *dbi = L->dbih + (size_t)g * GP3, *dbh = L->dbhh + (size_t)g * GP3;
+    const size_t gs = (size_t)slot * L->K + g; /* this thread's gradient accumulators for group g */
+    REAL *dwih = L->dwih_t + gs * I * GP3, *dwhh = L->dwhh_t + gs * H * GP3;
+    REAL *dbi = L->dbih + gs * GP3, *dbh = L->dbhh + gs * GP3;
     REAL ALIGNED dn[NBH * HP], ALIGNED di[NBH * GP3], ALIGNED dh[NBH * GP3], ALIGNED hp[NBH * HP];
     REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP];
     REAL ALIGNED dz[NBH * HP];
@@ -458,7 +472,8 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int 
     }
 }
 
-static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, const int* idx, int nb, const REAL* dout,
+static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int slot, const int* idx, int nb,
+                                      const REAL* dout,
                                       const REAL* x, const REAL* h0, const REAL* c0, const REAL* out,
                                       const REAL* cell, const REAL* gates, REAL* dx, REAL* dgi,
                                       REAL* dh0, REAL* dc0) {
@@ -466,8 +481,9 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
     const int B = L->B, I = L->I;
     const REAL* whh = L->whh_p + (size_t)g * G * HP;
     const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
-    REAL *dwih = L->dwih_t + (size_t)g * I * GP4, *dwhh = L->dwhh_t + (size_t)g * H * GP4;
-    REAL* dbi = L->dbih + (size_t)g * GP4;
+    const size_t gs = (size_t)slot * L->K + g; /* as in the GRU backward */
+    REAL *dwih = L->dwih_t + gs * I * GP4, *dwhh = L->dwhh_t + gs * H * GP4;
+    REAL* dbi = L->dbih + gs * GP4;
     REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP], ALIGNED d[NBH * GP4], ALIGNED hp[NBH * HP];
     REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP];
     /* d and hp zeroed once, as in the GRU backward. */
@@ -530,8 +546,7 @@ static int NAME(streams)(int T, int B, int ng) { return (size_t)T * B * ng * H *
 static void NAME(run_group)(const void* p, int g) {
     const struct NAME(call)* c = (const struct NAME(call)*)p;
     const struct NAME(layer)* L = &c->L;
-    const int Bg = L->Bg, rows = c->kind == 0 ? NB3 : c->kind == 2 ? NB4 : NBH;
-    REAL* xl = scratch(sizeof(REAL) * (size_t)rows * L->I);
+    const int Bg = L->Bg, rows = c->kind == 0 ? NB3 : c->kind == 2 ? NB4 : NBH, blocks = CEIL(Bg, rows);
     /* Length bucketing: blocks of sequences of similar length (longest first), so that a block
      * stops soon after its own sequences do instead of running to the longest in the group. */
     int* order = (int*)malloc(sizeof(int) * (size_t)Bg);
@@ -540,23 +555,55 @@ static void NAME(run_group)(const void* p, int g) {
         for (; L->len && j > 0 && L->len[order[j - 1]] < L->len[b]; --j) order[j] = order[j - 1];
         order[j] = b;
     }
-    for (int s = 0; s < Bg; s += rows) {
-        const int nb = MIN(rows, Bg - s);
-        const int* idx = order + s;
-        switch (c->kind) {
-        case 0: NAME(gru_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->out, c->gates, c->aux); break;
-        case 1: NAME(gru_backward_block)(L, xl, g, idx, nb, c->dout, c->x, c->h0, c->out_c, c->gates_c, c->aux_c,
-                                         c->dx, c->dgi, c->dh0); break;
-        case 2: NAME(lstm_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->c0, c->out, c->aux, c->gates); break;
-        default: NAME(lstm_backward_block)(L, xl, g, idx, nb, c->dout, c->x, c->h0, c->c0, c->out_c, c->aux_c,
-                                           c->gates_c, c->dx, c->dgi, c->dh0, c->dc0);
+#ifdef _OPENMP
+#pragma omp parallel num_threads(L->slots) if (L->slots > 1)
+#endif
+    {
+#ifdef _OPENMP
+        const int slot = omp_get_thread_num(); /* 0 outside a block-parallel region */
+#else
+        const int slot = 0;
+#endif
+        REAL* xl = scratch(sizeof(REAL) * (size_t)rows * L->I);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+        for (int blk = 0; blk < blocks; ++blk) {
+            const int s = blk * rows, nb = MIN(rows, Bg - s);
+            const int* idx = order + s;
+            switch (c->kind) {
+            case 0: NAME(gru_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->out, c->gates, c->aux); break;
+            case 1: NAME(gru_backward_block)(L, xl, g, slot, idx, nb, c->dout, c->x, c->h0, c->out_c, c->gates_c,
+                                             c->aux_c, c->dx, c->dgi, c->dh0); break;
+            case 2: NAME(lstm_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->c0, c->out, c->aux, c->gates); break;
+            default: NAME(lstm_backward_block)(L, xl, g, slot, idx, nb, c->dout, c->x, c->h0, c->c0, c->out_c,
+                                               c->aux_c, c->gates_c, c->dx, c->dgi, c->dh0, c->dc0);
+            }
         }
+        free(xl);
+#if VBYTES == 64
+        _mm_sfence(); /* order the non-temporal stores before the caller reads them */
+#endif
     }
     free(order);
-    free(xl);
-#if VBYTES == 64
-    _mm_sfence(); /* order the non-temporal stores before the caller reads them */
+}
+
+/* Threads over one group's blocks when there are fewer groups than threads (a TimeGAN layer is
+ * one group); otherwise over groups (the banks). Without OpenMP, over groups only. */
+static int NAME(block_threads)(int K, int threads) {
+#ifdef _OPENMP
+    return threads > 1 && K < threads ? threads : 1;
+#else
+    (void)K; (void)threads;
+    return 1;
 #endif
+}
+
+static void NAME(run)(struct NAME(call)* c, int threads) {
+    if (c->L.slots > 1)
+        for (int g = 0; g < c->L.K; ++g) NAME(run_group)(c, g);
+    else
+        run_groups(c->L.K, threads, NAME(run_group), c);
 }
 
 void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, const REAL* w_ih,
@@ -564,10 +611,11 @@ void NAME(gru_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, c
                        REAL* out, REAL* gates, REAL* ghn, const int* len, int threads) {
     if (hidden != H) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len,
-                                 .stream = NAME(streams)(T, B, 3)}, .kind = 0,
+                                 .stream = NAME(streams)(T, B, 3),
+                                 .slots = NAME(block_threads)(B / Bg, threads)}, .kind = 0,
                            .x = x, .h0 = h0, .out = out, .gates = gates, .aux = ghn};
     NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
-    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(run)(&c, threads);
     NAME(layer_free)(&c.L);
 }
 
@@ -579,11 +627,13 @@ void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dou
                         REAL* dh0, REAL* dw_ih, REAL* dw_hh, REAL* db_ih, REAL* db_hh, int threads) {
     if (hidden != H || (dx && I != H)) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len,
-                                 .stream = NAME(streams)(T, B, 3), .dlast = dlast}, .kind = 1,
+                                 .stream = NAME(streams)(T, B, 3),
+                                 .slots = NAME(block_threads)(B / Bg, threads), .dlast = dlast}, .kind = 1,
                            .x = x, .h0 = h0, .dout = dout, .out_c = out, .gates_c = gates, .aux_c = ghn,
                            .dx = dx, .dgi = dgi, .dh0 = dh0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
-    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(run)(&c, threads);
+    NAME(reduce_slots)(&c.L);
     NAME(layer_gradients_out)(&c.L, dw_ih, dw_hh, db_ih, db_hh);
     NAME(layer_free)(&c.L);
 }
@@ -593,10 +643,11 @@ void NAME(lstm_forward)(int T, int B, int Bg, int I, int hidden, const REAL* x, 
                         const REAL* c0, REAL* out, REAL* cell, REAL* gates, const int* len, int threads) {
     if (hidden != H) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len,
-                                 .stream = NAME(streams)(T, B, 4)}, .kind = 2,
+                                 .stream = NAME(streams)(T, B, 4),
+                                 .slots = NAME(block_threads)(B / Bg, threads)}, .kind = 2,
                            .x = x, .h0 = h0, .c0 = c0, .out = out, .gates = gates, .aux = cell};
     NAME(layer_forward_weights)(&c.L, w_ih, b_ih, w_hh, b_hh);
-    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(run)(&c, threads);
     NAME(layer_free)(&c.L);
 }
 
@@ -608,11 +659,13 @@ void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* do
                          REAL* db_hh, int threads) {
     if (hidden != H || (dx && I != H)) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len,
-                                 .stream = NAME(streams)(T, B, 4), .dlast = dlast}, .kind = 3,
+                                 .stream = NAME(streams)(T, B, 4),
+                                 .slots = NAME(block_threads)(B / Bg, threads), .dlast = dlast}, .kind = 3,
                            .x = x, .h0 = h0, .c0 = c0, .dout = dout, .out_c = out, .gates_c = gates,
                            .aux_c = cell, .dx = dx, .dgi = dgi, .dh0 = dh0, .dc0 = dc0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
-    run_groups(c.L.K, threads, NAME(run_group), &c);
+    NAME(run)(&c, threads);
+    NAME(reduce_slots)(&c.L);
     memcpy(c.L.dbhh, c.L.dbih, sizeof(REAL) * (size_t)c.L.K * GP4);
     NAME(layer_gradients_out)(&c.L, dw_ih, dw_hh, db_ih, db_hh);
     NAME(layer_free)(&c.L);
