@@ -20,9 +20,8 @@
  *
  * Threads: built with OpenMP (the default where PyTorch's runtime is libgomp, which the process
  * has loaded, so its warm, spinning workers are reused), a call runs on `threads` threads: over
- * model groups when there are at least as many groups (the evaluation's banks), else over one
- * group's blocks (a TimeGAN layer), each thread adding weight gradients into its own slot, summed
- * in slot order afterwards. Without OpenMP, groups run on POSIX threads started per call, which
+ * model groups (the evaluation's banks), or for a single model (a TimeGAN layer) over its blocks,
+ * each thread adding weight gradients into its own slot, summed in slot order afterwards. Without OpenMP, groups run on POSIX threads started per call, which
  * Python asks for only for large banks (new threads compete with PyTorch's spinning workers).
  */
 #include <math.h>

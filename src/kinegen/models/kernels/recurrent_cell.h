@@ -588,11 +588,11 @@ static void NAME(run_group)(const void* p, int g) {
     free(order);
 }
 
-/* Threads over one group's blocks when there are fewer groups than threads (a TimeGAN layer is
- * one group); otherwise over groups (the banks). Without OpenMP, over groups only. */
+/* Threads over the blocks of a single model (a TimeGAN layer); over model groups otherwise (the
+ * banks, whose groups outnumber a group's blocks' worth of threads). Without OpenMP, groups only. */
 static int NAME(block_threads)(int K, int threads) {
 #ifdef _OPENMP
-    return threads > 1 && K < threads ? threads : 1;
+    return threads > 1 && K == 1 ? threads : 1;
 #else
     (void)K; (void)threads;
     return 1;
