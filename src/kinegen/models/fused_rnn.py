@@ -28,11 +28,15 @@ log = logging.getLogger(__name__)
 KERNELS = Path(__file__).with_name("kernels")
 SOURCE = KERNELS / "recurrent.c"
 COMPILE = ["-O3", "-march=native", "-ffast-math", "-fPIC", "-pthread"]
-# Threads from the process's OpenMP runtime, which is PyTorch's (its libgomp.so.1 is loaded first):
-# its workers are awake after any torch op, where threads of our own would compete with them
-# for the cores while they spin (measured: a bank of 10 spent half its forward waiting).
+
+
 def _torch_openmp() -> list[str]:
-    """-fopenmp when PyTorch's OpenMP runtime is GNU libgomp (else ours would be a second runtime)."""
+    """-fopenmp when PyTorch's OpenMP runtime is GNU libgomp (else ours would be a second runtime).
+
+    The kernels' libgomp.so.1 then resolves to the copy PyTorch loaded, whose workers are awake
+    after any torch op; threads of our own competed with them for the cores while they spin
+    (measured: a bank of 10 lost a third of its step).
+    """
     try:
         return ["-fopenmp"] if "libgomp" in Path("/proc/self/maps").read_text() else []
     except OSError:

@@ -139,8 +139,19 @@ static void NAME(pad_bias)(int ng, const REAL* b, REAL* bp) {
     for (int gate = 0; gate < ng; ++gate)
         for (int u = 0; u < H; ++u) bp[gate * HP + u] = b[gate * H + u];
 }
-static void NAME(pad_rows)(int ng, const REAL* w, REAL* wp) {
-    for (int j = 0; j < ng * H; ++j) memcpy(wp + (size_t)j * HP, w + (size_t)j * H, sizeof(REAL) * H);
+/* n rows of H values <-> n rows of HP. */
+static void NAME(pad_rows)(int n, const REAL* w, REAL* wp) {
+    for (int j = 0; j < n; ++j) memcpy(wp + (size_t)j * HP, w + (size_t)j * H, sizeof(REAL) * H);
+}
+static void NAME(unpad_rows)(int n, const REAL* wp, REAL* w) {
+    for (int j = 0; j < n; ++j) memcpy(w + (size_t)j * H, wp + (size_t)j * HP, sizeof(REAL) * H);
+}
+/* A block's rows: dst[bb, :H] = src[idx[bb], :H] (gather) and back (scatter), blocks HP apart. */
+static inline void NAME(gather_rows)(int nb, const int* idx, const REAL* src, REAL* dst) {
+    for (int bb = 0; bb < nb; ++bb) memcpy(dst + bb * HP, src + (size_t)idx[bb] * H, sizeof(REAL) * H);
+}
+static inline void NAME(scatter_rows)(int nb, const int* idx, const REAL* src, REAL* dst) {
+    for (int bb = 0; bb < nb; ++bb) memcpy(dst + (size_t)idx[bb] * H, src + bb * HP, sizeof(REAL) * H);
 }
 /* Inverse of pad_t / pad_bias for gradients. */
 static void NAME(unpad_t)(int ng, int in, const REAL* wt, REAL* w) {
@@ -206,8 +217,8 @@ static void NAME(layer_backward_buffers)(struct NAME(layer)* L, const REAL* w_ih
     L->whh_p = scratch(sizeof(REAL) * (size_t)K * G * HP);
     L->wih_p = want_dx ? scratch(sizeof(REAL) * (size_t)K * G * HP) : NULL;
     for (int g = 0; g < K; ++g) {
-        NAME(pad_rows)(ng, w_hh + (size_t)g * G * H, L->whh_p + (size_t)g * G * HP);
-        if (want_dx) NAME(pad_rows)(ng, w_ih + (size_t)g * G * H, L->wih_p + (size_t)g * G * HP);
+        NAME(pad_rows)(G, w_hh + (size_t)g * G * H, L->whh_p + (size_t)g * G * HP);
+        if (want_dx) NAME(pad_rows)(G, w_ih + (size_t)g * G * H, L->wih_p + (size_t)g * G * HP);
     }
     const size_t S = (size_t)MAX(1, L->slots);
     L->dwih_t = scratch(sizeof(REAL) * S * K * I * GP);
@@ -342,7 +353,7 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
     const REAL *bi = L->bih + (size_t)g * GP3, *bh = L->bhh + (size_t)g * GP3;
     REAL ALIGNED hl[NB3 * HP], ALIGNED gx[NB3 * GP3], ALIGNED gh[NB3 * GP3];
     memset(hl, 0, sizeof hl);
-    for (int bb = 0; bb < nb; ++bb) memcpy(hl + bb * HP, h0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
+    NAME(gather_rows)(nb, idx, h0, hl);
     for (int t = 0; t < L->T; ++t) {
         const int live = NAME(any_live)(L->len, t, idx, nb);
         if (live) {
@@ -426,7 +437,7 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
         memcpy(dn, dz, sizeof dn);
         NAME(step_gradients)(L, xl, 3, t, idx, nb, x, hp, di, dh, wih, dx, dgi, dwih, dwhh, dbi, dbh);
     }
-    for (int bb = 0; bb < nb; ++bb) memcpy(dh0 + (size_t)(idx[bb]) * H, dn + bb * HP, sizeof(REAL) * H);
+    NAME(scatter_rows)(nb, idx, dn, dh0);
 }
 
 /* ---- LSTM ----------------------------------------------------------------------------------- */
@@ -438,10 +449,8 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int 
     const REAL *bi = L->bih + (size_t)g * GP4, *bh = L->bhh + (size_t)g * GP4;
     REAL ALIGNED hl[NB4 * HP], ALIGNED cl[NB4 * HP], ALIGNED ga[NB4 * GP4], ALIGNED sl[GP4];
     memset(hl, 0, sizeof hl); memset(cl, 0, sizeof cl);
-    for (int bb = 0; bb < nb; ++bb) {
-        memcpy(hl + bb * HP, h0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
-        memcpy(cl + bb * HP, c0 + (size_t)(idx[bb]) * H, sizeof(REAL) * H);
-    }
+    NAME(gather_rows)(nb, idx, h0, hl);
+    NAME(gather_rows)(nb, idx, c0, cl);
     for (int t = 0; t < L->T; ++t) {
         const int live = NAME(any_live)(L->len, t, idx, nb);
         if (live) {
@@ -525,10 +534,8 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
         memcpy(dhn, dh, sizeof dhn);
         NAME(step_gradients)(L, xl, 4, t, idx, nb, x, hp, d, d, wih, dx, dgi, dwih, dwhh, dbi, NULL);
     }
-    for (int bb = 0; bb < nb; ++bb) {
-        memcpy(dh0 + (size_t)(idx[bb]) * H, dhn + bb * HP, sizeof(REAL) * H);
-        memcpy(dc0 + (size_t)(idx[bb]) * H, dcn + bb * HP, sizeof(REAL) * H);
-    }
+    NAME(scatter_rows)(nb, idx, dhn, dh0);
+    NAME(scatter_rows)(nb, idx, dcn, dc0);
 }
 
 /* One kernel call: the layer and every buffer; run_group does one model group's blocks. */
@@ -719,7 +726,7 @@ void NAME(head_backward)(int T, int B, int O, int hidden, int sigmoid, int st, i
     REAL *wp = scratch(sizeof(REAL) * (size_t)O * HP), *dwp = scratch(sizeof(REAL) * (size_t)O * HP);
     REAL *dbp = scratch(sizeof(REAL) * op), *dz = scratch(sizeof(REAL) * NBH * op);
     REAL *hl = scratch(sizeof(REAL) * NBH * HP), *dhl = scratch(sizeof(REAL) * NBH * HP);
-    for (int o = 0; o < O; ++o) memcpy(wp + (size_t)o * HP, w + (size_t)o * H, sizeof(REAL) * H);
+    NAME(pad_rows)(O, w, wp);
     for (int n0 = 0; n0 < N; n0 += NBH) {
         const int nb = MIN(NBH, N - n0);
         for (int bb = 0; bb < nb; ++bb) {
@@ -742,10 +749,8 @@ void NAME(head_backward)(int T, int B, int O, int hidden, int sigmoid, int st, i
         UNROLL for (int bb = 0; bb < NBH; ++bb)
             for (int v = 0; v < nv; ++v) STORE(dbp + v * VL, LOAD(dbp + v * VL) + LOAD(dz + bb * op + v * VL));
     }
-    for (int o = 0; o < O; ++o) {
-        memcpy(dw + (size_t)o * H, dwp + (size_t)o * HP, sizeof(REAL) * H);
-        db[o] = dbp[o];
-    }
+    NAME(unpad_rows)(O, dwp, dw);
+    memcpy(db, dbp, sizeof(REAL) * O);
     free(wp); free(dwp); free(dbp); free(dz); free(hl); free(dhl);
 }
 
