@@ -100,33 +100,49 @@ ALWAYS void NAME(rows_w)(int ng, int kdim, int ld, const REAL* restrict in, cons
         UNROLL for (int v = 0; v < NVH; ++v) STORE(out + bb * HP + v * VL, acc[bb][v]);
 }
 
-/* dwt[k, :nv*VL] += sum over NBH rows of in[bb, k] * d[bb, :]: a weight gradient, accumulated. */
-ALWAYS void NAME(acc_outer)(int nv, int kdim, const REAL* restrict in, int ld, const REAL* restrict d,
+/* dwt[k, :nv*VL] += sum over n rows of in[r * ld + k] * d[r, :]: a weight gradient, accumulated.
+ * Tiles of KT k's x nj vectors stay in registers while the rows run, so dwt is read and written
+ * once per call: the backward passes several steps' rows at once (DEFER), not one step's. */
+ALWAYS void NAME(acc_outer)(int nv, int kdim, int n, const REAL* restrict in, int ld, const REAL* restrict d,
                             REAL* restrict dwt) {
-    enum { NJ = 2 };
-    const int gp = nv * VL;
-    int jt = 0;
-    for (; jt + NJ <= nv; jt += NJ) {
-        V dv[NBH][NJ];
-        UNROLL for (int bb = 0; bb < NBH; ++bb)
-            UNROLL for (int v = 0; v < NJ; ++v) dv[bb][v] = LOAD(d + bb * gp + (jt + v) * VL);
-        for (int k = 0; k < kdim; ++k) {
-            REAL* row = dwt + (size_t)k * gp + jt * VL;
-            V acc[NJ];
-            UNROLL for (int v = 0; v < NJ; ++v) acc[v] = LOAD(row + v * VL);
-            UNROLL for (int bb = 0; bb < NBH; ++bb) {
-                const REAL s = in[bb * ld + k];
-                UNROLL for (int v = 0; v < NJ; ++v) acc[v] += s * dv[bb][v];
+    enum { KT = 4 };
+    const int gp = nv * VL, nj = nv % 4 == 0 ? 4 : nv % 3 == 0 ? 3 : nv % 2 == 0 ? 2 : 1;
+    for (int jt = 0; jt < nv; jt += nj) {
+        int k = 0;
+        for (; k + KT <= kdim; k += KT) {
+            V acc[KT][4];
+            UNROLL for (int kk = 0; kk < KT; ++kk)
+                UNROLL for (int v = 0; v < nj; ++v) acc[kk][v] = LOAD(dwt + (size_t)(k + kk) * gp + (jt + v) * VL);
+            for (int r = 0; r < n; ++r) {
+                V dv[4];
+                UNROLL for (int v = 0; v < nj; ++v) dv[v] = LOAD(d + (size_t)r * gp + (jt + v) * VL);
+                UNROLL for (int kk = 0; kk < KT; ++kk) {
+                    const REAL s = in[(size_t)r * ld + k + kk];
+                    UNROLL for (int v = 0; v < nj; ++v) acc[kk][v] += s * dv[v];
+                }
             }
-            UNROLL for (int v = 0; v < NJ; ++v) STORE(row + v * VL, acc[v]);
+            UNROLL for (int kk = 0; kk < KT; ++kk)
+                UNROLL for (int v = 0; v < nj; ++v) STORE(dwt + (size_t)(k + kk) * gp + (jt + v) * VL, acc[kk][v]);
+        }
+        for (; k < kdim; ++k) {
+            V acc[4];
+            UNROLL for (int v = 0; v < nj; ++v) acc[v] = LOAD(dwt + (size_t)k * gp + (jt + v) * VL);
+            for (int r = 0; r < n; ++r) {
+                const REAL s = in[(size_t)r * ld + k];
+                UNROLL for (int v = 0; v < nj; ++v) acc[v] += s * LOAD(d + (size_t)r * gp + (jt + v) * VL);
+            }
+            UNROLL for (int v = 0; v < nj; ++v) STORE(dwt + (size_t)k * gp + (jt + v) * VL, acc[v]);
         }
     }
-    for (; jt < nv; ++jt)
-        for (int k = 0; k < kdim; ++k) {
-            V acc = LOAD(dwt + (size_t)k * gp + jt * VL);
-            UNROLL for (int bb = 0; bb < NBH; ++bb) acc += in[bb * ld + k] * LOAD(d + bb * gp + jt * VL);
-            STORE(dwt + (size_t)k * gp + jt * VL, acc);
-        }
+}
+
+/* b[:nv*VL] += the sum of n rows of d (a bias gradient). */
+ALWAYS void NAME(acc_rows)(int nv, int n, const REAL* restrict d, REAL* restrict b) {
+    for (int v = 0; v < nv; ++v) {
+        V acc = LOAD(b + v * VL);
+        for (int r = 0; r < n; ++r) acc += LOAD(d + (size_t)r * nv * VL + v * VL);
+        STORE(b + v * VL, acc);
+    }
 }
 
 /* Gate-padded copies: W (G, I) -> W^T (I, ng*HP) and bias (G) -> (ng*HP); W (G, H) -> (G, HP). */
@@ -311,13 +327,11 @@ static inline void NAME(clear_step)(const struct NAME(layer)* L, int ng, int t, 
 }
 
 /* What one backward step leaves besides the state gradient, for the block's NBH rows: dx (via
- * w_ih, when wanted), dgi (when wanted), dW_hh, dW_ih and the bias gradients (dbh: NULL when it
- * equals dbi, as for an LSTM). di / dh: the gate gradients at the input / at W_hh h. */
-ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xl, int ng, int t, const int* idx, int nb,
-                                 const REAL* x, const REAL* hp, const REAL* di, const REAL* dh,
-                                 const REAL* wih, REAL* dx, REAL* dgi, REAL* dwih, REAL* dwhh, REAL* dbi,
-                                 REAL* dbh) {
-    const int B = L->B, I = L->I, G = ng * H, GP = ng * HP, NV = ng * NVH;
+ * w_ih, when wanted), dgi (when wanted), and the step's input rows copied to xr for the deferred
+ * weight gradients. di: the gate gradients at the input. */
+ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xr, int ng, int t, const int* idx, int nb,
+                                 const REAL* x, const REAL* di, const REAL* wih, REAL* dx, REAL* dgi) {
+    const int B = L->B, I = L->I, G = ng * H, GP = ng * HP;
     if (dx) {
         REAL ALIGNED dxl[NBH * HP];
         memset(dxl, 0, sizeof dxl);
@@ -326,13 +340,22 @@ ALWAYS void NAME(step_gradients)(const struct NAME(layer)* L, REAL* xl, int ng, 
     }
     if (dgi)
         for (int bb = 0; bb < nb; ++bb) NAME(join)(L->stream, ng, di + bb * GP, dgi + ((size_t)t * B + idx[bb]) * G);
-    NAME(acc_outer)(NV, H, hp, HP, dh, dwhh);
-    NAME(acc_outer)(NV, I, NAME(input_rows)(L, xl, x, t, idx, nb, NBH), I, di, dwih);
-    UNROLL for (int bb = 0; bb < NBH; ++bb)
-        for (int v = 0; v < NV; ++v) {
-            STORE(dbi + v * VL, LOAD(dbi + v * VL) + LOAD(di + bb * GP + v * VL));
-            if (dbh) STORE(dbh + v * VL, LOAD(dbh + v * VL) + LOAD(dh + bb * GP + v * VL));
-        }
+    NAME(input_rows)(L, xr, x, t, idx, nb, NBH);
+}
+
+/* Steps whose rows one weight-gradient pass takes: the accumulators are read and written once per
+ * DEFER steps (each step's NBH rows alone gave too few multiply-adds per accumulator access). */
+#define DEFER 8
+
+/* dW_hh, dW_ih and the bias gradients from n rows of several steps: previous states hp, inputs xr,
+ * gate gradients di (at the input) and dh (at W_hh h; dbh NULL when it equals dbi, as for an LSTM). */
+ALWAYS void NAME(weight_gradients)(const struct NAME(layer)* L, int ng, int n, const REAL* xr, const REAL* hp,
+                                   const REAL* di, const REAL* dh, REAL* dwih, REAL* dwhh, REAL* dbi, REAL* dbh) {
+    const int NV = ng * NVH;
+    NAME(acc_outer)(NV, H, n, hp, HP, dh, dwhh);
+    NAME(acc_outer)(NV, L->I, n, xr, L->I, di, dwih);
+    NAME(acc_rows)(NV, n, di, dbi);
+    if (dbh) NAME(acc_rows)(NV, n, dh, dbh);
 }
 
 #define GP3 (3 * HP)
@@ -399,18 +422,22 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
     const size_t gs = (size_t)slot * L->K + g; /* this thread's gradient accumulators for group g */
     REAL *dwih = L->dwih_t + gs * I * GP3, *dwhh = L->dwhh_t + gs * H * GP3;
     REAL *dbi = L->dbih + gs * GP3, *dbh = L->dbhh + gs * GP3;
-    REAL ALIGNED dn[NBH * HP], ALIGNED di[NBH * GP3], ALIGNED dh[NBH * GP3], ALIGNED hp[NBH * HP];
-    REAL ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP];
+    /* The last DEFER steps' rows (see weight_gradients), a step's NBH rows per slot. */
+    REAL ALIGNED dis[DEFER * NBH * GP3], ALIGNED dhs[DEFER * NBH * GP3], ALIGNED hps[DEFER * NBH * HP];
+    REAL ALIGNED dn[NBH * HP], ALIGNED sl[GP3], ALIGNED an[HP], ALIGNED dy[HP];
     REAL ALIGNED dz[NBH * HP];
     /* Zeroed once: live rows overwrite every lane of di, dh and dz each step (padding lanes with
-     * zeros) and the first H of hp; a row that has ended stays ended, so its rows stay zero. */
+     * zeros) and the first H of hp; a row that has ended stays ended (backward in time: it had
+     * not started), so its rows in every slot stay zero. */
     memset(dn, 0, sizeof dn); memset(sl, 0, sizeof sl); memset(an, 0, sizeof an); memset(dy, 0, sizeof dy);
-    memset(di, 0, sizeof di); memset(dh, 0, sizeof dh); memset(hp, 0, sizeof hp); memset(dz, 0, sizeof dz);
+    memset(dis, 0, sizeof dis); memset(dhs, 0, sizeof dhs); memset(hps, 0, sizeof hps); memset(dz, 0, sizeof dz);
+    int s = 0; /* slots filled */
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
             NAME(clear_step)(L, 3, t, idx, nb, dx, dgi);
             continue;
         }
+        REAL *di = dis + s * NBH * GP3, *dh = dhs + s * NBH * GP3, *hp = hps + s * NBH * HP;
         NAME(prefetch_step)(L, 3, t, idx, nb, dout, out, gates, ghn);
         for (int bb = 0; bb < nb; ++bb) {
             const int b = idx[bb];
@@ -435,8 +462,13 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
         }
         NAME(rows_w)(3, H, GP3, dh, whh, dz);
         memcpy(dn, dz, sizeof dn);
-        NAME(step_gradients)(L, xl, 3, t, idx, nb, x, hp, di, dh, wih, dx, dgi, dwih, dwhh, dbi, dbh);
+        NAME(step_gradients)(L, xl + (size_t)s * NBH * I, 3, t, idx, nb, x, di, wih, dx, dgi);
+        if (++s == DEFER) {
+            NAME(weight_gradients)(L, 3, s * NBH, xl, hps, dis, dhs, dwih, dwhh, dbi, dbh);
+            s = 0;
+        }
     }
+    if (s) NAME(weight_gradients)(L, 3, s * NBH, xl, hps, dis, dhs, dwih, dwhh, dbi, dbh);
     NAME(scatter_rows)(nb, idx, dn, dh0);
 }
 
@@ -493,17 +525,20 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
     const size_t gs = (size_t)slot * L->K + g; /* as in the GRU backward */
     REAL *dwih = L->dwih_t + gs * I * GP4, *dwhh = L->dwhh_t + gs * H * GP4;
     REAL* dbi = L->dbih + gs * GP4;
-    REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP], ALIGNED d[NBH * GP4], ALIGNED hp[NBH * HP];
+    REAL ALIGNED ds[DEFER * NBH * GP4], ALIGNED hps[DEFER * NBH * HP]; /* slots, as in the GRU backward */
+    REAL ALIGNED dhn[NBH * HP], ALIGNED dcn[NBH * HP];
     REAL ALIGNED sl[GP4], ALIGNED c[HP], ALIGNED cp[HP], ALIGNED dy[HP];
-    /* d and hp zeroed once, as in the GRU backward. */
+    /* The slots zeroed once, as in the GRU backward. */
     memset(dhn, 0, sizeof dhn); memset(dcn, 0, sizeof dcn); memset(sl, 0, sizeof sl);
-    memset(d, 0, sizeof d); memset(hp, 0, sizeof hp);
+    memset(ds, 0, sizeof ds); memset(hps, 0, sizeof hps);
     memset(c, 0, sizeof c); memset(cp, 0, sizeof cp); memset(dy, 0, sizeof dy);
+    int s = 0;
     for (int t = L->T - 1; t >= 0; --t) {
         if (!NAME(any_live)(L->len, t, idx, nb)) {
             NAME(clear_step)(L, 4, t, idx, nb, dx, dgi);
             continue;
         }
+        REAL *d = ds + s * NBH * GP4, *hp = hps + s * NBH * HP;
         NAME(prefetch_step)(L, 4, t, idx, nb, dout, out, gates, cell);
         REAL ALIGNED dh[NBH * HP];
         memset(dh, 0, sizeof dh);
@@ -532,8 +567,13 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
         }
         NAME(rows_w)(4, H, GP4, d, whh, dh);
         memcpy(dhn, dh, sizeof dhn);
-        NAME(step_gradients)(L, xl, 4, t, idx, nb, x, hp, d, d, wih, dx, dgi, dwih, dwhh, dbi, NULL);
+        NAME(step_gradients)(L, xl + (size_t)s * NBH * I, 4, t, idx, nb, x, d, wih, dx, dgi);
+        if (++s == DEFER) {
+            NAME(weight_gradients)(L, 4, s * NBH, xl, hps, ds, ds, dwih, dwhh, dbi, NULL);
+            s = 0;
+        }
     }
+    if (s) NAME(weight_gradients)(L, 4, s * NBH, xl, hps, ds, ds, dwih, dwhh, dbi, NULL);
     NAME(scatter_rows)(nb, idx, dhn, dh0);
     NAME(scatter_rows)(nb, idx, dcn, dc0);
 }
@@ -571,7 +611,7 @@ static void NAME(run_group)(const void* p, int g) {
 #else
         const int slot = 0;
 #endif
-        REAL* xl = scratch(sizeof(REAL) * (size_t)rows * L->I);
+        REAL* xl = scratch(sizeof(REAL) * (size_t)DEFER * rows * L->I); /* DEFER steps' rows */
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
@@ -745,9 +785,8 @@ void NAME(head_backward)(int T, int B, int O, int hidden, int sigmoid, int st, i
             NAME(rows_w)(1, O, op, dz, wp, dhl);
             for (int bb = 0; bb < nb; ++bb) memcpy(dh + (size_t)(n0 + bb) * H, dhl + bb * HP, sizeof(REAL) * H);
         }
-        NAME(acc_outer)(NVH, O, dz, op, hl, dwp);
-        UNROLL for (int bb = 0; bb < NBH; ++bb)
-            for (int v = 0; v < nv; ++v) STORE(dbp + v * VL, LOAD(dbp + v * VL) + LOAD(dz + bb * op + v * VL));
+        NAME(acc_outer)(NVH, O, NBH, dz, op, hl, dwp);
+        NAME(acc_rows)(nv, NBH, dz, dbp);
     }
     NAME(unpad_rows)(O, dwp, dw);
     memcpy(db, dbp, sizeof(REAL) * O);
