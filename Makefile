@@ -21,7 +21,7 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-# The four classes train two at a time (one thread each: the fused kernels are single-threaded),
+# The four classes train two at a time, one thread each (two jobs fill the two cores),
 # then the iCub replays each class, the legibility loop runs, and the report gathers everything.
 run: $(STAMP)
 	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1

@@ -4,7 +4,8 @@ python benchmarks/classifier_speed.py [--repeats 5]
 Shapes as the evaluation on the surrogate data: batch 32, 133 padded steps, lengths drawn from
 the real length distribution (mean ~62). Reports ms per training step and per model-step, first
 with glibc's default allocation, then (rows marked "retained") after
-kinegen.models.allocator.retain_freed_memory(), as the evaluation stage runs.
+kinegen.models.allocator.retain_freed_memory(), as the evaluation stage runs. Within each of the
+two, all steps' repeats are interleaved.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import torch.nn.functional as F
 from torch import nn
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import machine, median_ms, table  # noqa: E402
+from common import machine, paired_ms, table  # noqa: E402
 
 from kinegen.evaluation.classifier import BankClassifier  # noqa: E402
 from kinegen.models.allocator import retain_freed_memory  # noqa: E402
@@ -52,7 +53,7 @@ def lengths_like_data(n: int, gen: torch.Generator) -> torch.Tensor:
     return torch.where(torch.rand(n, generator=gen) < 0.5, short, long)
 
 
-def stock_step(packed: bool, gen: torch.Generator, repeats: int) -> float:
+def stock_step(packed: bool, gen: torch.Generator):
     torch.manual_seed(0)
     m = StockClassifier(packed)
     opt = torch.optim.Adam(m.parameters())
@@ -62,10 +63,10 @@ def stock_step(packed: bool, gen: torch.Generator, repeats: int) -> float:
         opt.zero_grad()
         F.cross_entropy(m(x, lengths), y).backward()
         opt.step()
-    return median_ms(step, repeats)
+    return step
 
 
-def bank_step(k: int, impl: str, gen: torch.Generator, repeats: int) -> float:
+def bank_step(k: int, impl: str, gen: torch.Generator):
     torch.manual_seed(0)
     bank = BankClassifier(k, 2, UNITS, 64, impl=impl)
     opt = torch.optim.Adam(bank.parameters(), fused=True)
@@ -76,7 +77,7 @@ def bank_step(k: int, impl: str, gen: torch.Generator, repeats: int) -> float:
         opt.zero_grad()
         (F.cross_entropy(bank(x, lengths).flatten(0, 1), y.flatten()) * k).backward()
         opt.step()
-    return median_ms(step, max(2, repeats // 2), warmup=1)
+    return step
 
 
 def main() -> None:
@@ -84,24 +85,26 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     gen = torch.Generator().manual_seed(0)
-    rows = []
-    base = stock_step(False, gen, args.repeats)
-    rows.append(("stock nn.LSTM, 1 model, padded", base, base, 1.0))
-    packed = stock_step(True, gen, args.repeats)
-    rows.append(("stock nn.LSTM, 1 model, packed", packed, packed, base / packed))
-    for impl in ("stock", "fused"):
-        for k in (10, 60):
-            ms = bank_step(k, impl, gen, args.repeats)
-            rows.append((f"bank of {k}, {impl}", ms, ms / k, base / (ms / k)))
+    # Each allocation phase's steps timed with their repeats interleaved (see paired_ms).
+    steps = {"padded": stock_step(False, gen), "packed": stock_step(True, gen)}
+    steps |= {(impl, k): bank_step(k, impl, gen) for impl in ("stock", "fused") for k in (10, 60)}
+    ms = paired_ms(steps, args.repeats, warmup=1)
+    base = ms["padded"]
+    rows = [("stock nn.LSTM, 1 model, padded", base, base, 1.0, 1.0),
+            ("stock nn.LSTM, 1 model, packed", ms["packed"], ms["packed"], base / ms["packed"], base / ms["packed"])]
+    rows += [(f"bank of {k}, {impl}", ms[(impl, k)], ms[(impl, k)] / k, base / (ms[(impl, k)] / k),
+              base / (ms[(impl, k)] / k)) for impl in ("stock", "fused") for k in (10, 60)]
     retain_freed_memory()
-    base_r = stock_step(False, gen, args.repeats)
-    rows.append(("stock nn.LSTM, 1 model, padded, retained", base_r, base_r, base / base_r))
-    for k in (10, 60):
-        ms = bank_step(k, "fused", gen, args.repeats)
-        rows.append((f"bank of {k}, fused, retained", ms, ms / k, base / (ms / k)))
+    steps = {"padded": stock_step(False, gen)} | {k: bank_step(k, "fused", gen) for k in (10, 60)}
+    ms = paired_ms(steps, args.repeats, warmup=1)
+    base_r = ms["padded"]
+    rows.append(("stock nn.LSTM, 1 model, padded, retained", base_r, base_r, base / base_r, 1.0))
+    rows += [(f"bank of {k}, fused, retained", ms[k], ms[k] / k, base / (ms[k] / k), base_r / (ms[k] / k))
+             for k in (10, 60)]
     print(f"# BiLSTM {UNITS} units, batch {B}, {T} padded steps, mean length ~{lengths_like_data(10000, gen).float().mean():.0f}; "
-          f"{machine()}; speed-up against the first row (default allocation)")
-    print(table(rows, ("classifier training step", "ms per step", "ms per model-step", "speed-up vs stock padded")))
+          f"{machine()}; speed-up against stock padded at default allocation, and at the row's own allocation")
+    print(table(rows, ("classifier training step", "ms per step", "ms per model-step", "speed-up vs stock padded",
+                       "vs stock, same allocation")))
 
 
 if __name__ == "__main__":

@@ -9,15 +9,31 @@ from typing import Callable
 import torch
 
 
-def median_ms(fn: Callable[[], object], repeats: int = 20, warmup: int = 3) -> float:
-    for _ in range(warmup):
-        fn()
-    times = []
+def paired_ms(fns: dict[str, Callable[[], object]], repeats: int = 20, warmup: int = 3,
+              settle: int = 1) -> dict[str, float]:
+    """Median ms of each function, their repeats interleaved in rounds (a, b, a, b, ...).
+
+    Why: this VM's speed drifts by tens of percent over minutes; timing the paths in turn makes
+    their ratio see the same machine, where back-to-back blocks of repeats did not. Each timed
+    call follows `settle` untimed ones of the same function, so that it finds its own data in
+    the caches as when it runs alone (a small step timed right after a bank step was slower).
+    """
+    for fn in fns.values():
+        for _ in range(warmup):
+            fn()
+    times: dict[str, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1000 * statistics.median(times)
+        for name, fn in fns.items():
+            for _ in range(settle):
+                fn()
+            t = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - t)
+    return {name: 1000 * statistics.median(ts) for name, ts in times.items()}
+
+
+def median_ms(fn: Callable[[], object], repeats: int = 20, warmup: int = 3) -> float:
+    return paired_ms({"": fn}, repeats, warmup, settle=0)[""]
 
 
 def machine() -> str:

@@ -1,7 +1,8 @@
 """Stock vs fused recurrent layers and TimeGAN iterations on this CPU (the paper's W2-C shapes).
 
 python benchmarks/rnn_speed.py [--repeats 20]
-Prints, per operation, the median time of stock and fused paths after warm-up, and the ratio.
+Prints, per operation, the median time of stock and fused paths after warm-up (their repeats
+interleaved), and the ratio.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import torch
 from torch import nn
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import machine, median_ms, table  # noqa: E402
+from common import machine, paired_ms, table  # noqa: E402
 
 from kinegen.models.fused_rnn import fused_forward  # noqa: E402
 from kinegen.models.standalone import standalone  # noqa: E402
@@ -29,10 +30,10 @@ def rnn_ops(repeats: int) -> list[tuple]:
     for cls, label in ((nn.GRU, "GRU 3x28"), (nn.LSTM, "LSTM 3x28")):
         m = cls(1, UNITS, LAYERS, batch_first=True)
         x = torch.rand(B, T, 1)
-        stock_f = median_ms(lambda: m(x)[0], repeats)
-        fused_f = median_ms(lambda: fused_forward(m, x), repeats)
-        stock_b = median_ms(lambda: m(x)[0].sum().backward(), repeats)
-        fused_b = median_ms(lambda: fused_forward(m, x).sum().backward(), repeats)
+        ms = paired_ms({"stock_f": lambda: m(x)[0], "fused_f": lambda: fused_forward(m, x),
+                        "stock_b": lambda: m(x)[0].sum().backward(),
+                        "fused_b": lambda: fused_forward(m, x).sum().backward()}, repeats)
+        stock_f, fused_f, stock_b, fused_b = ms["stock_f"], ms["fused_f"], ms["stock_b"], ms["fused_b"]
         rows += [(f"{label} fwd", stock_f, fused_f, stock_f / fused_f),
                  (f"{label} fwd+bwd", stock_b, fused_b, stock_b / fused_b)]
     return rows
@@ -42,17 +43,16 @@ def timegan_phases(repeats: int) -> list[tuple]:
     rows = []
     x = torch.rand(3, B, T, 1)
     lengths = torch.full((3, B), T)
-    results = {}
+    models = {}
     for impl, fused_adam in (("stock", False), ("fused", True)):
         torch.manual_seed(0)
-        model = standalone(TimeGAN(hidden_size=UNITS, num_layers=LAYERS, rnn_impl=impl, fused_adam=fused_adam))
-        for phase, k in (("embedding", 1), ("supervised", 1), ("joint", 3)):
-            batch = {"phase": phase, "x": x[:k], "lengths": lengths[:k]}
-            results[(impl, phase)] = median_ms(lambda: model.training_step(batch, 0),
-                                               repeats if phase != "joint" else max(5, repeats // 3))
-    for phase in ("embedding", "supervised", "joint"):
-        s, f = results[("stock", phase)], results[("fused", phase)]
-        rows.append((f"TimeGAN {phase} iteration", s, f, s / f))
+        models[impl] = standalone(TimeGAN(hidden_size=UNITS, num_layers=LAYERS, rnn_impl=impl, fused_adam=fused_adam))
+    for phase, k in (("embedding", 1), ("supervised", 1), ("joint", 3)):
+        batch = {"phase": phase, "x": x[:k], "lengths": lengths[:k]}
+        # Stock and fused steps interleaved (see paired_ms).
+        ms = paired_ms({impl: (lambda m=m: m.training_step(batch, 0)) for impl, m in models.items()},
+                       repeats if phase != "joint" else max(5, repeats // 3))
+        rows.append((f"TimeGAN {phase} iteration", ms["stock"], ms["fused"], ms["stock"] / ms["fused"]))
     return rows
 
 
