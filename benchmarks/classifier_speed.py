@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Callable
 
 import torch
 import torch.nn.functional as F
@@ -53,7 +54,7 @@ def lengths_like_data(n: int, gen: torch.Generator) -> torch.Tensor:
     return torch.where(torch.rand(n, generator=gen) < 0.5, short, long)
 
 
-def stock_step(packed: bool, gen: torch.Generator):
+def stock_step(packed: bool, gen: torch.Generator) -> Callable[[], None]:
     torch.manual_seed(0)
     m = StockClassifier(packed)
     opt = torch.optim.Adam(m.parameters())
@@ -66,7 +67,7 @@ def stock_step(packed: bool, gen: torch.Generator):
     return step
 
 
-def bank_step(k: int, impl: str, gen: torch.Generator):
+def bank_step(k: int, impl: str, gen: torch.Generator) -> Callable[[], None]:
     torch.manual_seed(0)
     bank = BankClassifier(k, 2, UNITS, 64, impl=impl)
     opt = torch.optim.Adam(bank.parameters(), fused=True)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import statistics
 import time
-from typing import Callable
+from typing import Callable, Hashable
 
 import torch
 
 
-def paired_ms(fns: dict[str, Callable[[], object]], repeats: int = 20, warmup: int = 3,
-              settle: int = 1) -> dict[str, float]:
+def paired_ms(fns: dict[Hashable, Callable[[], object]], repeats: int = 20, warmup: int = 3,
+              settle: int = 1) -> dict[Hashable, float]:
     """Median ms of each function, their repeats interleaved in rounds (a, b, a, b, ...).
 
     Why: this VM's speed drifts by tens of percent over minutes; timing the paths in turn makes
@@ -21,7 +21,7 @@ def paired_ms(fns: dict[str, Callable[[], object]], repeats: int = 20, warmup: i
     for fn in fns.values():
         for _ in range(warmup):
             fn()
-    times: dict[str, list[float]] = {name: [] for name in fns}
+    times: dict[Hashable, list[float]] = {name: [] for name in fns}
     for _ in range(repeats):
         for name, fn in fns.items():
             for _ in range(settle):

@@ -30,12 +30,11 @@ def rnn_ops(repeats: int) -> list[tuple]:
     for cls, label in ((nn.GRU, "GRU 3x28"), (nn.LSTM, "LSTM 3x28")):
         m = cls(1, UNITS, LAYERS, batch_first=True)
         x = torch.rand(B, T, 1)
-        ms = paired_ms({"stock_f": lambda: m(x)[0], "fused_f": lambda: fused_forward(m, x),
-                        "stock_b": lambda: m(x)[0].sum().backward(),
-                        "fused_b": lambda: fused_forward(m, x).sum().backward()}, repeats)
-        stock_f, fused_f, stock_b, fused_b = ms["stock_f"], ms["fused_f"], ms["stock_b"], ms["fused_b"]
-        rows += [(f"{label} fwd", stock_f, fused_f, stock_f / fused_f),
-                 (f"{label} fwd+bwd", stock_b, fused_b, stock_b / fused_b)]
+        ms = paired_ms({("fwd", "stock"): lambda: m(x)[0], ("fwd", "fused"): lambda: fused_forward(m, x),
+                        ("fwd+bwd", "stock"): lambda: m(x)[0].sum().backward(),
+                        ("fwd+bwd", "fused"): lambda: fused_forward(m, x).sum().backward()}, repeats)
+        rows += [(f"{label} {op}", ms[(op, "stock")], ms[(op, "fused")], ms[(op, "stock")] / ms[(op, "fused")])
+                 for op in ("fwd", "fwd+bwd")]
     return rows
 
 
