@@ -91,17 +91,19 @@ def main() -> None:
     steps |= {(impl, k): bank_step(k, impl, gen) for impl in ("stock", "fused") for k in (10, 60)}
     ms = paired_ms(steps, args.repeats, warmup=1)
     base = ms["padded"]
-    rows = [("stock nn.LSTM, 1 model, padded", base, base, 1.0, 1.0),
-            ("stock nn.LSTM, 1 model, packed", ms["packed"], ms["packed"], base / ms["packed"], base / ms["packed"])]
-    rows += [(f"bank of {k}, {impl}", ms[(impl, k)], ms[(impl, k)] / k, base / (ms[(impl, k)] / k),
-              base / (ms[(impl, k)] / k)) for impl in ("stock", "fused") for k in (10, 60)]
+
+    def row(name: str, step_ms: float, k: int = 1, same: float = base) -> tuple:
+        """Per model-step time and its speed-up against stock at default allocation and at `same`."""
+        return name, step_ms, step_ms / k, base / (step_ms / k), same / (step_ms / k)
+
+    rows = [row("stock nn.LSTM, 1 model, padded", base), row("stock nn.LSTM, 1 model, packed", ms["packed"])]
+    rows += [row(f"bank of {k}, {impl}", ms[(impl, k)], k) for impl in ("stock", "fused") for k in (10, 60)]
     retain_freed_memory()
     steps = {"padded": stock_step(False, gen)} | {k: bank_step(k, "fused", gen) for k in (10, 60)}
     ms = paired_ms(steps, args.repeats, warmup=1)
     base_r = ms["padded"]
-    rows.append(("stock nn.LSTM, 1 model, padded, retained", base_r, base_r, base / base_r, 1.0))
-    rows += [(f"bank of {k}, fused, retained", ms[k], ms[k] / k, base / (ms[k] / k), base_r / (ms[k] / k))
-             for k in (10, 60)]
+    rows.append(row("stock nn.LSTM, 1 model, padded, retained", base_r, same=base_r))
+    rows += [row(f"bank of {k}, fused, retained", ms[k], k, base_r) for k in (10, 60)]
     print(f"# BiLSTM {UNITS} units, batch {B}, {T} padded steps, mean length ~{lengths_like_data(10000, gen).float().mean():.0f}; "
           f"{machine()}; speed-up against stock padded at default allocation, and at the row's own allocation")
     print(table(rows, ("classifier training step", "ms per step", "ms per model-step", "speed-up vs stock padded",

@@ -463,12 +463,11 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
         NAME(rows_w)(3, H, GP3, dh, whh, dz);
         memcpy(dn, dz, sizeof dn);
         NAME(step_gradients)(L, xl + (size_t)s * NBH * I, 3, t, idx, nb, x, di, wih, dx, dgi);
-        if (++s == DEFER) {
+        if (++s == DEFER || t == 0) { /* t == 0 is live whenever any step was: the last pass */
             NAME(weight_gradients)(L, 3, s * NBH, xl, hps, dis, dhs, dwih, dwhh, dbi, dbh);
             s = 0;
         }
     }
-    if (s) NAME(weight_gradients)(L, 3, s * NBH, xl, hps, dis, dhs, dwih, dwhh, dbi, dbh);
     NAME(scatter_rows)(nb, idx, dn, dh0);
 }
 
@@ -568,12 +567,11 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
         NAME(rows_w)(4, H, GP4, d, whh, dh);
         memcpy(dhn, dh, sizeof dhn);
         NAME(step_gradients)(L, xl + (size_t)s * NBH * I, 4, t, idx, nb, x, d, wih, dx, dgi);
-        if (++s == DEFER) {
+        if (++s == DEFER || t == 0) { /* t == 0 is live whenever any step was: the last pass */
             NAME(weight_gradients)(L, 4, s * NBH, xl, hps, ds, ds, dwih, dwhh, dbi, NULL);
             s = 0;
         }
     }
-    if (s) NAME(weight_gradients)(L, 4, s * NBH, xl, hps, ds, ds, dwih, dwhh, dbi, NULL);
     NAME(scatter_rows)(nb, idx, dhn, dh0);
     NAME(scatter_rows)(nb, idx, dcn, dc0);
 }
