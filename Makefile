@@ -21,10 +21,13 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-# The four classes train two at a time, one thread each (two jobs fill the two cores),
-# then the iCub replays each class, the legibility loop runs, and the report gathers everything.
+GENERATORS ?= timegan,timegan_lengths,minjerk
+
+# Every generator's four classes train two at a time, one thread each (two jobs fill the two cores),
+# then the iCub replays each class (the paper's TimeGAN), the legibility loop runs, and the report
+# gathers everything: the leaderboard of all generators against the held-out real set first.
 run: $(STAMP)
-	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py stage=legibility profile=$(PROFILE)
 	$(if $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS))

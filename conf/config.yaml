@@ -1,11 +1,12 @@
-# kinegen: one TimeGAN per object class on transport velocity profiles.
-# Compose: python run.py class=W2-C profile=paper; sweep: python run.py -m class=W1-NC,W2-C
+# kinegen: one generator per object class on transport velocity profiles (the paper's: TimeGAN).
+# Compose: python run.py class=W2-C profile=paper; sweep: python run.py -m class=W1-NC,W2-C generator=timegan,minjerk
 defaults:
   - _self_
   - paths: default
   - class: W1-NC
   - data: surrogate
   - model: timegan
+  - generator: timegan   # timegan (paper) | timegan_lengths | minjerk
   - trainer: default
   - logger: mlflow
   - evaluation: default
@@ -49,4 +50,6 @@ hydra:
       lightning.pytorch:      # Lightning has its own console handler: do not print twice
         propagate: false
       openTSNE:
+        level: WARNING
+      be.kuleuven.dtai.distance:  # dtaidistance logs every distance matrix at INFO
         level: WARNING

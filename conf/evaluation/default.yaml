@@ -1,12 +1,26 @@
 # The study's evaluation (kinegen.stages.evaluate); read by `python run.py stage=evaluate`.
+# Held-out real test set (kinegen.evaluation.holdout): whole subjects no generator or classifier
+# trains on. subject (default) | none (the paper's protocol: the generator saw the test set).
+holdout: subject
+holdout_fraction: 0.2  # of the subjects, the same ones in every class
+holdout_min_subjects: 2
+holdout_seed: 0
+generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
   units: 64
   fc_units: 64
   lr: 1.0e-3           # not given by the paper: Adam's default
   batch_size: 32
-  epochs: 20           # not given by the paper
+  epochs: 20           # not given by the paper; epochs of each task's own training set
+  min_steps: 100       # at least this many optimiser steps per classifier (small data sets)
+  balanced: true       # class-balanced training sets (minority oversampled); not in the paper
   folds: 5             # paper: 5-fold cross-validation
+  folds_by: subject    # subject (StratifiedGroupKFold on real data) | trial (paper: StratifiedKFold)
   impl: auto           # auto (fused CPU kernels, cuDNN on GPU) | fused | stock: same mathematics
+two_sample:            # real vs synthetic two-sample tests (kinegen.evaluation.two_sample)
+  grid: 32             # time-normalised shape: points per profile
+  folds: 5
+  dtw_max: 150         # profiles per side in the 1-NN DTW test (subsampled beyond)
 scores:                # TimeGAN's discriminative and predictive scores, 1-D variants
   repeats: 5
   units: 8

@@ -1,34 +1,85 @@
-"""B. Discriminating power: TSTR, TRTS and TRTR accuracies for the six tasks, 4-class confusion."""
+"""B. Discriminating power: TSTR, TRTS and TRTR accuracies for the six tasks and the 4-class task.
+
+Every accuracy stands beside two references measured on the same jobs: the majority-class rate
+(what a classifier that learnt nothing scores) and a logistic regression on (MD, AD/MD, PA), a
+feature baseline. A BiLSTM cell within `MAJORITY_MARGIN` points of the majority rate is flagged:
+it did not learn, and its number is not a result.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from kinegen.classes import CLASS_NAMES
+import numpy as np
+from sklearn.linear_model import LogisticRegression
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from kinegen.classes import BINARY_TASKS, CLASS_NAMES
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
-from kinegen.classes import BINARY_TASKS
 from kinegen.evaluation.protocol import FOUR_CLASS, SCHEMES, Job, Pool, cv_jobs
+from kinegen.kinematics import features
+
+MAJORITY_MARGIN = 2.0  # points
+
+
+def balanced(train: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Training indices with every class oversampled (drawn with replacement) to the largest class."""
+    classes = [train[labels[train] == c] for c in np.unique(labels[train])]
+    top = max(len(c) for c in classes)
+    return np.concatenate([np.concatenate([c, rng.choice(c, top - len(c))]) if len(c) < top else c for c in classes])
+
+
+def train_steps(train: list[np.ndarray], cfg) -> int:
+    """Epochs of the largest training set in the bank (all of one task: about the same size), at least min_steps."""
+    batch = min(int(cfg.batch_size), min(len(t) for t in train))
+    return max(int(cfg.get("min_steps", 0)), int(cfg.epochs) * math.ceil(max(len(t) for t in train) / batch))
+
 
 def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, description: str,
                progress: bool = True) -> list[dict]:
     """Train one bank holding a classifier per job; accuracies and predictions per job."""
+    rng = np.random.default_rng(seed)
+    train = [balanced(j.train, j.labels, rng) if cfg.get("balanced", False) else j.train for j in jobs]
     module = BankClassifier(len(jobs), classes, cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
     labels = np.stack([j.labels for j in jobs])
-    batches = BankBatches(pool.x, pool.lengths, labels, [j.train for j in jobs], cfg.batch_size, cfg.epochs, seed)
-    fit_bank(module, batches, description, progress)
-    needed = np.unique(np.concatenate([np.concatenate([j.val, j.test]) for j in jobs]))
+    batches = BankBatches(pool.x, pool.lengths, labels, train, cfg.batch_size, cfg.epochs, seed,
+                          steps=train_steps(train, cfg))
+    fit_bank(module, batches, f"{description} ({batches.steps} steps)", progress)
+    extra = [j.real_test for j in jobs if j.real_test is not None]
+    needed = np.unique(np.concatenate([np.concatenate([j.val, j.test]) for j in jobs] + extra))
     probs = module.predict_pool(pool.x[needed], pool.lengths[needed])
     where = {int(i): n for n, i in enumerate(needed)}
     results = []
     for k, job in enumerate(jobs):
         pred = lambda idx: probs[k, [where[int(i)] for i in idx]].argmax(-1)
         val_pred, test_pred = pred(job.val), pred(job.test)
-        results.append({"scheme": job.scheme, "task": job.task, "fold": job.fold,
-                        "val_acc": float(100 * np.mean(val_pred == job.labels[job.val])),
-                        "test_acc": float(100 * np.mean(test_pred == job.labels[job.test])),
-                        "val_true": job.labels[job.val], "val_pred": val_pred,
-                        "test_true": job.labels[job.test], "test_pred": test_pred})
+        r = {"scheme": job.scheme, "task": job.task, "fold": job.fold, "steps": batches.steps,
+             "val_acc": float(100 * np.mean(val_pred == job.labels[job.val])),
+             "test_acc": float(100 * np.mean(test_pred == job.labels[job.test])),
+             "val_true": job.labels[job.val], "val_pred": val_pred,
+             "test_true": job.labels[job.test], "test_pred": test_pred}
+        if job.real_test is not None:
+            rt_pred = pred(job.real_test)
+            r.update(real_test_acc=float(100 * np.mean(rt_pred == job.labels[job.real_test])),
+                     real_test_true=job.labels[job.real_test], real_test_pred=rt_pred)
+        results.append(r)
     return results
+
+
+def reference_scores(pool: Pool, jobs: list[Job], results: list[dict]) -> None:
+    """Add the majority rate and the feature baseline's accuracy on each job's val / test sets."""
+    feats = np.array([[f["MD"], f["AD/MD"], f["PA"]] for f in
+                      (features(x[:n], 1.0) for x, n in zip(pool.x, pool.lengths))])  # MD in samples: standardised anyway
+    for job, r in zip(jobs, results):
+        y = job.labels
+        majority = np.bincount(y[job.train]).argmax()
+        model = make_pipeline(StandardScaler(), LogisticRegression(max_iter=1000)).fit(feats[job.train], y[job.train])
+        for split, idx in (("val", job.val), ("test", job.test), ("real_test", job.real_test)):
+            if idx is None:
+                continue
+            r[f"{split}_majority"] = float(100 * np.mean(y[idx] == majority))
+            r[f"{split}_features"] = float(100 * model.score(feats[idx], y[idx]))
 
 
 def confusion(true: np.ndarray, pred: np.ndarray, classes: int) -> np.ndarray:
@@ -39,40 +90,58 @@ def confusion(true: np.ndarray, pred: np.ndarray, classes: int) -> np.ndarray:
 
 
 def mean_std(values: list[float]) -> list[float]:
-    """[mean, population std]: how every table in the study reports a spread."""
-    return [float(np.mean(values)), float(np.std(values))]
+    """[mean, sample std (ddof = 1)]; std 0 for a single value."""
+    values = np.asarray(values, dtype=float)
+    return [float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0]
+
+
+def cell(rs: list[dict], split: str) -> dict:
+    """One table cell: the BiLSTM's mean ± std over folds beside the two references, and its flag."""
+    acc = mean_std([r[f"{split}_acc"] for r in rs])
+    majority = mean_std([r[f"{split}_majority"] for r in rs])
+    feats = mean_std([r[f"{split}_features"] for r in rs])
+    return {"acc": acc, "majority": majority, "features": feats,
+            "at_majority": bool(acc[0] <= majority[0] + MAJORITY_MARGIN)}
 
 
 def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) -> dict:
-    binary = [j for scheme in SCHEMES for task in BINARY_TASKS for j in cv_jobs(pool, task, scheme, cfg.folds, seed)]
-    results = train_jobs(pool, binary, 2, cfg, seed,
-                         f"{len(binary)} BiLSTM classifiers: {len(BINARY_TASKS)} tasks x {cfg.folds} folds x TSTR/TRTS",
-                         progress)
-    four = [j for scheme in SCHEMES for j in cv_jobs(pool, FOUR_CLASS, scheme, cfg.folds, seed)]
-    results4 = train_jobs(pool, four, 4, cfg, seed + 1,
-                          f"{len(four)} BiLSTM classifiers: 4 classes x {cfg.folds} folds x TSTR/TRTS", progress)
+    folds_by = cfg.get("folds_by", "trial")
+    results, all_jobs = [], []
+    tasks = list(BINARY_TASKS) + [FOUR_CLASS]
+    for t, task in enumerate(tasks):
+        jobs = [j for scheme in SCHEMES for j in cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)]
+        res = train_jobs(pool, jobs, 4 if task == FOUR_CLASS else 2, cfg, seed + t,
+                         f"BiLSTM '{task}': {cfg.folds} folds x TSTR/TRTS", progress)
+        reference_scores(pool, jobs, res)
+        results += res
+        all_jobs += jobs
+    held = pool.held_out
     table = {}
-    for task in BINARY_TASKS:
+    for task in tasks:
         row = {}
         for scheme in SCHEMES:
             rs = [r for r in results if r["task"] == task and r["scheme"] == scheme]
-            row[scheme] = {"val": mean_std([r["val_acc"] for r in rs]), "test": mean_std([r["test_acc"] for r in rs])}
-        row["TRTR"] = row["TRTS"]["val"]  # CV on real: the TRTS models' out-of-fold accuracy
+            row[scheme] = {"val": cell(rs, "val"), "test": cell(rs, "test")}
+        trts = [r for r in results if r["task"] == task and r["scheme"] == "TRTS"]
+        row["TRTR"] = cell(trts, "real_test") if held else row["TRTS"]["val"]
         table[task] = row
-    tstr = [r for r in results4 if r["scheme"] == "TSTR"]
-    trts = [r for r in results4 if r["scheme"] == "TRTS"]
+    four = table.pop(FOUR_CLASS)
+    tstr = [r for r in results if r["task"] == FOUR_CLASS and r["scheme"] == "TSTR"]
+    trts = [r for r in results if r["task"] == FOUR_CLASS and r["scheme"] == "TRTS"]
+    trtr_key = "real_test" if held else "val"
     return {
         "tables": table,
-        "folds": [{k: v for k, v in r.items() if k in ("scheme", "task", "fold", "val_acc", "test_acc")}
-                  for r in results + results4],
+        "held_out": held,
+        "folds_by": folds_by,
+        "steps": {task: next(r["steps"] for r in results if r["task"] == task) for task in tasks},
+        "folds": [{k: v for k, v in r.items() if not isinstance(v, np.ndarray)} for r in results],
         "four_class": {
             "labels": list(CLASS_NAMES),
-            "TSTR_test_acc": mean_std([r["test_acc"] for r in tstr]),
-            "TRTR_acc": mean_std([r["val_acc"] for r in trts]),
+            "TSTR": four["TSTR"]["test"], "TRTR": four["TRTR"],
             "TSTR_confusion": confusion(np.concatenate([r["test_true"] for r in tstr]),
                                         np.concatenate([r["test_pred"] for r in tstr]), 4).tolist(),
-            "TRTR_confusion": confusion(np.concatenate([r["val_true"] for r in trts]),
-                                        np.concatenate([r["val_pred"] for r in trts]), 4).tolist(),
+            "TRTR_confusion": confusion(np.concatenate([r[f"{trtr_key}_true"] for r in trts]),
+                                        np.concatenate([r[f"{trtr_key}_pred"] for r in trts]), 4).tolist(),
         },
-        "n_classifiers": len(binary) + len(four),
+        "n_classifiers": len(results),
     }

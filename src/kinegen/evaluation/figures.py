@@ -35,6 +35,23 @@ def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
     return fig
 
 
+def duration_cdfs(real: dict, synthetic: dict, fs: float, n_empty: dict[str, int]) -> plt.Figure:
+    """Per class: empirical CDFs of the movement duration, real vs synthetic; n_empty in the title."""
+    fig, axes = plt.subplots(1, len(real), figsize=(3.2 * len(real), 2.8), sharey=True)
+    for ax, name in zip(np.atleast_1d(axes), real):
+        for label, profiles, color in (("real", real[name], REAL), ("synthetic", synthetic[name], SYNTH)):
+            d = np.sort([len(p) / fs for p in profiles])
+            ax.step(d, np.arange(1, len(d) + 1) / max(1, len(d)), where="post", color=color, lw=2,
+                    label=f"{label} (std {np.std(d, ddof=1):.2f} s)" if len(d) > 1 else label)
+        ax.set_title(f"{name} (empty dropped: {n_empty.get(name, 0)})", fontsize=10)
+        ax.set_xlabel("duration (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    np.atleast_1d(axes)[0].set_ylabel("fraction of profiles")
+    fig.tight_layout()
+    return fig
+
+
 def embeddings(per_class: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]) -> plt.Figure:
     """Per class (rows) and method (columns): real and synthetic in one 2-D embedding."""
     methods = list(next(iter(per_class.values())))

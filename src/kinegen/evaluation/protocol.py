@@ -1,26 +1,34 @@
-"""The study's classification protocol: tasks, TSTR / TRTS with 5-fold CV, and TRTR.
+"""The classification protocol: tasks, TSTR / TRTS / TRTR with 5-fold CV, tested on held-out subjects.
 
-The pool holds every real and synthetic sequence (own lengths, m/s); a job names, by pool
-index, what one classifier trains on, validates on and is tested on.
-- TSTR: 5-fold CV on the synthetic set gives the validation accuracy; the test set is all real.
-- TRTS: 5-fold CV on the real set gives the validation accuracy; the test set is all synthetic.
-- TRTR: train and test on real, cross-validated: the out-of-fold accuracy of the TRTS models.
-The test source never enters training: jobs draw train/val only from the training source.
+The pool holds every real and synthetic sequence (own lengths, m/s); a job names, by pool index,
+what one classifier trains on, validates on and is tested on. Real sequences are either in the
+training part (what the generators saw) or in the held-out test part (kinegen.evaluation.holdout).
+- TSTR: 5-fold CV on the synthetic set gives the validation accuracy; tested on the held-out real set.
+- TRTS: 5-fold CV on the real training part gives the validation accuracy; tested on the synthetic set.
+- TRTR: the TRTS models tested on the held-out real set (no generator involved: the ceiling TSTR
+  is measured against). Under `evaluation.holdout=none` (the paper's protocol) TSTR tests on
+  every real trial, which the generators trained on, and TRTR is the TRTS models' out-of-fold accuracy.
+Folds on real data keep each subject's trials together (`folds_by=subject`, StratifiedGroupKFold);
+`folds_by=trial` is the paper's StratifiedKFold.
 """
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.model_selection import StratifiedKFold
+from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold
 
 from kinegen.classes import BINARY_TASKS, CLASS_NAMES, class_properties
 from kinegen.data.preprocessing import pad_to_longest
 from kinegen.data.profiles import ProfileSet
+from kinegen.errors import located
 
+log = logging.getLogger(__name__)
 FOUR_CLASS = "4 classes"
 SCHEMES = {"TSTR": ("synthetic", "real"), "TRTS": ("real", "synthetic")}
+FOLDS_BY = ("subject", "trial")
 
 
 @dataclass
@@ -31,6 +39,14 @@ class Pool:
     careful: np.ndarray
     class_index: np.ndarray
     source: np.ndarray  # "real" | "synthetic"
+    subject: np.ndarray  # subject of a real sequence, "" for synthetic ones
+    real_train: np.ndarray  # bool: real, training part (what the generators and TRTS models fit on)
+    real_test: np.ndarray  # bool: real, tested on (the held-out part; every real trial under holdout=none)
+
+    @property
+    def held_out(self) -> bool:
+        """Whether the real test part is disjoint from the training part."""
+        return not np.any(self.real_train & self.real_test)
 
     def labels(self, task: str) -> np.ndarray:
         """Label of every pool item for the task, -1 where the item takes no part."""
@@ -40,16 +56,28 @@ class Pool:
         return np.where(subset(self.weight, self.careful).astype(bool), label(self.weight, self.careful), -1)
 
 
-def build_pool(real: ProfileSet, synthetic: dict[str, ProfileSet]) -> Pool:
-    profiles, cls, src = list(real.profiles), list(real.meta["class_name"]), ["real"] * len(real)
+def build_pool(real_train: ProfileSet, real_test: ProfileSet | None, synthetic: dict[str, ProfileSet]) -> Pool:
+    """real_test None: the paper's protocol, the training part is also what is tested on."""
+    parts = [(real_train, "train")] + ([(real_test, "test")] if real_test is not None else [])
+    profiles, cls, src, subj, part = [], [], [], [], []
+    for ps, which in parts:
+        profiles += list(ps.profiles)
+        cls += list(ps.meta["class_name"])
+        subj += [str(s) for s in ps.meta.get("subject", np.array([f"trial{i}" for i in range(len(ps))]))]
+        src += ["real"] * len(ps)
+        part += [which] * len(ps)
     for name in CLASS_NAMES:
         profiles += synthetic[name].profiles
         cls += [name] * len(synthetic[name])
         src += ["synthetic"] * len(synthetic[name])
+        subj += [""] * len(synthetic[name])
+        part += ["synthetic"] * len(synthetic[name])
     x, lengths = pad_to_longest(profiles)
     props = [class_properties(c) for c in cls]
+    part = np.array(part)
     return Pool(x.astype(np.float32), lengths, np.array([p[0] for p in props]), np.array([p[1] for p in props]),
-                np.array([CLASS_NAMES.index(c) for c in cls]), np.array(src))
+                np.array([CLASS_NAMES.index(c) for c in cls]), np.array(src), np.array(subj),
+                part == "train", (part == "test") if real_test is not None else part == "train")
 
 
 @dataclass
@@ -61,14 +89,34 @@ class Job:
     train: np.ndarray
     val: np.ndarray
     test: np.ndarray
+    real_test: np.ndarray | None = None  # TRTS jobs with a held-out set: what TRTR is measured on
 
 
-def cv_jobs(pool: Pool, task: str, scheme: str, folds: int = 5, seed: int = 0) -> list[Job]:
-    train_source, test_source = SCHEMES[scheme]
+def _splitter(folds: int, seed: int, groups: np.ndarray | None, labels: np.ndarray):
+    if groups is None:
+        return StratifiedKFold(folds, shuffle=True, random_state=seed).split(labels, labels)
+    n_groups = len(set(groups))
+    if n_groups < folds:
+        raise located(f"{n_groups} subjects in the training part cannot make {folds} subject-grouped folds; "
+                      "lower evaluation.classifier.folds or set evaluation.classifier.folds_by=trial",
+                      field="evaluation.classifier.folds")
+    return StratifiedGroupKFold(folds, shuffle=True, random_state=seed).split(labels, labels, groups)
+
+
+def cv_jobs(pool: Pool, task: str, scheme: str, folds: int = 5, seed: int = 0, folds_by: str = "subject") -> list[Job]:
+    if folds_by not in FOLDS_BY:
+        raise located(f"must be one of {', '.join(FOLDS_BY)}, got {folds_by!r}", field="evaluation.classifier.folds_by")
     labels = pool.labels(task)
     member = labels >= 0
-    candidates = np.flatnonzero(member & (pool.source == train_source))
-    test = np.flatnonzero(member & (pool.source == test_source))
-    splitter = StratifiedKFold(folds, shuffle=True, random_state=seed)
-    return [Job(scheme, task, f, labels, candidates[tr], candidates[va], test)
-            for f, (tr, va) in enumerate(splitter.split(candidates, labels[candidates]))]
+    synthetic = member & (pool.source == "synthetic")
+    real_train, real_test = member & pool.real_train, member & pool.real_test
+    if scheme == "TSTR":
+        candidates, test, extra, groups = np.flatnonzero(synthetic), np.flatnonzero(real_test), None, None
+    elif scheme == "TRTS":
+        candidates, test = np.flatnonzero(real_train), np.flatnonzero(synthetic)
+        extra = np.flatnonzero(real_test) if pool.held_out else None
+        groups = pool.subject[candidates] if folds_by == "subject" else None
+    else:
+        raise ValueError(f"unknown scheme {scheme!r}")
+    return [Job(scheme, task, f, labels, candidates[tr], candidates[va], test, extra)
+            for f, (tr, va) in enumerate(_splitter(folds, seed, groups, labels[candidates]))]

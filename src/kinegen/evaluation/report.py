@@ -12,7 +12,15 @@ import json
 from pathlib import Path
 
 from kinegen.evaluation.features import FEATURES
+from kinegen.evaluation.fidelity import HEADLINE
 from kinegen.paper import TABLES as PAPER
+
+
+FLAG = "⚠ at majority rate"
+ENGINEERED = ("The embedded data is a surrogate, tuned to the paper: its trial counts, duration mean and std "
+              "per class and its real-data separability were set to match the paper's, so TRTR, the TRTS "
+              "validation column and the real feature statistics agree with the paper by construction. That "
+              "agreement is engineered, not evidence; the comparison of generators against the floor is not.")
 
 
 def _pm(ms) -> str:
@@ -23,59 +31,112 @@ def _paper(row) -> tuple[str, str]:
     return f"{row[0]:.2f} ± {row[1]:.2f}", f"{row[2]:.2f} ± {row[3]:.2f}"
 
 
-def tables(metrics: dict) -> list[tuple[str, list[str], list[list[str]]]]:
-    """(title, header, rows) of every table in the report."""
+def _cell(c: dict) -> str:
+    """A BiLSTM accuracy cell, flagged when it sits at the majority rate (it learnt nothing)."""
+    return _pm(c["acc"]) + (f" {FLAG}" if c["at_majority"] else "")
+
+
+def _num(v) -> str:
+    return "n/a" if v is None or v != v else f"{v:.3f}"
+
+
+Table = tuple[str, list[str], list[list[str]]]
+
+
+def leaderboard_table(board: dict) -> Table:
+    cols, best = board["columns"], board["best"]
+    rows = []
+    for g, r in board["rows"].items():
+        name = "real vs real (floor)" if g == "floor" else g
+        rows.append([name] + [_num(r[k]) + (" ★" if best.get(k) == g else "") for k, _ in cols])
+    return ("Leaderboard: each generator against the held-out real set, the floor against the same set "
+            "(worst class per column; ★ best generator)", ["generator"] + [label for _, label in cols], rows)
+
+
+def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
+    """(title, header, rows) of one generator's tables."""
     out = []
-    t = metrics["discrimination"]["tables"]
-    for scheme, numeral in (("TSTR", "I"), ("TRTS", "II")):
+    d = m["discrimination"]
+    t = d["tables"]
+    tested = "held-out real subjects" if d["held_out"] else "all real trials (the generators trained on them)"
+    for scheme, numeral, test_what in (("TSTR", "I", tested), ("TRTS", "II", "synthetic")):
         rows = []
         for task, row in t.items():
             pv, pt = _paper(PAPER[scheme][task])
-            rows.append([task, _pm(row[scheme]["val"]), _pm(row[scheme]["test"]), pv, pt])
-        out.append((f"Table {numeral}: {scheme} accuracy (%), mean ± std over folds",
-                    ["task", "validation (ours)", "test (ours)", "validation (paper)", "test (paper)"], rows))
-    rows = [[task, _pm(row["TRTR"]), _pm(row["TSTR"]["test"]), _pm(row["TRTS"]["test"]),
-             f"{row['TRTR'][0] - row['TSTR']['test'][0]:+.2f}"] for task, row in t.items()]
-    out.append(("Baseline: TRTR (train and test on real, 5-fold CV) against TSTR and TRTS tests (%)",
-                ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR"], rows))
-    fc = metrics["discrimination"]["four_class"]
-    out.append(("4-class accuracy (%)", ["scheme", "accuracy"],
-                [["TSTR (test on real)", _pm(fc["TSTR_test_acc"])], ["TRTR (5-fold CV on real)", _pm(fc["TRTR_acc"])]]))
+            c = row[scheme]
+            rows.append([task, _cell(c["val"]), _cell(c["test"]), _pm(c["test"]["majority"]),
+                         _pm(c["test"]["features"]), pv, pt])
+        out.append((f"{g}: Table {numeral}, {scheme} accuracy (%), mean ± std (ddof 1) over folds; test on {test_what}",
+                    ["task", "validation (ours)", "test (ours)", "test: majority rate", "test: logistic reg. on MD, AD/MD, PA",
+                     "validation (paper)", "test (paper)"], rows))
+    trtr_what = "TRTS models on the held-out real subjects" if d["held_out"] else "5-fold CV on real"
+    rows = [[task, _cell(row["TRTR"]), _cell(row["TSTR"]["test"]), _cell(row["TRTS"]["test"]),
+             f"{row['TRTR']['acc'][0] - row['TSTR']['test']['acc'][0]:+.2f}", _pm(row["TRTR"]["majority"]),
+             _pm(row["TRTR"]["features"])] for task, row in t.items()]
+    out.append((f"{g}: TRTR ({trtr_what}) against TSTR and TRTS tests (%)",
+                ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR", "TRTR: majority rate",
+                 "TRTR: logistic reg."], rows))
+    fc = d["four_class"]
+    out.append((f"{g}: 4-class accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
+                [["TSTR (test on real)", _cell(fc["TSTR"]), _pm(fc["TSTR"]["majority"]), _pm(fc["TSTR"]["features"])],
+                 [f"TRTR ({trtr_what})", _cell(fc["TRTR"]), _pm(fc["TRTR"]["majority"]), _pm(fc["TRTR"]["features"])]]))
+    fid = m["fidelity"]
+    classes = list(fid)
+    rows = [[label] + [x for c in classes for x in (_num(fid[c][key]), _num(floor[c][key]))]
+            for key, label, _ in HEADLINE]
+    out.append((f"{g}: fidelity per class against the held-out real set, each beside its real-vs-real floor",
+                ["metric"] + [x for c in classes for x in (c, f"{c} floor")], rows))
     rows = []
-    for name, feats in metrics["features"].items():
+    for name, feats in m["features"].items():
         for f in FEATURES:
             v = feats[f]
             rows.append([name, f, _pm(v["real"]), _pm(v["synthetic"]), f"{v['ks_statistic']:.3f}",
                          f"{v['ks_pvalue']:.2g}", f"{v['wasserstein']:.4f}"])
-    out.append(("Features: real vs synthetic (MD s, AD/MD, PA m/s)",
+    out.append((f"{g}: features, held-out real vs synthetic (MD s, AD/MD, PA m/s; mean ± sample std)",
                 ["class", "feature", "real", "synthetic", "KS", "KS p", "Wasserstein"], rows))
-    s = metrics["scores"]
-    out.append((f"TimeGAN scores, mean ± std over {s['repeats']} repeats (lower is better)",
-                ["class", "discriminative", "predictive (MAE)"],
-                [[n, _pm(s["discriminative"][n]), _pm(s["predictive"][n])] for n in s["discriminative"]]))
-    if metrics.get("over_seeds"):
-        out += seed_tables(metrics["over_seeds"])
-    out += robot_tables(metrics.get("robot", {}))
+    s = m["scores"]
+    out.append((f"{g}: TimeGAN post-hoc scores, mean ± std over {s['repeats']} repeats (lower is better); the "
+                "predictive MAE is degenerate in one dimension (a smooth bell passes whatever its duration) and "
+                "is shown only for comparison with the literature",
+                ["class", "discriminative", "discriminative floor (real vs real)", "predictive MAE",
+                 "synthetic profiles dropped as empty"],
+                [[n, _pm(s["discriminative"][n]), _pm(floor["_scores"]["discriminative"][n]), _pm(s["predictive"][n]),
+                  str(m["n_empty"][n])] for n in s["discriminative"]]))
+    if m.get("over_seeds"):
+        out += seed_tables(g, m["over_seeds"])
+    if m.get("seeds_left_out"):
+        out.append((f"{g}: seed files left out of the over-seeds tables (made by another config, data or evaluation)",
+                    ["file"], [[f] for f in m["seeds_left_out"]]))
+    out += robot_tables(m.get("robot", {}), g)
     return out
 
 
-def seed_tables(seeds: dict) -> list[tuple[str, list[str], list[list[str]]]]:
+def tables(metrics: dict) -> list[Table]:
+    """Every table of the report, the leaderboard first."""
+    floor = {**metrics["floor"]["fidelity"], "_scores": metrics["floor"]["scores"]}
+    out = [leaderboard_table(metrics["leaderboard"])]
+    for g, m in metrics["generators"].items():
+        out += generator_tables(g, m, floor)
+    return out
+
+
+def seed_tables(g: str, seeds: dict) -> list[Table]:
     n = len(seeds["seeds"])
     rows = [[task, _pm(r["TSTR"]["val"]), _pm(r["TSTR"]["test"]), _pm(r["TRTS"]["val"]), _pm(r["TRTS"]["test"]),
              _pm(r["TRTR"])] for task, r in seeds["tables"].items()]
-    out = [(f"Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the seeds' "
+    out = [(f"{g}: Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the seeds' "
             f"fold means (%)", ["task", "TSTR val", "TSTR test", "TRTS val", "TRTS test", "TRTR"], rows)]
-    fc, sc = seeds["four_class"], seeds["scores"]
-    out.append((f"4-class accuracy over {n} seeds (%)", ["scheme", "accuracy"],
-                [["TSTR (test on real)", _pm(fc["TSTR_test_acc"])], ["TRTR (5-fold CV on real)", _pm(fc["TRTR_acc"])]]))
-    out.append((f"TimeGAN scores over {n} seeds", ["quantity", *sc["discriminative"].keys()],
-                [["discriminative score", *[_pm(v) for v in sc["discriminative"].values()]],
-                 ["predictive MAE", *[_pm(v) for v in sc["predictive"].values()]]]))
+    fc = seeds["four_class"]
+    out.append((f"{g}: 4-class accuracy over {n} seeds (%)", ["scheme", "accuracy"],
+                [["TSTR (test on real)", _pm(fc["TSTR"])], ["TRTR", _pm(fc["TRTR"])]]))
+    fid = seeds["fidelity"]
+    out.append((f"{g}: fidelity over {n} seeds", ["metric", *fid.keys()],
+                [[label, *[_pm(fid[c][key]) for c in fid]] for key, label, _ in HEADLINE]))
     return out
 
 
-def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
-    """The robot replays (one per class) and the legibility loop, where they have run."""
+def robot_tables(robot: dict, g: str) -> list[Table]:
+    """The robot replays (one per class) and the legibility loop of one generator, where they have run."""
     out = []
     if robot.get("replay"):
         rows = []
@@ -86,12 +147,12 @@ def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
                 rows.append([name, label, f"{x['start']} → {x['goal']}", f"{x['duration_s']:.2f}",
                              f"{100 * x['speed_rel_rmse']:.2f}", f"{x['tracking_error_max_mm']:.2f}",
                              f"{x['speed_scale_k']:.3f}", hits, f"{x['wall_s']:.2f}"])
-        out.append(("Robot replay: iCub carries the glass (speed error = relative RMSE of re-measured hand speed)",
+        out.append((f"{g}: robot replay, iCub carries the glass (speed error = relative RMSE of re-measured hand speed)",
                     ["class", "profile", "path", "duration s", "speed error %", "tracking max mm", "speed scale k",
                      "steps at a joint limit", "replay s"], rows))
-        out.append(("Robot replay files (video of the synthetic profile; rerun recording of both)", ["class", "video", "rerun"],
-                    [[name, r.get("video", "not rendered"), str(Path(r["video"]).with_name("replay.rrd"))
-                      if "video" in r else ""] for name, r in robot["replay"].items()]))
+        out.append((f"{g}: robot replay files, beside this report (open a recording with `rerun FILE`)",
+                    ["class", "video", "rerun recording"],
+                    [[name, r.get("video", "not rendered"), r.get("rerun", "")] for name, r in robot["replay"].items()]))
     if robot.get("legibility"):
         lg = robot["legibility"]
         rows = [[what, f"{lg[key]['n']}", f"{lg[key]['accuracy_4class']:.1f}", f"{lg[key]['accuracy_careful']:.1f}",
@@ -101,15 +162,38 @@ def robot_tables(robot: dict) -> list[tuple[str, list[str], list[list[str]]]]:
                                   ("the same profiles through the data chain (low-pass, 22 Hz, 5 %), no robot",
                                    "synthetic_profiles_through_the_data_chain"))
                 if key in lg]
-        out.append(("Legibility: observer trained on real human data classifies the robot's motion (%)",
+        out.append((f"{g}: legibility, observer trained on real human data classifies the robot's motion (%)",
                     ["input", "replays", "4-class", "careful / not careful", "heavy / light"], rows))
     return out
 
 
+def header_lines(metrics: dict) -> list[str]:
+    """Plain sentences before any table: data, protocol, the verdicts, and what was engineered."""
+    h = metrics["holdout"]
+    protocol = (f"Held-out test set: subjects {', '.join(h['held_subjects'])} ({metrics['n_real_test']} real trials), "
+                f"never seen by a generator or a real-trained classifier; {metrics['n_real_train']} training trials."
+                if h["mode"] != "none" else
+                f"evaluation.holdout=none (the paper's protocol): the generators saw the test set; every 'test on "
+                f"real' uses the {metrics['n_real_test']} trials they trained on.")
+    gens = metrics["generators"]
+    n_cls = sum(m["discrimination"]["n_classifiers"] for m in gens.values())
+    lines = [f"Data: {metrics['data']}. {protocol} Generators: {', '.join(gens)}. {n_cls} classifiers; "
+             f"wall time {metrics['wall_s']:.0f} s."]
+    lines += [f"Verdict, {v}" for v in metrics["leaderboard"]["verdicts"]]
+    if any(c["at_majority"] for m in gens.values() for row in m["discrimination"]["tables"].values()
+           for c in (row["TSTR"]["test"], row["TRTS"]["test"], row["TRTR"])):
+        lines.append(f"Cells marked '{FLAG}' are within 2 points of the majority-class rate: that BiLSTM did not "
+                     "learn, and the number is not a result (compare the logistic-regression column).")
+    if metrics.get("surrogate"):
+        lines.append(ENGINEERED)
+    return lines
+
+
 def markdown(metrics: dict, figures: dict[str, str]) -> str:
-    lines = [f"# kinegen evaluation report ({metrics['profile']}, seed {metrics['seed']})", "",
-             f"Data: {metrics['data']}. Real trials: {metrics['n_real']}; synthetic: {metrics['n_synthetic']}. "
-             f"{metrics['discrimination']['n_classifiers']} classifiers; wall time {metrics['wall_s']:.0f} s.", ""]
+    lines = [f"# kinegen evaluation report ({metrics['profile']}, seed {metrics['seed']})", ""]
+    for text in header_lines(metrics):
+        lines += [f"- {text}"]
+    lines.append("")
     for title, header, rows in tables(metrics):
         lines += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -120,26 +204,46 @@ def markdown(metrics: dict, figures: dict[str, str]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _videos(metrics: dict) -> list[str]:
+    parts = []
+    for g, m in metrics["generators"].items():
+        for name, r in m.get("robot", {}).get("replay", {}).items():
+            if "video" in r:
+                rrd = (f" Recording: <a href='{html.escape(r['rerun'])}'>{html.escape(r['rerun'])}</a> "
+                       f"(<code>rerun {html.escape(r['rerun'])}</code>)") if r.get("rerun") else ""
+                parts.append(f"<figure><video controls muted src='{html.escape(r['video'])}' width='480'></video>"
+                             f"<figcaption>{html.escape(g)}: the iCub carries the glass with a synthetic {name} "
+                             f"profile.{rrd}</figcaption></figure>")
+    return parts
+
+
 def html_page(metrics: dict, figures: dict[str, str], folder: Path) -> str:
     parts = [f"<h1>kinegen evaluation report ({html.escape(metrics['profile'])}, seed {metrics['seed']})</h1>",
-             f"<p>Data: {html.escape(str(metrics['data']))}. Real trials: {metrics['n_real']}; synthetic: "
-             f"{metrics['n_synthetic']}. {metrics['discrimination']['n_classifiers']} classifiers; wall time "
-             f"{metrics['wall_s']:.0f} s.</p>"]
+             "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in header_lines(metrics)) + "</ul>"]
     for title, header, rows in tables(metrics):
         parts.append(f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
                      + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
                      + "</table>")
+    videos = _videos(metrics)
+    if videos:
+        parts += ["<h2>Robot videos</h2>", *videos]
     parts.append("<h2>Figures</h2>")
     for title, file in figures.items():
         data = base64.b64encode((folder / file).read_bytes()).decode()
-        parts.append(f"<h3>{html.escape(title)}</h3><img alt='{html.escape(title)}' src='data:image/png;base64,{data}'>")
+        parts.append(f"<figure><img alt='{html.escape(title)}' src='data:image/png;base64,{data}'>"
+                     f"<figcaption>{html.escape(title)}</figcaption></figure>")
     style = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}table{border-collapse:collapse;"
-             "margin-bottom:1em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:14px}img{max-width:100%}")
+             "margin-bottom:1em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:14px}img{max-width:100%}"
+             "figcaption{font-size:13px;color:#444}")
     return f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>kinegen report</title><style>{style}</style></head><body>" \
            + "\n".join(parts) + "</body></html>\n"
 
 
 def write_report(metrics: dict, figures: dict[str, str], folder: Path) -> None:
-    (folder / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    (folder / "metrics.json").write_text(json.dumps(metrics, indent=1, default=_jsonable))
     (folder / "report.md").write_text(markdown(metrics, figures))
     (folder / "report.html").write_text(html_page(metrics, figures, folder))
+
+
+def _jsonable(value):
+    return value.tolist() if hasattr(value, "tolist") else str(value)

@@ -7,7 +7,12 @@ predicts the last feature from no inputs). The 1-D variants used here:
   score = |accuracy - 0.5| on the other 20 % (lower is better);
 - predictive: a unidirectional GRU of `units` units with a per-step linear + sigmoid read-out,
   trained on synthetic profiles to predict x[t+1] from x[<=t] with an L1 loss (as the
-  reference); score = mean absolute error on all real profiles (lower is better).
+  reference); score = mean absolute error on the real profiles, averaged per sequence as the
+  reference does (lower is better). In one dimension it only asks whether the next speed follows
+  from the past ones, which a smooth bell passes whatever its duration: degenerate, kept for
+  comparison with the literature and left out of the headline tables.
+The caller passes the held-out real profiles as `real`; the larger source of each class is
+subsampled to the smaller one so a discriminator that learnt nothing scores 0.
 Profiles are min-max scaled by the class's real peak, as the reference scales its data. Training
 lengths follow the reference: 2000 (discriminator) and 5000 (predictor) iterations of batch 128.
 """
@@ -55,21 +60,24 @@ def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[
     """Discriminative and predictive scores per class, mean +- std over cfg.repeats."""
     names = list(real)
     profiles, owner, is_real = [], [], []
+    rng = np.random.default_rng(seed)
     for c, name in enumerate(names):
         peak = max(p.max() for p in real[name])
-        for source, flag in ((real[name], 1), (synthetic[name], 0)):
+        n = min(len(real[name]), len(synthetic[name]))
+        pair = [[source[i] for i in sorted(rng.choice(len(source), n, replace=False))]
+                for source in (real[name], synthetic[name])]
+        for source, flag in zip(pair, (1, 0)):
             profiles += [p / peak for p in source]
             owner += [c] * len(source)
             is_real += [flag] * len(source)
     x, lengths = pad_to_longest(profiles)
     x, owner, is_real = x.astype(np.float32), np.array(owner), np.array(is_real)
-    rng = np.random.default_rng(seed)
     models = [(c, r) for c in range(len(names)) for r in range(cfg.repeats)]
     train, test, labels = [], [], np.full((len(models), len(x)), -1)
     for k, (c, _) in enumerate(models):
         idx = rng.permutation(np.flatnonzero(owner == c))
         # split real and synthetic separately so both are held out in the same proportion
-        held = np.concatenate([i[: int(round(cfg.test_fraction * len(i)))] for i in
+        held = np.concatenate([i[: max(1, int(round(cfg.test_fraction * len(i))))] for i in
                                (idx[is_real[idx] == 1], idx[is_real[idx] == 0])])
         train.append(np.setdiff1d(idx, held))
         test.append(held)
@@ -94,7 +102,8 @@ def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[
             xs = torch.as_tensor(x[real_idx][:, : lengths[real_idx].max()])
             ls = torch.as_tensor(lengths[real_idx])
             err, mask = pred_models.step_errors(xs.expand(len(models), *xs.shape), ls.expand(len(models), *ls.shape))
-            pred_scores[names[c]].append(float(err[k].sum() / mask[k].sum()))
+            per_sequence = err[k].sum(-1) / mask[k].sum(-1).clamp_min(1)
+            pred_scores[names[c]].append(float(per_sequence.mean()))
     return {"discriminative": {n: mean_std(v) for n, v in disc_scores.items()},
             "predictive": {n: mean_std(v) for n, v in pred_scores.items()},
             "repeats": int(cfg.repeats), "units": int(cfg.units)}

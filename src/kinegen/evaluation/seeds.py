@@ -1,8 +1,10 @@
-"""Every table also as mean ± std over seeds: how much of a difference is training noise.
+"""Every headline number also as mean ± std over seeds: how much of a difference is training noise.
 
-One evaluation per seed (a seed fixes the TimeGANs' training and the classifiers' folds and
-initialisation) leaves outputs/evaluations/<profile>/seed<k>.json; this combines them. Each
-seed contributes its fold mean; the spread shown is the (population) std across seeds.
+One evaluation per generator and seed leaves outputs/evaluations/<profile>/<generator>/seed<k>.json
+with the hashes of what made it: the generator's training config (seed left out), the data and
+its held-out split, and the evaluation config. Only seeds whose hashes all match the current
+evaluation's are combined; the others are named, never mixed in. Each seed contributes its fold
+mean; the spread is the sample std (ddof = 1) across seeds.
 """
 
 from __future__ import annotations
@@ -13,29 +15,39 @@ from pathlib import Path
 from kinegen.evaluation.discrimination import mean_std as _ms
 
 
-def seed_files(outputs: Path, profile: str) -> list[Path]:
-    return sorted((outputs / "evaluations" / profile).glob("seed*.json"), key=lambda p: int(p.stem[4:]))
+def seed_file(outputs: Path, profile: str, generator: str, seed: int) -> Path:
+    return outputs / "evaluations" / profile / generator / f"seed{seed}.json"
+
+
+def seed_files(outputs: Path, profile: str, generator: str) -> list[Path]:
+    return sorted((outputs / "evaluations" / profile / generator).glob("seed*.json"), key=lambda p: int(p.stem[4:]))
 
 
 def over_seeds(per_seed: list[dict]) -> dict:
-    """Fold means of each seed -> [mean, std] over seeds, same layout as one evaluation's tables."""
-    tasks = per_seed[0]["discrimination"]["tables"]
+    """Fold means of each seed -> [mean, std] over seeds, in the layout of one evaluation's tables."""
+    first = per_seed[0]
     tables = {}
-    for task in tasks:
+    for task in first["discrimination"]["tables"]:
         rows = [m["discrimination"]["tables"][task] for m in per_seed]
-        tables[task] = {s: {split: _ms([r[s][split][0] for r in rows]) for split in ("val", "test")}
+        tables[task] = {s: {split: _ms([r[s][split]["acc"][0] for r in rows]) for split in ("val", "test")}
                         for s in ("TSTR", "TRTS")}
-        tables[task]["TRTR"] = _ms([r["TRTR"][0] for r in rows])
+        tables[task]["TRTR"] = _ms([r["TRTR"]["acc"][0] for r in rows])
     fc = [m["discrimination"]["four_class"] for m in per_seed]
-    scores = {kind: {n: _ms([m["scores"][kind][n][0] for m in per_seed]) for n in per_seed[0]["scores"][kind]}
+    scores = {kind: {n: _ms([m["scores"][kind][n][0] for m in per_seed]) for n in first["scores"][kind]}
               for kind in ("discriminative", "predictive")}
+    fidelity = {c: {k: _ms([m["fidelity"][c]["synthetic"][k] for m in per_seed]) for k in first["fidelity"][c]["synthetic"]}
+                for c in first["fidelity"]}
     return {"seeds": [int(m["seed"]) for m in per_seed], "tables": tables,
-            "four_class": {k: _ms([f[k][0] for f in fc]) for k in ("TSTR_test_acc", "TRTR_acc")},
-            "scores": scores}
+            "four_class": {k: _ms([f[k]["acc"][0] for f in fc]) for k in ("TSTR", "TRTR")},
+            "scores": scores, "fidelity": fidelity}
 
 
-def load_and_combine(outputs: Path, profile: str) -> dict | None:
-    files = seed_files(outputs, profile)
-    if len(files) < 2:
-        return None
-    return over_seeds([json.loads(f.read_text()) for f in files])
+def load_and_combine(outputs: Path, profile: str, generator: str, hashes: dict) -> tuple[dict | None, list[str]]:
+    """(over-seeds tables of the matching seed files or None if fewer than 2, names of the files left out)."""
+    matching, left_out = [], []
+    for f in seed_files(outputs, profile, generator):
+        data = json.loads(f.read_text())
+        (matching if data.get("hashes") == hashes else left_out).append((f, data))
+    combined = over_seeds([d for _, d in matching]) if len(matching) >= 2 else None
+    return combined, [f"{f} (made by another {', '.join(k for k in hashes if d.get('hashes', {}).get(k) != hashes[k])})"
+                      for f, d in left_out]

@@ -1,7 +1,9 @@
-"""Stage `evaluate`: the study's analyses on the latest synthetic set of each class, one report.
+"""Stage `evaluate`: every generator's synthetic sets against the held-out real set, one report.
 
-Reads outputs/train/<profile>/<class>/seed<seed>/synthetic.npz for the four classes and writes
-outputs/report/ (report.html, report.md, metrics.json, figures) atomically, logged to MLflow.
+Reads outputs/train/<profile>/<generator>/<class>/seed<seed>/synthetic.npz for every generator
+found (evaluation.generators=all) and writes outputs/report/ (report.html, report.md,
+metrics.json, figures) atomically: the leaderboard with the real-vs-real floor first, then each
+generator's sections. MLflow: one `evaluate` run per generator under one `report` run.
 """
 
 from __future__ import annotations
@@ -18,37 +20,63 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from kinegen.classes import CLASS_NAMES
-from kinegen.data.prepare import class_profiles, prepare_dataset
+from kinegen.data.prepare import class_profiles, config_hash, prepare_dataset
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
-from kinegen.evaluation import distribution, figures
+from kinegen.evaluation import distribution, figures, leaderboard
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
+from kinegen.evaluation.fidelity import fidelity, fidelity_floor
+from kinegen.evaluation.holdout import holdout_split
 from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
-from kinegen.evaluation.seeds import load_and_combine
+from kinegen.evaluation.seeds import load_and_combine, seed_file
 from kinegen.models.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
-from kinegen.stages.train import run_dir
+from kinegen.stages.train import generator_name, run_dir
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
 
 
-def load_synthetic(cfg: DictConfig) -> dict[str, ProfileSet]:
+def load_synthetic(cfg: DictConfig, generator: str | None = None) -> dict[str, ProfileSet]:
     out = {}
     for name in CLASS_NAMES:
-        path = run_dir(cfg, name) / "synthetic.npz"
+        path = run_dir(cfg, name, generator) / "synthetic.npz"
         if not path.is_file():
             raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
-                               f"(python run.py -m class={','.join(CLASS_NAMES)} profile={cfg.profile_name})")
+                               f"(python run.py -m class={','.join(CLASS_NAMES)} profile={cfg.profile_name}"
+                               f" generator={generator or generator_name(cfg)})")
         out[name] = ProfileSet.load(path)
         if len(out[name]) < 2 * cfg.evaluation.classifier.folds:
             raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
                                f"too few for {cfg.evaluation.classifier.folds}-fold cross-validation")
     return out
+
+
+def generators_to_evaluate(cfg: DictConfig) -> list[str]:
+    """Every generator with a synthetic set of each class for this seed (or the listed ones)."""
+    wanted = cfg.evaluation.generators
+    if wanted != "all":
+        return [str(g) for g in (wanted if not isinstance(wanted, str) else [wanted])]
+    root = Path(cfg.paths.outputs) / "train" / cfg.profile_name
+    found = sorted(d.name for d in root.iterdir() if d.is_dir() and all(
+        (run_dir(cfg, n, d.name) / "synthetic.npz").is_file() for n in CLASS_NAMES)) if root.is_dir() else []
+    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk"))}
+    return sorted(found, key=lambda g: (order.get(g, 99), g)) or [generator_name(cfg)]
+
+
+def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -> dict[str, str]:
+    """What made one generator's evaluation: its training config (seed left out), the data, the evaluation."""
+    keys = []
+    for name in CLASS_NAMES:
+        summary = json.loads((run_dir(cfg, name, generator) / "summary.json").read_text())
+        keys.append(summary.get("family_key", summary.get("config_key", "")))
+    ev = {k: v for k, v in OmegaConf.to_container(cfg.evaluation, resolve=True).items() if k != "generators"}
+    return {"train": config_hash({"classes": keys}), "data": f"{dataset.info.get('config_hash', '')}-{holdout.key}",
+            "evaluation": config_hash(ev)}
 
 
 def _plain(value):
@@ -76,48 +104,114 @@ def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
 
 def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
     """outputs/metrics.json (for `dvc metrics show`) and outputs/plots/accuracy.csv (`dvc plots show`)."""
-    def scalars(node):  # DVC shows scalar leaves only: [mean, std] -> {"mean", "std"}
-        if isinstance(node, dict):
-            return {k: scalars(v) for k, v in node.items()}
-        if isinstance(node, list) and len(node) == 2:
-            return {"mean": node[0], "std": node[1]}
-        return node
-
-    summary = {"wall_s": metrics["wall_s"], "four_class": {k: metrics["discrimination"]["four_class"][k]
-                                                          for k in ("TSTR_test_acc", "TRTR_acc")},
-               "tables": metrics["discrimination"]["tables"], "scores": metrics["scores"]}
-    atomic_write(outputs / "metrics.json", json.dumps(scalars(summary), indent=1))
-    rows = ["task,scheme,validation,test"]
-    for task, row in metrics["discrimination"]["tables"].items():
-        for scheme in ("TSTR", "TRTS"):
-            rows.append(f"\"{task}\",{scheme},{row[scheme]['val'][0]:.2f},{row[scheme]['test'][0]:.2f}")
-        rows.append(f"\"{task}\",TRTR,{row['TRTR'][0]:.2f},{row['TRTR'][0]:.2f}")
+    summary = {"wall_s": metrics["wall_s"], "leaderboard": metrics["leaderboard"]["rows"]}
+    for g, m in metrics["generators"].items():
+        summary[g] = {"four_class": {k: m["discrimination"]["four_class"][k]["acc"][0] for k in ("TSTR", "TRTR")},
+                      "tables": {t: {s: row[s]["test"]["acc"][0] for s in ("TSTR", "TRTS")} | {"TRTR": row["TRTR"]["acc"][0]}
+                                 for t, row in m["discrimination"]["tables"].items()}}
+    atomic_write(outputs / "metrics.json", json.dumps(summary, indent=1, default=_plain))
+    rows = ["generator,task,scheme,validation,test"]
+    for g, m in metrics["generators"].items():
+        for task, row in m["discrimination"]["tables"].items():
+            for scheme in ("TSTR", "TRTS"):
+                rows.append(f"{g},\"{task}\",{scheme},{row[scheme]['val']['acc'][0]:.2f},{row[scheme]['test']['acc'][0]:.2f}")
+            rows.append(f"{g},\"{task}\",TRTR,{row['TRTR']['acc'][0]:.2f},{row['TRTR']['acc'][0]:.2f}")
     atomic_write(outputs / "plots" / "accuracy.csv", "\n".join(rows) + "\n")
 
 
-def collect_robot_results(outputs: Path, report: Path, figure_file: dict[str, str]) -> dict:
-    """Replay summaries, keyframes and the legibility result, where the robot stages have run."""
+def robot_dir(cfg: DictConfig, stage: str, generator: str | None = None) -> Path:
+    """outputs/<replay|legibility>/<profile>/<generator>/seed<k>: robot outputs of one synthetic set."""
+    return Path(cfg.paths.outputs) / stage / cfg.profile_name / (generator or generator_name(cfg)) / f"seed{cfg.seed}"
+
+
+def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_file: dict[str, str]) -> dict:
+    """Replay summaries, keyframes and the legibility result of this generator's synthetic sets, where run."""
     robot: dict = {}
     for name in CLASS_NAMES:
-        folder = outputs / "replay" / name
+        folder = robot_dir(cfg, "replay", generator) / name
         if not (folder / "summary.json").is_file():
             continue
         robot.setdefault("replay", {})[name] = json.loads((folder / "summary.json").read_text())
-        for file, title in (("keyframes.png", f"Robot replay {name}, synthetic profile: keyframes"),
-                            ("speed.png", f"Robot replay {name}: target vs re-measured hand speed")):
+        for file, title in (("keyframes.png", f"{generator}: robot replay {name}, synthetic profile: keyframes"),
+                            ("speed.png", f"{generator}: robot replay {name}: target vs re-measured hand speed")):
             if (folder / file).is_file():
-                shutil.copy2(folder / file, report / f"replay_{name}_{file}")
-                figure_file[title] = f"replay_{name}_{file}"
-        if (folder / "replay.mp4").is_file():
-            robot["replay"][name]["video"] = str((folder / "replay.mp4").resolve())
-    legibility = outputs / "legibility" / "legibility.json"
+                shutil.copy2(folder / file, report / f"{generator}_replay_{name}_{file}")
+                figure_file[title] = f"{generator}_replay_{name}_{file}"
+        for file in ("replay.mp4", "replay.rrd"):
+            if (folder / file).is_file():
+                shutil.copy2(folder / file, report / f"{generator}_replay_{name}_{file}")
+                robot["replay"][name]["video" if file.endswith("mp4") else "rerun"] = f"{generator}_replay_{name}_{file}"
+    legibility = robot_dir(cfg, "legibility", generator) / "legibility.json"
     if legibility.is_file():
         robot["legibility"] = {k: v for k, v in json.loads(legibility.read_text()).items() if k != "trials"}
         if (legibility.parent / "confusion.png").is_file():
-            shutil.copy2(legibility.parent / "confusion.png", report / "legibility_confusion.png")
-            figure_file["Legibility: 4-class confusion of the observer trained on real data (%)"] = \
-                "legibility_confusion.png"
+            shutil.copy2(legibility.parent / "confusion.png", report / f"{generator}_legibility_confusion.png")
+            figure_file[f"{generator}: legibility, 4-class confusion of the observer trained on real data (%)"] = \
+                f"{generator}_legibility_confusion.png"
     return robot
+
+
+def evaluate_generator(cfg: DictConfig, generator: str, train_p: dict, test_p: dict, fs: float, held_out: bool,
+                       figure) -> dict:
+    """Sections A-D for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
+    ev = cfg.evaluation
+    synthetic = load_synthetic(cfg, generator)
+    synth_p = {n: synthetic[n].profiles for n in CLASS_NAMES}
+    tag = lambda t: f"{generator}: {t}"
+    log.info("%s A. data distribution: PCA and t-SNE", generator)
+    figure(tag("mean ± std velocity profile per class, held-out real vs synthetic (paper Figure 2)"),
+           f"{generator}_mean_profiles.png", figures.mean_profiles(test_p, synth_p, fs))
+    figure(tag("movement duration per class, held-out real vs synthetic (empty profiles dropped: n_empty)"),
+           f"{generator}_durations.png", figures.duration_cdfs(test_p, synth_p, fs, {
+               n: int(synthetic[n].info.get("n_empty", 0)) for n in CLASS_NAMES}))
+    per_class, joint_all = {}, {}
+    for n in CLASS_NAMES:
+        r, s = distribution.flatten_pair(test_p[n], synth_p[n])
+        per_class[n] = {"PCA (fit on real)": distribution.pca_pair(r, s),
+                        "t-SNE (joint)": distribution.tsne_joint(r, s, cfg.seed, ev.tsne.perplexity)}
+    figure(tag("PCA and t-SNE per class"), f"{generator}_embeddings.png", figures.embeddings(per_class))
+    r_all, s_all = distribution.flatten_pair(sum(test_p.values(), []), sum(synth_p.values(), []))
+    emb_r, emb_s = distribution.tsne_joint(r_all, s_all, cfg.seed, ev.tsne.perplexity)
+    offsets = np.cumsum([0] + [len(test_p[n]) for n in CLASS_NAMES])
+    soffsets = np.cumsum([0] + [len(synth_p[n]) for n in CLASS_NAMES])
+    for i, n in enumerate(CLASS_NAMES):
+        joint_all[n] = (emb_r[offsets[i]:offsets[i + 1]], emb_s[soffsets[i]:soffsets[i + 1]])
+    figure(tag("t-SNE of all four classes, held-out real and synthetic (paper colours)"), f"{generator}_tsne_all.png",
+           figures.all_classes_tsne(joint_all))
+
+    log.info("%s B. discriminating power: TSTR / TRTS / TRTR", generator)
+    as_set = lambda d: ProfileSet([p for n in CLASS_NAMES for p in d[n]], fs, {
+        "class_name": np.array([n for n in CLASS_NAMES for _ in d[n]]),
+        "subject": np.concatenate([d.subjects[n] for n in CLASS_NAMES])})
+    pool = build_pool(as_set(train_p), as_set(test_p) if held_out else None, synthetic)
+    disc = discriminating_power(pool, ev.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
+    fc = disc["four_class"]
+    figure(tag("4-class confusion matrices (rows: true class, %)"), f"{generator}_confusion.png",
+           figures.confusion_matrices({"TSTR (test on held-out real)": fc["TSTR_confusion"],
+                                       "TRTR (real-trained, held-out real)": fc["TRTR_confusion"]}, fc["labels"]))
+
+    log.info("%s C. features and two-sample tests", generator)
+    feats = compare_features(test_p, synth_p, fs)
+    figure(tag("feature histograms: MD, AD/MD, PA, held-out real vs synthetic (paper Figure 4)"),
+           f"{generator}_features.png",
+           figures.feature_histograms({n: feature_arrays(test_p[n], fs) for n in CLASS_NAMES},
+                                      {n: feature_arrays(synth_p[n], fs) for n in CLASS_NAMES}))
+    fid = fidelity(synth_p, train_p, test_p, fs, ev.two_sample, cfg.seed)
+
+    log.info("%s D. TimeGAN scores", generator)
+    scores = timegan_scores(test_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)
+    return {"discrimination": disc, "features": feats, "fidelity": fid, "scores": scores,
+            "n_synthetic": int(sum(len(v) for v in synth_p.values())),
+            "n_empty": {n: int(synthetic[n].info.get("n_empty", 0)) for n in CLASS_NAMES}}
+
+
+class _Parts(dict):
+    """Profiles per class with the subjects beside them (dict of lists, plus .subjects)."""
+
+    def __init__(self, sets: dict[str, ProfileSet]) -> None:
+        super().__init__({n: s.profiles for n, s in sets.items()})
+        self.subjects = {n: s.meta["subject"].astype(str) if "subject" in s.meta else
+                         np.array([f"trial{i}" for i in range(len(s))]) for n, s in sets.items()}
 
 
 def evaluate(cfg: DictConfig) -> dict:
@@ -127,81 +221,76 @@ def evaluate(cfg: DictConfig) -> dict:
     L.seed_everything(cfg.seed, verbose=False)  # classifier and post-hoc network initialisation
     ev = cfg.evaluation
     dataset = prepare_dataset(cfg.data)
-    real = {n: class_profiles(dataset, n, cfg.data.outliers, 1) for n in CLASS_NAMES}
-    synthetic = load_synthetic(cfg)
+    holdout = holdout_split(cfg.data, ev, dataset)
+    train_p = _Parts({n: class_profiles(holdout.training_part(dataset), n, cfg.data.outliers, 1) for n in CLASS_NAMES})
+    test_p = _Parts({n: class_profiles(holdout.test_part(dataset), n, cfg.data.outliers, 1) for n in CLASS_NAMES})
+    generators = generators_to_evaluate(cfg)
+    for g in generators:
+        load_synthetic(cfg, g)  # every missing set named before any work starts
     fs = dataset.fs
+    outputs = Path(cfg.paths.outputs)
     tracker = instantiate(cfg.logger)
-    tags = {"kinegen.stage": "evaluate", "kinegen.profile": cfg.profile_name, "kinegen.seed": cfg.seed}
+    tags = {"kinegen.stage": "report", "kinegen.profile": cfg.profile_name, "kinegen.seed": cfg.seed}
     started = time.perf_counter()
-    with tracker.run(f"evaluate-{cfg.profile_name}-seed{cfg.seed}", tags=tags, parent_run_id=sweep_parent()) as run:
-        run.log_params(flatten({"evaluation": OmegaConf.to_container(ev, resolve=True),
-                                "profile_name": cfg.profile_name, "seed": cfg.seed}))
-        final = Path(cfg.paths.outputs) / "report"
+    log.info("evaluating %s on %d held-out real trials (%s) against %d training trials", ", ".join(generators),
+             sum(len(v) for v in test_p.values()), f"subjects {', '.join(holdout.held_subjects)}" if holdout.enabled
+             else "holdout=none: the trials the generators trained on", sum(len(v) for v in train_p.values()))
+    with tracker.run(f"report-{cfg.profile_name}-seed{cfg.seed}", tags=tags, parent_run_id=sweep_parent()) as report_run:
+        report_run.log_params(flatten({"evaluation": OmegaConf.to_container(ev, resolve=True),
+                                       "profile_name": cfg.profile_name, "seed": cfg.seed}))
+        final = outputs / "report"
         with atomic_folder(final) as out:
-            real_p = {n: real[n].profiles for n in CLASS_NAMES}
-            synth_p = {n: synthetic[n].profiles for n in CLASS_NAMES}
-            figs = {}
+            figs: dict[str, str] = {}
 
             def figure(title: str, file: str, fig) -> None:
                 save_figure(fig, out / file)
                 figs[title] = file
 
-            log.info("A. data distribution: PCA and t-SNE")
-            figure("Mean ± std velocity profile per class, real vs synthetic (paper Figure 2)", "mean_profiles.png",
-                   figures.mean_profiles(real_p, synth_p, fs))
-            per_class, joint_all = {}, {}
-            for n in CLASS_NAMES:
-                r, s = distribution.flatten_pair(real_p[n], synth_p[n])
-                per_class[n] = {"PCA (fit on real)": distribution.pca_pair(r, s),
-                                "t-SNE (joint)": distribution.tsne_joint(r, s, cfg.seed, ev.tsne.perplexity),
-                                "t-SNE (fit on real, synthetic transformed)":
-                                    distribution.tsne_transform(r, s, cfg.seed, ev.tsne.perplexity)}
-            figure("PCA and t-SNE per class", "embeddings.png", figures.embeddings(per_class))
-            r_all, s_all = distribution.flatten_pair(sum(real_p.values(), []), sum(synth_p.values(), []))
-            emb_r, emb_s = distribution.tsne_joint(r_all, s_all, cfg.seed, ev.tsne.perplexity)
-            offsets = np.cumsum([0] + [len(real_p[n]) for n in CLASS_NAMES])
-            soffsets = np.cumsum([0] + [len(synth_p[n]) for n in CLASS_NAMES])
-            for i, n in enumerate(CLASS_NAMES):
-                joint_all[n] = (emb_r[offsets[i]:offsets[i + 1]], emb_s[soffsets[i]:soffsets[i + 1]])
-            figure("t-SNE of all four classes, real and synthetic (paper colours)", "tsne_all.png",
-                   figures.all_classes_tsne(joint_all))
-
-            log.info("B. discriminating power: TSTR / TRTS / TRTR")
-            pool = build_pool(ProfileSet([p for n in CLASS_NAMES for p in real_p[n]], fs,
-                                         {"class_name": np.array([n for n in CLASS_NAMES for _ in real_p[n]])}),
-                              synthetic)
-            disc = discriminating_power(pool, ev.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
-            fc = disc["four_class"]
-            figure("4-class confusion matrices (rows: true class, %)", "confusion.png",
-                   figures.confusion_matrices({"TSTR (test on real)": fc["TSTR_confusion"],
-                                               "TRTR (5-fold CV on real)": fc["TRTR_confusion"]}, fc["labels"]))
-
-            log.info("C. feature preservation")
-            feats = compare_features(real_p, synth_p, fs)
-            figure("Feature histograms: MD, AD/MD, PA (paper Figure 4)", "features.png",
-                   figures.feature_histograms({n: feature_arrays(real_p[n], fs) for n in CLASS_NAMES},
-                                              {n: feature_arrays(synth_p[n], fs) for n in CLASS_NAMES}))
-
-            log.info("D. TimeGAN scores")
-            scores = timegan_scores(real_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)
-            robot = collect_robot_results(Path(cfg.paths.outputs), out, figure_file=figs)
+            log.info("real-vs-real floors (training part against held-out part)")
+            floor = fidelity_floor(train_p, test_p, fs, ev.two_sample, cfg.seed, holdout.enabled, test_p.subjects)
+            floor_scores = timegan_scores(test_p, train_p if holdout.enabled else test_p, ev.scores, cfg.seed,
+                                          cfg.trainer.enable_progress_bar)
+            per_gen, seeds_info, rows = {}, {}, {"floor": leaderboard.row(floor, None, None,
+                                                                          floor_scores["discriminative"])}
+            for g in generators:
+                g_started = time.perf_counter()
+                with tracker.run(f"evaluate-{g}-{cfg.profile_name}-seed{cfg.seed}",
+                                 tags={"kinegen.stage": "evaluate", "kinegen.profile": cfg.profile_name,
+                                       "kinegen.seed": cfg.seed, "kinegen.generator": g},
+                                 parent_run_id=report_run.run_id) as run:
+                    m = evaluate_generator(cfg, g, train_p, test_p, fs, holdout.enabled, figure)
+                    m["robot"] = collect_robot_results(cfg, g, out, figs)
+                    m["wall_s"] = time.perf_counter() - g_started
+                    hashes = seed_hashes(cfg, g, dataset, holdout)
+                    atomic_write(seed_file(outputs, cfg.profile_name, g, cfg.seed), json.dumps(
+                        {"profile": cfg.profile_name, "seed": int(cfg.seed), "generator": g, "hashes": hashes,
+                         **{k: m[k] for k in ("discrimination", "scores", "fidelity")}}, default=_plain))
+                    combined, left_out = load_and_combine(outputs, cfg.profile_name, g, hashes)
+                    if combined:
+                        m["over_seeds"] = combined
+                    if left_out:
+                        log.warning("%s: seed files left out of the over-seeds tables: %s", g, "; ".join(left_out))
+                    m["seeds_left_out"] = left_out
+                    rows[g] = leaderboard.row(m["fidelity"], m["discrimination"]["tables"],
+                                              m["discrimination"]["four_class"]["TSTR"]["acc"][0],
+                                              m["scores"]["discriminative"])
+                    run.log_params({"generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed})
+                    run.log_metrics({**numeric_metrics({"leaderboard": rows[g]}),
+                                     **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")})})
+                    per_gen[g] = m
+            board = {"rows": rows, "best": leaderboard.best(rows), "verdicts": leaderboard.verdicts(rows),
+                     "columns": [[k, label] for k, label, _, _ in leaderboard.COLUMNS]}
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
-                       "n_real": int(sum(len(v) for v in real_p.values())),
-                       "n_synthetic": int(sum(len(v) for v in synth_p.values())),
-                       "discrimination": disc, "features": feats, "scores": scores,
-                       "wall_s": time.perf_counter() - started}
-            if robot:
-                metrics["robot"] = robot
-            seed_file = Path(cfg.paths.outputs) / "evaluations" / cfg.profile_name / f"seed{cfg.seed}.json"
-            atomic_write(seed_file, json.dumps({k: metrics[k] for k in ("profile", "seed", "discrimination",
-                                                                       "scores")}, default=_plain))
-            combined = load_and_combine(Path(cfg.paths.outputs), cfg.profile_name)
-            if combined:
-                metrics["over_seeds"] = combined
+                       "surrogate": cfg.data.get("surrogate") is not None,
+                       "holdout": {"mode": holdout.mode, "held_subjects": list(holdout.held_subjects)},
+                       "n_real_train": int(sum(len(v) for v in train_p.values())),
+                       "n_real_test": int(sum(len(v) for v in test_p.values())),
+                       "leaderboard": board, "floor": {"fidelity": floor, "scores": floor_scores},
+                       "generators": per_gen, "wall_s": time.perf_counter() - started}
             write_report(metrics, figs, out)
-        write_dvc_summaries(metrics, Path(cfg.paths.outputs))
-        run.log_metrics(numeric_metrics({k: metrics[k] for k in ("discrimination", "features", "scores", "wall_s")}))
+        write_dvc_summaries(metrics, outputs)
+        report_run.log_metrics({"wall_s": metrics["wall_s"], **numeric_metrics({"floor": rows["floor"]})})
         for file in ["report.html", "report.md", "metrics.json", *figs.values()]:
-            run.log_artifact(final / file, "report")
+            report_run.log_artifact(final / file, "report")
     log.info("report: %s (%.0f s)", final / "report.html", metrics["wall_s"])
     return metrics

@@ -1,9 +1,12 @@
 """Stages `replay` (one class, real and synthetic side by side) and `legibility` (all classes).
 
-replay:     outputs/replay/<class>/ trajectory_{synthetic,real}.{csv,npz}, replay.rrd, replay.mp4,
-            keyframes.png, speed.png, summary.json
-legibility: outputs/legibility/ legibility.json, confusion.png, observed.npz; outputs/legibility_metrics.json
-Both read the synthetic sets written by the train stage and log to MLflow.
+replay:     outputs/replay/<profile>/<generator>/seed<k>/<class>/ trajectory_{synthetic,real}.{csv,npz},
+            replay.rrd, replay.mp4, keyframes.png, speed.png, summary.json
+legibility: outputs/legibility/<profile>/<generator>/seed<k>/ legibility.json, confusion.png, observed.npz;
+            outputs/legibility_metrics.json
+Both read the synthetic sets written by the train stage (`generator=`, `seed=`) and log to MLflow.
+The real profile replayed beside the synthetic one comes from the held-out subjects; the
+legibility observer trains on the real training part.
 """
 
 from __future__ import annotations
@@ -24,8 +27,9 @@ from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
-from kinegen.stages.evaluate import load_synthetic, numeric_metrics
-from kinegen.stages.train import run_dir
+from kinegen.evaluation.holdout import holdout_split
+from kinegen.stages.evaluate import load_synthetic, numeric_metrics, robot_dir
+from kinegen.stages.train import generator_name, run_dir
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
@@ -56,14 +60,17 @@ def replay_stage(cfg: DictConfig) -> dict:
     apply_threads(cfg.threads)
     name, rc = cfg["class"].name, cfg.robot
     dataset = prepare_dataset(cfg.data)
-    real = class_profiles(dataset, name, cfg.data.outliers, 1)
+    real = class_profiles(holdout_split(cfg.data, cfg.evaluation, dataset).test_part(dataset), name,
+                          cfg.data.outliers, 1)
     synthetic = _synthetic(cfg, name)
     scene = build_scene(rc, careful=class_properties(name)[1])
     sources = {"synthetic": _pick(synthetic, rc.replay.index, "synthetic"), "real": _pick(real, rc.replay.index, "real")}
     tracker = instantiate(cfg.logger)
-    tags = {"kinegen.stage": "replay", "kinegen.class": name, "kinegen.profile": cfg.profile_name}
-    final = Path(cfg.paths.outputs) / "replay" / name
-    with tracker.run(f"replay-{name}", tags=tags, parent_run_id=sweep_parent()) as run:
+    generator = generator_name(cfg)
+    tags = {"kinegen.stage": "replay", "kinegen.class": name, "kinegen.profile": cfg.profile_name,
+            "kinegen.generator": generator, "kinegen.seed": cfg.seed}
+    final = robot_dir(cfg, "replay") / name
+    with tracker.run(f"replay-{generator}-{name}", tags=tags, parent_run_id=sweep_parent()) as run:
         run.log_params(flatten({"robot": OmegaConf.to_container(rc, resolve=True), "class": name}))
         with atomic_folder(final) as out:
             replays, summary = {}, {"class": name, "reach_scale": scene.reach_scale,
@@ -114,14 +121,17 @@ def legibility_stage(cfg: DictConfig) -> dict:
     apply_threads(cfg.threads)
     rc, lc = cfg.robot, cfg.robot.legibility
     dataset = prepare_dataset(cfg.data)
-    real = {n: class_profiles(dataset, n, cfg.data.outliers, 1).profiles for n in CLASS_NAMES}
+    train_part = holdout_split(cfg.data, cfg.evaluation, dataset).training_part(dataset)
+    real = {n: class_profiles(train_part, n, cfg.data.outliers, 1).profiles for n in CLASS_NAMES}
     synthetic = load_synthetic(cfg)
     rng = np.random.default_rng(lc.seed)
     preprocessing = instantiate(cfg.data.preprocessing)
     tracker = instantiate(cfg.logger)
-    final = Path(cfg.paths.outputs) / "legibility"
+    final = robot_dir(cfg, "legibility")
+    generator = generator_name(cfg)
     started = time.perf_counter()
-    with tracker.run("legibility", tags={"kinegen.stage": "legibility", "kinegen.profile": cfg.profile_name},
+    with tracker.run(f"legibility-{generator}", tags={"kinegen.stage": "legibility", "kinegen.profile": cfg.profile_name,
+                                                      "kinegen.generator": generator, "kinegen.seed": cfg.seed},
                      parent_run_id=sweep_parent()) as run:
         run.log_params(flatten({"legibility": OmegaConf.to_container(lc, resolve=True),
                                 "classifier": OmegaConf.to_container(cfg.evaluation.classifier, resolve=True)}))

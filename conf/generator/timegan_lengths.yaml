@@ -1,0 +1,11 @@
+# @package _global_
+# TimeGAN with two named deviations from the reference: losses masked to each profile's own
+# length (model.masked_losses) and lengths drawn from the class's smoothed length distribution
+# (generation.lengths=empirical). Everything else as `timegan`.
+generator:
+  name: timegan_lengths
+  family: timegan
+model:
+  masked_losses: true
+generation:
+  lengths: empirical

@@ -1,0 +1,87 @@
+"""The leaderboard: one row per generator and the real-vs-real floor, the headline metrics as columns.
+
+Per-class metrics enter as the worst class (the targets hold "on every class"); the TSTR gap is
+TRTR minus TSTR on the held-out set, averaged over the six binary tasks; the discriminative score
+(post-hoc GRU, |accuracy - 0.5|) averaged over classes. Best per column: closest to its ideal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# key, label, ideal, how the classes combine ("worst" = farthest from the ideal)
+COLUMNS = (("auc_shape", "AUC shape+duration", 0.5, "worst"),
+           ("auc_length", "AUC length", 0.5, "worst"),
+           ("nn_dtw", "1-NN DTW acc", 0.5, "worst"),
+           ("MD.ks", "KS duration", 0.0, "worst"),
+           ("duration_std_ratio", "duration std ratio", 1.0, "worst"),
+           ("AD/MD.ks", "KS AD/MD", 0.0, "worst"),
+           ("PA.ks", "KS PA", 0.0, "worst"),
+           ("distance.ks", "KS distance", 0.0, "worst"),
+           ("LDLJ.ks", "KS LDLJ", 0.0, "worst"),
+           ("memorisation", "memorisation (min)", 1.0, "min"),
+           ("tstr_gap", "TRTR − TSTR (pts)", 0.0, None),
+           ("four_class_tstr", "4-class TSTR %", None, None),
+           ("discriminative", "disc. score", 0.0, None))
+
+
+def _off(value: float, ideal: float, key: str) -> float:
+    if key == "duration_std_ratio":
+        return abs(math.log(max(value, 1e-9)))
+    return abs(value - ideal)
+
+
+def row(per_class: dict[str, dict[str, float]], tables: dict | None, four_class: float | None,
+        discriminative: dict | None) -> dict[str, float]:
+    """One leaderboard row from per-class fidelity metrics (the 'pooled' entry is ignored here)."""
+    classes = [c for c in per_class if c != "pooled"]
+    out = {}
+    for key, _, ideal, how in COLUMNS:
+        if how == "worst":
+            vals = [per_class[c][key] for c in classes]
+            out[key] = max(vals, key=lambda v: _off(v, ideal, key))
+        elif how == "min":
+            out[key] = min(per_class[c][key] for c in classes)
+    out["tstr_gap"] = (float(np.mean([t["TRTR"]["acc"][0] - t["TSTR"]["test"]["acc"][0] for t in tables.values()]))
+                       if tables else 0.0)
+    out["four_class_tstr"] = four_class if four_class is not None else float("nan")
+    out["discriminative"] = float(np.mean([v[0] for v in discriminative.values()])) if discriminative else float("nan")
+    return out
+
+
+def best(rows: dict[str, dict[str, float]]) -> dict[str, str]:
+    """Column key -> the generator closest to the ideal (the floor row does not compete)."""
+    out = {}
+    gens = [g for g in rows if g != "floor"]
+    for key, _, ideal, _ in COLUMNS:
+        if not gens:
+            break
+        if key == "memorisation":  # anything at or above 1 is fine; below is copying
+            out[key] = max(gens, key=lambda g: min(rows[g][key], 1.0))
+        elif key == "four_class_tstr":
+            out[key] = max(gens, key=lambda g: rows[g][key])
+        else:
+            out[key] = min(gens, key=lambda g: _off(rows[g][key], ideal, key))
+    return out
+
+
+def verdicts(rows: dict[str, dict[str, float]]) -> list[str]:
+    """A few plain sentences from the numbers: what a reader should conclude first."""
+    floor, out = rows.get("floor", {}), []
+    for g, r in rows.items():
+        if g == "floor":
+            continue
+        auc, fauc = r["auc_shape"], floor.get("auc_shape", 0.5)
+        if auc >= 0.9:
+            what = "told apart from real profiles almost perfectly"
+        elif auc > fauc + 0.1:
+            what = "clearly distinguishable from real profiles"
+        else:
+            what = "hard to tell from real profiles"
+        out.append(f"{g}: {what} (worst-class two-sample AUC {auc:.2f}; two real sets of different people: {fauc:.2f}); "
+                   f"duration std ratio {r['duration_std_ratio']:.2f} (ideal 1); TSTR is {r['tstr_gap']:.1f} points "
+                   f"below TRTR on average over the six tasks; memorisation ratio {r['memorisation']:.2f}"
+                   f"{' (copies its training trials)' if r['memorisation'] < 1 else ''}.")
+    return out

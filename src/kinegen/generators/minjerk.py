@@ -1,0 +1,70 @@
+"""Minimum-jerk speed profiles (Flash & Hogan 1985), the textbook model of human reaching.
+
+Speed of a minimum-jerk reach of duration T and distance D at phase u = t / T:
+v(u) = 30 D / T u^2 (1 - u)^2, peak at mid-movement. The asymmetric variant warps the phase
+piecewise linearly so that the peak sits at a fitted fraction `a` of the movement (people
+decelerate longer when careful). Profiles are cut where the speed crosses `segment_fraction`
+of the peak, as the data chain segments real trials; on that window the peak's relative
+position is exactly `a`, so `a` is fitted as the real AD/MD.
+
+Per class: one Gaussian over (log MD, log travelled distance, logit a) of the real trials
+(a fixed at 0.5 when symmetric); samples are drawn from it and rendered at the data's rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.kinematics import acceleration_fraction, movement_duration, travelled_distance
+
+
+def _logit(p: np.ndarray) -> np.ndarray:
+    p = np.clip(p, 0.02, 0.98)
+    return np.log(p / (1 - p))
+
+
+def minimum_jerk_profile(length: int, distance: float, peak_at: float, fs: float,
+                         segment_fraction: float = 0.05) -> np.ndarray:
+    """`length` samples of the segmented speed profile, scaled so it travels `distance` m."""
+    u0 = (1 - np.sqrt(1 - np.sqrt(segment_fraction))) / 2  # 16 u^2 (1-u)^2 = fraction
+    a = float(np.clip(peak_at, 0.05, 0.95))
+    tau = np.linspace(2 * a * u0, a + (1 - a) * (1 - 2 * u0), int(length))
+    u = np.where(tau <= a, 0.5 * tau / a, 0.5 + 0.5 * (tau - a) / (1 - a))
+    shape = u ** 2 * (1 - u) ** 2
+    return shape * distance / (shape.sum() / fs)
+
+
+@dataclass
+class MinimumJerk:
+    asymmetric: bool = True
+    segment_fraction: float = 0.05
+    fs: float = 0.0
+    mean: list = field(default_factory=list)
+    cov: list = field(default_factory=list)
+
+    def fit(self, real: ProfileSet) -> "MinimumJerk":
+        if len(real) < 3:
+            raise KinegenError(f"minjerk: {len(real)} profiles are too few to fit a density (need 3)")
+        self.fs = float(real.fs)
+        cols = [np.log([movement_duration(p, real.fs) for p in real.profiles]),
+                np.log([travelled_distance(p, real.fs) for p in real.profiles])]
+        if self.asymmetric:
+            cols.append(_logit(np.array([acceleration_fraction(p) for p in real.profiles])))
+        x = np.column_stack(cols)
+        self.mean, self.cov = x.mean(0).tolist(), np.atleast_2d(np.cov(x, rowvar=False)).tolist()
+        return self
+
+    def sample(self, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+        draws = rng.multivariate_normal(self.mean, self.cov, size=int(n))
+        peaks = 1 / (1 + np.exp(-draws[:, 2])) if self.asymmetric else np.full(len(draws), 0.5)
+        lengths = np.maximum(2, np.round(np.exp(draws[:, 0]) * self.fs)).astype(int)
+        return [minimum_jerk_profile(L, float(np.exp(d)), a, self.fs, self.segment_fraction)
+                for L, d, a in zip(lengths, draws[:, 1], peaks)]
+
+    def state(self) -> dict:
+        return {"asymmetric": self.asymmetric, "segment_fraction": self.segment_fraction, "fs": self.fs,
+                "mean": self.mean, "cov": self.cov}
