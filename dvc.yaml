@@ -1,5 +1,6 @@
-# `dvc repro` rebuilds the study: data -> one TimeGAN per class and seed -> robot replays and the
-# legibility loop -> evaluation report.
+# `dvc repro` rebuilds the study: data -> one generator per class and seed (the paper's TimeGAN and
+# the baselines in params.yaml) -> robot replays and the legibility loop (first generator) ->
+# evaluation report with the leaderboard against the held-out real set.
 # Each stage calls run.py with explicit overrides; Hydra composes the rest from conf/.
 vars:
   - params.yaml
@@ -16,47 +17,51 @@ stages:
           cache: false
   train:
     matrix:
+      generator: ${generators}
       class: ${classes}
       seed: ${seeds}
-    cmd: python run.py stage=train class=${item.class} seed=${item.seed} profile=${profile}
+    cmd: python run.py stage=train generator=${item.generator} class=${item.class} seed=${item.seed} profile=${profile}
     deps:
       - outputs/data/surrogate/processed.npz
       - src/kinegen/models
+      - src/kinegen/generators
       - src/kinegen/stages/train.py
+      - src/kinegen/evaluation/holdout.py
       - conf/config.yaml
       - conf/class/${item.class}.yaml
       - conf/model
+      - conf/generator
       - conf/trainer
       - conf/profile/${profile}.yaml
     outs:
-      - outputs/train/${profile}/${item.class}/seed${item.seed}
+      - outputs/train/${profile}/${item.generator}/${item.class}/seed${item.seed}
   replay:
     matrix:
       class: ${classes}
     cmd: python run.py stage=replay class=${item.class} profile=${profile} seed=${eval_seed} threads=1
     deps:
       - outputs/data/surrogate/processed.npz
-      - outputs/train/${profile}/${item.class}/seed${eval_seed}
+      - outputs/train/${profile}/timegan/${item.class}/seed${eval_seed}
       - src/kinegen/robot
       - src/kinegen/stages/replay.py
       - conf/robot
     outs:
-      - outputs/replay/${item.class}
+      - outputs/replay/${profile}/timegan/seed${eval_seed}/${item.class}
   legibility:
     cmd: python run.py stage=legibility profile=${profile} seed=${eval_seed}
     deps:
       - outputs/data/surrogate/processed.npz
-      - outputs/train/${profile}/W1-NC/seed${eval_seed}
-      - outputs/train/${profile}/W2-NC/seed${eval_seed}
-      - outputs/train/${profile}/W1-C/seed${eval_seed}
-      - outputs/train/${profile}/W2-C/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W1-NC/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W2-NC/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W1-C/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W2-C/seed${eval_seed}
       - src/kinegen/robot
       - src/kinegen/stages/replay.py
       - src/kinegen/evaluation/classifier.py
       - conf/robot
       - conf/evaluation
     outs:
-      - outputs/legibility
+      - outputs/legibility/${profile}/timegan/seed${eval_seed}
     metrics:
       - outputs/legibility_metrics.json:
           cache: false
@@ -64,15 +69,19 @@ stages:
     cmd: python run.py stage=evaluate profile=${profile} seed=${eval_seed}
     deps:
       - outputs/data/surrogate/processed.npz
-      - outputs/train/${profile}/W1-NC/seed${eval_seed}
-      - outputs/train/${profile}/W2-NC/seed${eval_seed}
-      - outputs/train/${profile}/W1-C/seed${eval_seed}
-      - outputs/train/${profile}/W2-C/seed${eval_seed}
-      - outputs/replay/W1-NC
-      - outputs/replay/W2-NC
-      - outputs/replay/W1-C
-      - outputs/replay/W2-C
-      - outputs/legibility
+      - outputs/train/${profile}/timegan/W1-NC/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W2-NC/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W1-C/seed${eval_seed}
+      - outputs/train/${profile}/timegan/W2-C/seed${eval_seed}
+      - outputs/train/${profile}/minjerk/W1-NC/seed${eval_seed}
+      - outputs/train/${profile}/minjerk/W2-NC/seed${eval_seed}
+      - outputs/train/${profile}/minjerk/W1-C/seed${eval_seed}
+      - outputs/train/${profile}/minjerk/W2-C/seed${eval_seed}
+      - outputs/replay/${profile}/timegan/seed${eval_seed}/W1-NC
+      - outputs/replay/${profile}/timegan/seed${eval_seed}/W2-NC
+      - outputs/replay/${profile}/timegan/seed${eval_seed}/W1-C
+      - outputs/replay/${profile}/timegan/seed${eval_seed}/W2-C
+      - outputs/legibility/${profile}/timegan/seed${eval_seed}
       - src/kinegen/evaluation
       - src/kinegen/stages/evaluate.py
       - conf/evaluation

@@ -10,7 +10,8 @@ from mlflow.tracking import MlflowClient
 from kinegen.data.profiles import ProfileSet
 from tests.conftest import run_cli, write_manifest_dataset
 
-SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu"]
+SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu",
+         "evaluation.holdout=none"]  # 3 subjects: too few to hold any out
 
 
 @pytest.fixture
@@ -32,13 +33,13 @@ def _leftovers(root: Path) -> list[Path]:
 def test_smoke_training_writes_a_synthetic_set_in_physical_units(tmp_path, manifest):
     res = run_cli(*SMALL, f"data.manifest={manifest}", "class=W2-C", "generation.n=9", root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
-    out = tmp_path / "outputs" / "train" / "smoke" / "W2-C" / "seed0"
+    out = tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W2-C" / "seed0"
     synthetic = ProfileSet.load(out / "synthetic.npz")
     assert len(synthetic) + synthetic.info["n_empty"] == 9
     assert all(np.all(p >= 0.005) for p in synthetic.profiles)
     assert (out / "profiles.png").stat().st_size > 10_000 and (out / "model.pt").is_file()
     (run,) = _runs(tmp_path)
-    assert run.info.run_name == "W2-C-seed0" and run.info.status == "FINISHED"
+    assert run.info.run_name == "timegan-W2-C-seed0" and run.info.status == "FINISHED"
     assert run.data.params["model.hidden_size"] == "28" and "embedding.e_loss_t0" in run.data.metrics
 
 
@@ -49,10 +50,10 @@ def test_multirun_groups_children_under_one_parent(tmp_path, manifest):
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
     assert len(parents) == 1 and parents[0].info.status == "FINISHED"
-    assert sorted(r.info.run_name for r in children) == ["W1-NC-seed0", "W2-C-seed0"]
+    assert sorted(r.info.run_name for r in children) == ["timegan-W1-NC-seed0", "timegan-W2-C-seed0"]
     assert {r.data.tags["mlflow.parentRunId"] for r in children} == {parents[0].info.run_id}
     for name in ("W1-NC", "W2-C"):
-        assert (tmp_path / "outputs" / "train" / "smoke" / name / "seed0" / "synthetic.npz").is_file()
+        assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / name / "seed0" / "synthetic.npz").is_file()
 
 
 def test_logger_none_runs_without_mlflow(tmp_path, manifest):
@@ -153,11 +154,11 @@ def test_same_seed_same_config_gives_the_same_bytes(tmp_path, manifest):
         root.mkdir()
         res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", "class=W1-C", root=root)
         assert res.returncode == 0, res.stderr[-2000:]
-        outs.append((root / "outputs" / "train" / "smoke" / "W1-C" / "seed0" / "synthetic.npz").read_bytes())
+        outs.append((root / "outputs" / "train" / "smoke" / "timegan" / "W1-C" / "seed0" / "synthetic.npz").read_bytes())
     assert outs[0] == outs[1]
     res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", "class=W1-C", "seed=1", root=tmp_path / "a")
     assert res.returncode == 0
-    other = (tmp_path / "a" / "outputs" / "train" / "smoke" / "W1-C" / "seed1" / "synthetic.npz").read_bytes()
+    other = (tmp_path / "a" / "outputs" / "train" / "smoke" / "timegan" / "W1-C" / "seed1" / "synthetic.npz").read_bytes()
     assert other != outs[0]
 
 
@@ -169,13 +170,13 @@ def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest)
     assert children == {"-1": "FAILED", "0.001": "FINISHED"}
     (parent,) = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     assert parent.info.status == "FAILED"
-    assert (tmp_path / "outputs" / "train" / "smoke" / "W1-NC" / "seed0" / "synthetic.npz").is_file()
+    assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W1-NC" / "seed0" / "synthetic.npz").is_file()
 
 
 def test_rerunning_a_finished_sweep_skips_its_jobs_and_keeps_the_run_tree(tmp_path, manifest):
     args = ["-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}"]
     assert run_cli(*args, root=tmp_path).returncode == 0
-    out = tmp_path / "outputs" / "train" / "smoke" / "W2-C" / "seed0" / "synthetic.npz"
+    out = tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W2-C" / "seed0" / "synthetic.npz"
     before = out.stat().st_mtime_ns
     res = run_cli(*args, root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]

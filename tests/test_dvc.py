@@ -27,17 +27,17 @@ def test_dvc_repro_builds_skips_and_rebuilds_only_what_changed(tmp_path):
     params = repo / "params.yaml"
     params.write_text(params.read_text().replace("profile: quick", "profile: smoke"))
     first = _dvc("repro", cwd=repo)
-    for stage in ("prepare", "train@W1-NC-0", "train@W2-C-0", "replay@W2-C", "legibility", "evaluate"):
+    for stage in ("prepare", "train@timegan-W1-NC-0", "train@timegan-W2-C-0", "train@minjerk-W1-C-0", "replay@W2-C", "legibility", "evaluate"):
         assert f"Running stage '{stage}'" in first
     assert (repo / "outputs" / "report" / "report.html").is_file()
-    assert (repo / "outputs" / "replay" / "W2-C" / "replay.mp4").is_file()
+    assert (repo / "outputs" / "replay" / "smoke" / "timegan" / "seed0" / "W2-C" / "replay.mp4").is_file()
     assert "didn't change" in _dvc("repro", cwd=repo) and "Running stage" not in _dvc("repro", cwd=repo)
     with open(repo / "conf" / "class" / "W2-C.yaml", "a") as fh:
         fh.write("# changed\n")
     third = _dvc("repro", cwd=repo)
-    assert "Running stage 'train@W2-C-0'" in third and "Running stage 'evaluate'" in third
+    assert "Running stage 'train@timegan-W2-C-0'" in third and "Running stage 'evaluate'" in third
     assert "Running stage 'replay@W2-C'" in third and "Running stage 'legibility'" in third
-    assert "Running stage 'train@W1-NC-0'" not in third and "Running stage 'prepare'" not in third
+    assert "Running stage 'train@timegan-W1-NC-0'" not in third and "Running stage 'prepare'" not in third
     assert "Running stage 'replay@W1-NC'" not in third
     metrics = _dvc("metrics", "show", "--json", cwd=repo)
     assert "tables" in metrics and "accuracy_4class" in metrics

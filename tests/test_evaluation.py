@@ -39,23 +39,54 @@ def test_feature_comparison_separates_same_from_different():
     assert diff["wasserstein"] == pytest.approx(1.5, abs=0.1) and same["wasserstein"] < 0.1
 
 
-def _toy_pool(n: int = 120, seed: int = 0) -> Pool:
-    """Real and synthetic halves; class decided by duration, a trivially separable toy set."""
+def _toy_pool(n: int = 120, seed: int = 0, held_out: int = 0) -> Pool:
+    """Real and synthetic halves; class decided by duration, a trivially separable toy set.
+
+    12 subjects; held_out > 0 moves that many subjects' real trials into the held-out test part.
+    """
     rng = np.random.default_rng(seed)
     names = np.array(CLASS_NAMES)[rng.integers(0, 4, 2 * n)]
     durations = np.where(np.char.endswith(names.astype(str), "-C"), 2.5, 1.0) * np.where(
         np.char.startswith(names.astype(str), "W2"), 1.4, 1.0) + rng.normal(0, 0.03, 2 * n)
     profiles = [min_jerk_speed(d, 0.6) for d in durations]
-    real = ProfileSet(profiles[:n], 22.0, {"class_name": names[:n]})
+    subjects = np.array([f"S{i % 12}" for i in range(n)])
+    real = ProfileSet(profiles[:n], 22.0, {"class_name": names[:n], "subject": subjects})
     synth = {c: ProfileSet([p for p, k in zip(profiles[n:], names[n:]) if k == c], 22.0) for c in CLASS_NAMES}
-    return build_pool(real, synth)
+    if not held_out:
+        return build_pool(real, None, synth)
+    test = np.isin(subjects, [f"S{i}" for i in range(held_out)])
+    return build_pool(real.select(~test), real.select(test), synth)
+
+
+def test_held_out_subjects_are_only_tested_on_and_folds_keep_subjects_together():
+    pool = _toy_pool(held_out=3)
+    assert pool.held_out and not np.any(pool.real_train & pool.real_test)
+    for task in list(BINARY_TASKS) + [FOUR_CLASS]:
+        tstr = cv_jobs(pool, task, "TSTR", folds=5)
+        trts = cv_jobs(pool, task, "TRTS", folds=5, folds_by="subject")
+        for job in tstr:  # the generator's data trains, the held-out people test
+            assert np.all(pool.source[job.train] == "synthetic") and np.all(pool.real_test[job.test])
+        for job in trts:
+            assert np.all(pool.real_train[job.train]) and np.all(pool.real_train[job.val])
+            assert np.all(pool.real_test[job.real_test]) and np.all(pool.source[job.test] == "synthetic")
+            assert not set(pool.subject[job.train]) & set(pool.subject[job.val])  # no person on both sides
+        vals = np.concatenate([j.val for j in trts])
+        assert len(vals) == len(set(vals)) == np.sum((trts[0].labels >= 0) & pool.real_train)
+    trial_folds = cv_jobs(pool, "all, careful/not careful", "TRTS", folds=5, folds_by="trial")
+    assert any(set(pool.subject[j.train]) & set(pool.subject[j.val]) for j in trial_folds)  # the paper's folds mix
+
+
+def test_paper_protocol_tests_on_the_trials_the_generator_saw():
+    pool = _toy_pool()
+    assert not pool.held_out and np.array_equal(pool.real_train, pool.real_test)
+    assert all(j.real_test is None for j in cv_jobs(pool, FOUR_CLASS, "TRTS", folds=5, folds_by="trial"))
 
 
 def test_splits_never_leak_the_test_source():
     pool = _toy_pool()
     for scheme, (train_source, test_source) in SCHEMES.items():
         for task in list(BINARY_TASKS) + [FOUR_CLASS]:
-            jobs = cv_jobs(pool, task, scheme, folds=5)
+            jobs = cv_jobs(pool, task, scheme, folds=5, folds_by="trial")
             assert len(jobs) == 5
             for job in jobs:
                 assert np.all(pool.source[job.train] == train_source) and np.all(pool.source[job.val] == train_source)
@@ -67,18 +98,48 @@ def test_splits_never_leak_the_test_source():
 
 
 CFG = OmegaConf.create({"units": 16, "fc_units": 16, "lr": 3e-3, "batch_size": 16, "epochs": 30, "folds": 5,
-                        "impl": "auto"})
+                        "impl": "auto", "min_steps": 0, "balanced": True})
 
 
 def test_classifier_learns_a_separable_set_and_not_shuffled_labels():
     pool = _toy_pool()
     task = "all, careful/not careful"
-    jobs = cv_jobs(pool, task, "TRTS", folds=5)[:2]
-    shuffled = np.random.default_rng(1).permutation(jobs[0].labels)
-    control = Job("TRTS", task, 9, np.where(jobs[0].labels >= 0, shuffled, -1), jobs[0].train, jobs[0].val, jobs[0].test)
-    results = train_jobs(pool, jobs + [control], 2, CFG, seed=0, description="toy", progress=False)
+    jobs = cv_jobs(pool, task, "TRTS", folds=5, folds_by="trial")[:2]
+    labels = jobs[0].labels
+    # controls train on shuffled labels and are tested against the true ones; each shuffle gives
+    # half of each true class each label, so no agreement with the truth is left to learn. A
+    # single control can still track the truth by an arbitrary quirk (long -> 1), so six of them.
+    controls, rng = [], np.random.default_rng(1)
+    for k in range(6):
+        shuffled = labels.copy()
+        for c in (0, 1):
+            members = rng.permutation(jobs[0].train[labels[jobs[0].train] == c])
+            shuffled[members] = np.arange(len(members)) % 2
+        controls.append(Job("TRTS", task, 9 + k, shuffled, jobs[0].train, jobs[0].val, jobs[0].test))
+    results = train_jobs(pool, jobs + controls, 2, CFG, seed=0, description="toy", progress=False)
     assert results[0]["val_acc"] > 95 and results[1]["test_acc"] > 95
-    assert results[2]["test_acc"] < 70  # labels carry no information: about chance
+    true_test = [100 * np.mean(r["test_pred"] == labels[jobs[0].test]) for r in results[2:]]
+    assert 25 < np.mean(true_test) < 75 and max(true_test) < 95  # about chance on the true labels
+
+
+def test_reference_scores_and_the_majority_flag():
+    from kinegen.evaluation.discrimination import cell, reference_scores
+
+    pool = _toy_pool(held_out=3)
+    jobs = cv_jobs(pool, "all, careful/not careful", "TRTS", folds=5)
+    # a "classifier" that always says 0: its cells must sit at the majority rate and be flagged
+    results = [{"val_acc": 100 * np.mean(j.labels[j.val] == 0), "test_acc": 100 * np.mean(j.labels[j.test] == 0),
+                "real_test_acc": 100 * np.mean(j.labels[j.real_test] == 0)} for j in jobs]
+    reference_scores(pool, jobs, results)
+    for r, j in zip(results, jobs):
+        majority = np.bincount(j.labels[j.train]).argmax()
+        assert r["test_majority"] == pytest.approx(100 * np.mean(j.labels[j.test] == majority))
+        assert r["real_test_features"] > 95  # duration separates careful from not careful
+    flagged = cell(results, "real_test")
+    assert flagged["features"][0] > 95
+    assert flagged["at_majority"] == (flagged["acc"][0] <= flagged["majority"][0] + 2)
+    good = cell([{**r, "real_test_acc": 100.0} for r in results], "real_test")
+    assert not good["at_majority"]
 
 
 def test_confusion_matrix_rows_sum_to_100():

@@ -7,9 +7,16 @@ from mlflow.tracking import MlflowClient
 
 from tests.conftest import run_cli, write_manifest_dataset
 
-TABLES = ["Table I: TSTR", "Table II: TRTS", "Baseline: TRTR", "4-class accuracy", "Features: real vs synthetic",
-          "TimeGAN scores"]
-FIGURES = ["mean_profiles.png", "embeddings.png", "tsne_all.png", "confusion.png", "features.png"]
+TABLES = ["Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: 4-class accuracy",
+          "timegan: fidelity per class", "timegan: features, held-out real vs synthetic", "timegan: TimeGAN post-hoc scores"]
+FIGURES = ["timegan_mean_profiles.png", "timegan_durations.png", "timegan_embeddings.png", "timegan_tsne_all.png",
+           "timegan_confusion.png", "timegan_features.png"]
+
+
+def _table(md: str, title_start: str) -> list[list[str]]:
+    """Rows of the markdown table whose heading starts with title_start (header and rule dropped)."""
+    block = md.split(f"## {title_start}", 1)[1].split("\n\n", 2)[1]
+    return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()[2:]]
 
 
 def test_smoke_study_writes_a_complete_report(tmp_path):
@@ -20,7 +27,7 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     res = run_cli("stage=replay", "class=W2-C", "robot.render.fps=5", "robot.render.width=160",
                   "robot.render.height=120", *common, root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
-    replay = tmp_path / "outputs" / "replay" / "W2-C"
+    replay = tmp_path / "outputs" / "replay" / "smoke" / "timegan" / "seed0" / "W2-C"
     assert {p.name for p in replay.iterdir()} == {
         "trajectory_synthetic.csv", "trajectory_synthetic.npz", "trajectory_real.csv", "trajectory_real.npz",
         "replay.rrd", "replay.mp4", "keyframes.png", "speed.png", "summary.json"}
@@ -28,7 +35,8 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     assert summary["synthetic"]["speed_rel_rmse"] < 0.05 and summary["real"]["speed_rel_rmse"] < 0.05
     res = run_cli("stage=legibility", "robot.legibility.per_class=3", *common, root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
-    legibility = json.loads((tmp_path / "outputs" / "legibility" / "legibility.json").read_text())
+    legibility = json.loads((tmp_path / "outputs" / "legibility" / "smoke" / "timegan" / "seed0" /
+                             "legibility.json").read_text())
     assert legibility["robot"]["n"] == 12 and len(legibility["robot"]["confusion"]) == 4
     assert legibility["synthetic_profiles_through_the_data_chain"]["n"] == 12
     res = run_cli("stage=evaluate", *common, root=tmp_path)
@@ -40,22 +48,38 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     for fig in FIGURES:
         assert (report / fig).stat().st_size > 5_000
         assert f"]({fig})" in md
-    assert "Robot replay: iCub carries the glass" in md and "Legibility: observer trained on real" in md
-    assert (report / "replay_W2-C_keyframes.png").stat().st_size > 5_000
+    assert "timegan: robot replay, iCub carries the glass" in md and "timegan: legibility, observer trained" in md
+    assert (report / "timegan_replay_W2-C_keyframes.png").stat().st_size > 5_000
+    assert (report / "timegan_replay_W2-C_replay.mp4").is_file() and "<video" in page
+    assert "src='timegan_replay_W2-C_replay.mp4'" in page and str(tmp_path) not in page  # relative, not absolute
     assert len(re.findall(r"src='data:image/png;base64,", page)) == len(FIGURES) + 3  # keyframes, speed, legibility
     assert "97.40 ± 1.08" in md  # the paper's numbers stand beside ours
+    assert "Held-out test set: subjects" in md
     metrics = json.loads((report / "metrics.json").read_text())
-    assert metrics["discrimination"]["n_classifiers"] == 70
-    assert set(metrics["discrimination"]["tables"]) == {
+    assert list(metrics["leaderboard"]["rows"]) == ["floor", "timegan"]
+    m = metrics["generators"]["timegan"]
+    assert m["discrimination"]["n_classifiers"] == 70 and m["discrimination"]["held_out"]
+    assert set(m["discrimination"]["tables"]) == {
         "all, heavy/light", "all, careful/not careful", "heavy, careful/not careful",
         "light, careful/not careful", "careful, heavy/light", "not careful, heavy/light"}
-    assert set(metrics["scores"]["discriminative"]) == {"W1-NC", "W2-NC", "W1-C", "W2-C"}
+    assert set(m["scores"]["discriminative"]) == {"W1-NC", "W2-NC", "W1-C", "W2-C"}
+    # the "ours" cells are the numbers in metrics.json
+    for row in _table(md, "timegan: Table I, TSTR"):
+        cell = m["discrimination"]["tables"][row[0]]["TSTR"]["test"]
+        assert row[2].startswith(f"{cell['acc'][0]:.2f} ± {cell['acc'][1]:.2f}")
+        assert row[3] == f"{cell['majority'][0]:.2f} ± {cell['majority'][1]:.2f}"
+        assert ("⚠" in row[2]) == cell["at_majority"]
+    board = {r[0]: r[1:] for r in _table(md, "Leaderboard")}
+    assert board["timegan"][0].split()[0] == f"{metrics['leaderboard']['rows']['timegan']['auc_shape']:.3f}"
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
     exp = client.get_experiment_by_name("kinegen")
     (run,) = client.search_runs([exp.experiment_id], filter_string="tags.`kinegen.stage` = 'evaluate'")
-    assert run.info.status == "FINISHED" and any(k.startswith("discrimination.tables") for k in run.data.metrics)
-    assert {a.path for a in client.list_artifacts(run.info.run_id, "report")} >= {"report/report.html",
-                                                                                     "report/metrics.json"}
+    assert run.info.status == "FINISHED" and run.data.tags["kinegen.generator"] == "timegan"
+    assert any(k.startswith("leaderboard.") for k in run.data.metrics)
+    (parent,) = client.search_runs([exp.experiment_id], filter_string="tags.`kinegen.stage` = 'report'")
+    assert run.data.tags["mlflow.parentRunId"] == parent.info.run_id
+    assert {a.path for a in client.list_artifacts(parent.info.run_id, "report")} >= {"report/report.html",
+                                                                                        "report/metrics.json"}
     for stage in ("replay", "legibility"):
         (run,) = client.search_runs([exp.experiment_id], filter_string=f"tags.`kinegen.stage` = '{stage}'")
         assert run.info.status == "FINISHED" and run.data.metrics

@@ -28,7 +28,7 @@ def test_killed_training_resumes_and_matches_an_uninterrupted_run(tmp_path):
     root = tmp_path / "killed"
     root.mkdir()
     env = {**os.environ, "KINEGEN_ROOT": str(root)}
-    ckpt = root / "outputs" / "train" / "smoke" / "W1-C" / ".seed0.ckpt"
+    ckpt = root / "outputs" / "train" / "smoke" / "timegan" / "W1-C" / ".seed0.ckpt"
     proc = subprocess.Popen([sys.executable, str(ROOT / "run.py"), *args], env=env, cwd=root,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
@@ -39,14 +39,14 @@ def test_killed_training_resumes_and_matches_an_uninterrupted_run(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert ckpt.exists()
-    synthetic = root / "outputs" / "train" / "smoke" / "W1-C" / "seed0" / "synthetic.npz"
+    synthetic = root / "outputs" / "train" / "smoke" / "timegan" / "W1-C" / "seed0" / "synthetic.npz"
     assert not synthetic.exists()  # nothing half-written
 
     res = run_cli(*args, root=root)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "resuming from the checkpoint" in res.stderr + res.stdout
     assert not ckpt.exists()
-    reference = ProfileSet.load(clean / "outputs" / "train" / "smoke" / "W1-C" / "seed0" / "synthetic.npz")
+    reference = ProfileSet.load(clean / "outputs" / "train" / "smoke" / "timegan" / "W1-C" / "seed0" / "synthetic.npz")
     resumed = ProfileSet.load(synthetic)
     # Same quality as the uninterrupted run. Not the same bytes (yet): the first resumed step
     # differs by ~1e-9 relative and a GAN amplifies that (see the issue note).

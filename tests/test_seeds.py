@@ -1,22 +1,25 @@
-"""Tables over seeds: each seed's fold means combined into mean ± std across seeds."""
+"""Tables over seeds: each seed's fold means combined into mean ± std across seeds, matching seeds only."""
 
 import json
 
 import numpy as np
 import pytest
 
-from kinegen.evaluation.seeds import load_and_combine, over_seeds
+from kinegen.evaluation.seeds import load_and_combine, over_seeds, seed_file
 
 TASKS = ["all, heavy/light", "careful, heavy/light"]
+HASHES = {"train": "t", "data": "d", "evaluation": "e"}
 
 
-def fake_metrics(seed: int, base: float) -> dict:
-    row = lambda v: {"TSTR": {"val": [v, 1.0], "test": [v - 10, 2.0]}, "TRTS": {"val": [v + 1, 1.0], "test": [v + 2, 3.0]},
-                     "TRTR": [v + 3, 0.5]}
-    return {"profile": "p", "seed": seed,
+def fake_metrics(seed: int, base: float, hashes: dict = HASHES) -> dict:
+    c = lambda v, s: {"acc": [v, s], "majority": [50.0, 0.0], "features": [v, 0.0], "at_majority": False}
+    row = lambda v: {"TSTR": {"val": c(v, 1.0), "test": c(v - 10, 2.0)}, "TRTS": {"val": c(v + 1, 1.0),
+                     "test": c(v + 2, 3.0)}, "TRTR": c(v + 3, 0.5)}
+    return {"profile": "p", "seed": seed, "generator": "g", "hashes": hashes,
             "discrimination": {"tables": {t: row(base + i) for i, t in enumerate(TASKS)},
-                               "four_class": {"TSTR_test_acc": [base, 1.0], "TRTR_acc": [base + 5, 1.0]}},
-            "scores": {"discriminative": {"W1-NC": [0.1 * seed, 0.0]}, "predictive": {"W1-NC": [0.05, 0.0]}}}
+                               "four_class": {"TSTR": c(base, 1.0), "TRTR": c(base + 5, 1.0)}},
+            "scores": {"discriminative": {"W1-NC": [0.1 * seed, 0.0]}, "predictive": {"W1-NC": [0.05, 0.0]}},
+            "fidelity": {"W1-NC": {"auc_shape": 0.9 + 0.01 * seed}}}
 
 
 def test_over_seeds_takes_the_spread_of_fold_means(tmp_path):
@@ -24,20 +27,27 @@ def test_over_seeds_takes_the_spread_of_fold_means(tmp_path):
     out = over_seeds(per_seed)
     assert out["seeds"] == [0, 1, 2]
     mean, std = out["tables"]["all, heavy/light"]["TSTR"]["test"]
-    assert mean == pytest.approx(60.0) and std == pytest.approx(np.std([50, 60, 70]))
+    assert mean == pytest.approx(60.0) and std == pytest.approx(np.std([50, 60, 70], ddof=1))
     assert out["tables"]["careful, heavy/light"]["TRTR"][0] == pytest.approx(74.0)
-    assert out["scores"]["discriminative"]["W1-NC"] == pytest.approx([0.1, np.std([0, 0.1, 0.2])])
-    folder = tmp_path / "evaluations" / "p"
-    folder.mkdir(parents=True)
-    (folder / "seed0.json").write_text(json.dumps(per_seed[0]))
-    assert load_and_combine(tmp_path, "p") is None  # one seed: nothing to combine
-    (folder / "seed10.json").write_text(json.dumps(per_seed[1]))
-    assert load_and_combine(tmp_path, "p")["seeds"] == [0, 1]
+    assert out["scores"]["discriminative"]["W1-NC"] == pytest.approx([0.1, np.std([0, 0.1, 0.2], ddof=1)])
+    assert out["fidelity"]["W1-NC"]["auc_shape"][0] == pytest.approx(0.91)
+
+
+def test_only_seeds_made_by_the_same_config_data_and_evaluation_are_combined(tmp_path):
+    write = lambda seed, m: seed_file(tmp_path, "p", "g", seed).parent.mkdir(parents=True, exist_ok=True) or \
+        seed_file(tmp_path, "p", "g", seed).write_text(json.dumps(m))
+    write(0, fake_metrics(0, 60.0))
+    assert load_and_combine(tmp_path, "p", "g", HASHES) == (None, [])  # one seed: nothing to combine
+    write(10, fake_metrics(10, 70.0))
+    write(2, fake_metrics(2, 80.0, {**HASHES, "train": "older"}))  # a stale seed of another config
+    combined, left_out = load_and_combine(tmp_path, "p", "g", HASHES)
+    assert combined["seeds"] == [0, 10]
+    assert len(left_out) == 1 and "seed2.json" in left_out[0] and "train" in left_out[0]
 
 
 def test_the_report_shows_the_seed_tables():
     from kinegen.evaluation.report import seed_tables
 
-    tables = seed_tables(over_seeds([fake_metrics(0, 60.0), fake_metrics(1, 70.0)]))
+    tables = seed_tables("g", over_seeds([fake_metrics(0, 60.0), fake_metrics(1, 70.0)]))
     title, header, rows = tables[0]
-    assert "over 2 seeds (0, 1)" in title and rows[0][2] == "55.00 ± 5.00"
+    assert "over 2 seeds (0, 1)" in title and rows[0][2] == f"55.00 ± {np.std([50, 60], ddof=1):.2f}"

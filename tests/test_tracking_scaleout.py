@@ -14,7 +14,8 @@ from mlflow.tracking import MlflowClient
 from kinegen.tracking.mlflow_tracker import RetryingClient
 from tests.conftest import run_cli, write_manifest_dataset
 
-SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu"]
+SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu",
+         "evaluation.holdout=none"]  # 3 subjects: too few to hold any out
 
 
 class FlakyClient:
@@ -95,10 +96,10 @@ def test_submitit_local_sweep_gives_the_same_structure(tmp_path):
     runs = client.search_runs([client.get_experiment_by_name("kinegen").experiment_id])
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
-    assert len(parents) == 1 and sorted(r.info.run_name for r in children) == ["W1-NC-seed0", "W2-C-seed0"]
+    assert len(parents) == 1 and sorted(r.info.run_name for r in children) == ["timegan-W1-NC-seed0", "timegan-W2-C-seed0"]
     assert all(r.info.status == "FINISHED" for r in runs)
     for name in ("W1-NC", "W2-C"):
-        assert (tmp_path / "outputs" / "train" / "smoke" / name / "seed0" / "synthetic.npz").is_file()
+        assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / name / "seed0" / "synthetic.npz").is_file()
 
 
 def test_the_retrying_client_survives_pickling():

@@ -1,6 +1,8 @@
 """The leaderboard: one row per generator and the real-vs-real floor, the headline metrics as columns.
 
-Per-class metrics enter as the worst class (the targets hold "on every class"); the TSTR gap is
+Per-class metrics enter as the worst class (the targets hold "on every class"): the largest
+two-sample AUC or accuracy (below 0.5 is cross-validation noise, not a better generator), the
+largest KS, the std ratio farthest from 1, the smallest memorisation ratio; the TSTR gap is
 TRTR minus TSTR on the held-out set, averaged over the six binary tasks; the discriminative score
 (post-hoc GRU, |accuracy - 0.5|) averaged over classes. Best per column: closest to its ideal.
 """
@@ -41,7 +43,7 @@ def row(per_class: dict[str, dict[str, float]], tables: dict | None, four_class:
     for key, _, ideal, how in COLUMNS:
         if how == "worst":
             vals = [per_class[c][key] for c in classes]
-            out[key] = max(vals, key=lambda v: _off(v, ideal, key))
+            out[key] = max(vals) if ideal == 0.5 else max(vals, key=lambda v: _off(v, ideal, key))
         elif how == "min":
             out[key] = min(per_class[c][key] for c in classes)
     out["tstr_gap"] = (float(np.mean([t["TRTR"]["acc"][0] - t["TSTR"]["test"]["acc"][0] for t in tables.values()]))
@@ -62,6 +64,8 @@ def best(rows: dict[str, dict[str, float]]) -> dict[str, str]:
             out[key] = max(gens, key=lambda g: min(rows[g][key], 1.0))
         elif key == "four_class_tstr":
             out[key] = max(gens, key=lambda g: rows[g][key])
+        elif ideal == 0.5:  # two-sample scores: lowest wins (under 0.5 is noise, not better)
+            out[key] = min(gens, key=lambda g: max(rows[g][key], 0.5))
         else:
             out[key] = min(gens, key=lambda g: _off(rows[g][key], ideal, key))
     return out

@@ -131,7 +131,8 @@ def seed_tables(g: str, seeds: dict) -> list[Table]:
                 [["TSTR (test on real)", _pm(fc["TSTR"])], ["TRTR", _pm(fc["TRTR"])]]))
     fid = seeds["fidelity"]
     out.append((f"{g}: fidelity over {n} seeds", ["metric", *fid.keys()],
-                [[label, *[_pm(fid[c][key]) for c in fid]] for key, label, _ in HEADLINE]))
+                [[label, *[_pm(fid[c][key]) for c in fid]] for key, label, _ in HEADLINE
+                 if all(key in fid[c] for c in fid)]))
     return out
 
 

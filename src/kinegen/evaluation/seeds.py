@@ -35,7 +35,7 @@ def over_seeds(per_seed: list[dict]) -> dict:
     fc = [m["discrimination"]["four_class"] for m in per_seed]
     scores = {kind: {n: _ms([m["scores"][kind][n][0] for m in per_seed]) for n in first["scores"][kind]}
               for kind in ("discriminative", "predictive")}
-    fidelity = {c: {k: _ms([m["fidelity"][c]["synthetic"][k] for m in per_seed]) for k in first["fidelity"][c]["synthetic"]}
+    fidelity = {c: {k: _ms([m["fidelity"][c][k] for m in per_seed]) for k in first["fidelity"][c]}
                 for c in first["fidelity"]}
     return {"seeds": [int(m["seed"]) for m in per_seed], "tables": tables,
             "four_class": {k: _ms([f[k]["acc"][0] for f in fc]) for k in ("TSTR", "TRTR")},
