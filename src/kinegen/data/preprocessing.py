@@ -162,3 +162,13 @@ class Preprocessing:
             raise TrialRejected(f"{trial.source}: only {len(profile)} samples after segmentation "
                                 f"(minimum {self.min_length})")
         return profile
+
+
+def to_phase_grid(profile: np.ndarray, grid: int) -> np.ndarray:
+    """The profile at `grid` sample-centred phases of its own duration (linear interpolation).
+
+    Sample i of n sits at phase (i + 0.5) / n, so a profile survives a round trip through any
+    grid with its shape, and grids of different sizes share one convention.
+    """
+    u = (np.arange(len(profile)) + 0.5) / len(profile)
+    return np.interp((np.arange(grid) + 0.5) / grid, u, profile)

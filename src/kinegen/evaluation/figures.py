@@ -52,6 +52,31 @@ def duration_cdfs(real: dict, synthetic: dict, fs: float, n_empty: dict[str, int
     return fig
 
 
+def interpolation(result: dict) -> plt.Figure:
+    """Mean profile (normalised time) and mean duration as the weight moves from 1 to 2."""
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
+    weights = result["weights"]
+    cmap = plt.get_cmap("viridis")
+    for ax, key in zip(axes[:2], ("not careful", "careful")):
+        for i, (w, prof) in enumerate(zip(weights, result[key]["mean_profile"])):
+            ax.plot((np.arange(len(prof)) + 0.5) / len(prof), prof, color=cmap(i / max(1, len(weights) - 1)),
+                    label=f"weight {w:.2f}")
+        ax.set_title(f"{key}: mean profile")
+        ax.set_xlabel("normalised time")
+        ax.set_ylabel("speed (m/s)")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    for key, style in (("not careful", "o-"), ("careful", "s-")):
+        axes[2].plot(weights, result[key]["mean_duration_s"], style,
+                     label=f"{key} ({'monotone' if result[key]['monotone'] else 'NOT monotone'})")
+    axes[2].set_xlabel("weight (1 = W1, 2 = W2)")
+    axes[2].set_ylabel("mean duration (s)")
+    axes[2].legend(fontsize=8)
+    axes[2].grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def embeddings(per_class: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]) -> plt.Figure:
     """Per class (rows) and method (columns): real and synthetic in one 2-D embedding."""
     methods = list(next(iter(per_class.values())))

@@ -20,15 +20,14 @@ from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.metrics import roc_auc_score
 from sklearn.model_selection import StratifiedKFold, cross_val_predict
 
-from kinegen.data.preprocessing import pad_to_longest
+from kinegen.data.preprocessing import pad_to_longest, to_phase_grid
 
 
 def shape_features(profiles: list[np.ndarray], fs: float, grid: int = 32) -> np.ndarray:
     """Each profile resampled to `grid` points over its own duration, then duration, peak, time to peak."""
     rows = []
     for p in profiles:
-        u = (np.arange(len(p)) + 0.5) / len(p)
-        shape = np.interp((np.arange(grid) + 0.5) / grid, u, p)
+        shape = to_phase_grid(p, grid)
         rows.append(np.concatenate([shape, [len(p) / fs, p.max(), (np.argmax(p) + 0.5) / len(p)]]))
     return np.array(rows)
 

@@ -28,6 +28,7 @@ from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.holdout import holdout_split
+from kinegen.evaluation.interpolation import interpolate
 from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
@@ -35,7 +36,7 @@ from kinegen.evaluation.seeds import load_and_combine, seed_file
 from kinegen.models.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
-from kinegen.stages.train import generator_name, run_dir
+from kinegen.stages.train import generator_name, joint_model_dir, load_joint, run_dir
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
@@ -200,7 +201,14 @@ def evaluate_generator(cfg: DictConfig, generator: str, train_p: dict, test_p: d
 
     log.info("%s D. TimeGAN scores", generator)
     scores = timegan_scores(test_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)
-    return {"discrimination": disc, "features": feats, "fidelity": fid, "scores": scores,
+    extra = {}
+    if (joint_model_dir(cfg, generator) / "fit.json").is_file():
+        log.info("%s E. interpolation between the classes", generator)
+        model = load_joint(joint_model_dir(cfg, generator))
+        extra["interpolation"] = interpolate(model, fs, np.linspace(1, 2, 6), seed=cfg.seed)
+        figure(tag("interpolation: mean profile and duration as the weight moves from W1 (1) to W2 (2)"),
+               f"{generator}_interpolation.png", figures.interpolation(extra["interpolation"]))
+    return {**extra, "discrimination": disc, "features": feats, "fidelity": fid, "scores": scores,
             "n_synthetic": int(sum(len(v) for v in synth_p.values())),
             "n_empty": {n: int(synthetic[n].info.get("n_empty", 0)) for n in CLASS_NAMES}}
 

@@ -14,13 +14,15 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 import torch
-from hydra.utils import instantiate
+from filelock import FileLock
+from hydra.utils import get_class, instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from kinegen.data.batches import ClassDataModule, Schedule
 from kinegen.data.prepare import class_profiles, config_hash, prepare_dataset
 from kinegen.data.profiles import ProfileSet
-from kinegen.errors import located
+from kinegen.classes import class_properties
+from kinegen.errors import KinegenError, located
 from kinegen.evaluation.holdout import holdout_split
 from kinegen.kinematics import features
 from kinegen.models.checkpointing import PhaseCheckpoint, load_checkpoint
@@ -30,7 +32,7 @@ from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable,
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
-FAMILIES = ("timegan", "baseline")
+FAMILIES = ("timegan", "baseline", "joint")
 # Settings that change neither what a generator learns nor what it generates.
 NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage")
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
@@ -108,6 +110,11 @@ def _fit_timegan(cfg: DictConfig, real: ProfileSet, run, out: Path, key: str, ck
             "padded_length": int(data.padded_length), "iterations": schedule.iterations(len(real))}
 
 
+def _all_classes(training_part: ProfileSet, outliers: str) -> ProfileSet:
+    """The training part of every class, outliers kept or dropped as for one class."""
+    return training_part if outliers == "keep" else training_part.select(~training_part.meta["outlier"])
+
+
 def _fit_baseline(cfg: DictConfig, real: ProfileSet, out: Path) -> dict:
     """A closed-form generator (kinegen.generators): fit, sample, state as JSON."""
     model = instantiate(cfg.generator.model)
@@ -119,6 +126,51 @@ def _fit_baseline(cfg: DictConfig, real: ProfileSet, out: Path) -> dict:
     synthetic = model.sample(n, np.random.default_rng(cfg.seed))
     generate_s = time.perf_counter() - started
     (out / "model.json").write_text(json.dumps(model.state(), indent=1))
+    return {"synthetic": synthetic, "train_s": train_s, "generate_s": generate_s,
+            "padded_length": int(max(len(p) for p in synthetic)), "iterations": {}}
+
+
+def joint_model_dir(cfg: DictConfig, generator: str | None = None) -> Path:
+    """outputs/train/<profile>/<generator>/_model/seed<k>: the one model a joint generator fits for all classes."""
+    return Path(cfg.paths.outputs) / "train" / cfg.profile_name / (generator or generator_name(cfg)) / "_model" / \
+        f"seed{cfg.seed}"
+
+
+def load_joint(folder: Path):
+    """The joint model saved in folder (its class is recorded in fit.json)."""
+    if not (folder / "fit.json").is_file():
+        raise KinegenError(f"{folder}: no trained joint model here; train it first (python run.py generator=flow)")
+    return get_class(json.loads((folder / "fit.json").read_text())["target"]).load(folder)
+
+
+def _fit_joint(cfg: DictConfig, training_part: ProfileSet, real: ProfileSet) -> dict:
+    """One model for every class (fitted once per config, under a lock, whichever class job comes first)."""
+    folder = joint_model_dir(cfg)
+    key = config_hash({k: v for k, v in training_config(cfg).items() if k != "class"})
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    train_s = 0.0
+    with FileLock(str(folder) + ".lock"):
+        stamp = folder / "fit.json"
+        if stamp.is_file() and json.loads(stamp.read_text()).get("key") == key:
+            model = load_joint(folder)
+            log.info("%s: reusing the joint model fitted on all classes (%s)", generator_name(cfg), folder)
+        else:
+            model = instantiate(cfg.generator.model, progress=bool(cfg.trainer.enable_progress_bar))
+            started = time.perf_counter()
+            model.fit(training_part, seed=int(cfg.seed))
+            train_s = time.perf_counter() - started
+            with atomic_folder(folder) as out:
+                model.save(out)
+                (out / "fit.json").write_text(json.dumps({"key": key, "train_s": train_s,
+                                                         "target": cfg.generator.model._target_,
+                                                         "n_train": len(training_part)}, indent=1))
+            log.info("%s: fitted on %d profiles of every class in %.1f s -> %s", generator_name(cfg),
+                     len(training_part), train_s, folder)
+    weight, careful = class_properties(cfg["class"].name)
+    n = int(cfg.generation.n or len(real))
+    started = time.perf_counter()
+    synthetic = model.sample(n, weight, careful, np.random.default_rng(cfg.seed))
+    generate_s = time.perf_counter() - started
     return {"synthetic": synthetic, "train_s": train_s, "generate_s": generate_s,
             "padded_length": int(max(len(p) for p in synthetic)), "iterations": {}}
 
@@ -149,8 +201,13 @@ def train(cfg: DictConfig) -> dict:
         run.log_params(flatten(resolved))
         L.seed_everything(cfg.seed, workers=True, verbose=False)
         with atomic_folder(run_dir(cfg)) as out:
-            fitted = (_fit_timegan(cfg, real, run, out, key, ckpt_path, tracker) if cfg.generator.family == "timegan"
-                      else _fit_baseline(cfg, real, out))
+            family = cfg.generator.family
+            if family == "timegan":
+                fitted = _fit_timegan(cfg, real, run, out, key, ckpt_path, tracker)
+            elif family == "joint":
+                fitted = _fit_joint(cfg, _all_classes(holdout.training_part(dataset), cfg.data.outliers), real)
+            else:
+                fitted = _fit_baseline(cfg, real, out)
             synthetic = fitted["synthetic"]
             kept = [p for p in synthetic if len(p) >= 2]
             summary = {"class": name, "generator": generator, "seed": int(cfg.seed), "config_key": key,

@@ -1,0 +1,18 @@
+# Conditional flow matching: ONE model for all classes, conditioned on the object's properties
+# (weight in [1, 2], careful in [0, 1]; values between the classes allowed) and on the movement
+# duration, drawn from a duration model given the properties. A 1-D convolutional U-Net with
+# FiLM conditioning, classifier-free guidance, Euler or Heun ODE sampler.
+name: flow
+family: joint
+model:
+  _target_: kinegen.generators.flow.generator.FlowGenerator
+  grid: 64            # normalised time grid of the shapes
+  channels: 24
+  embed_dim: 64
+  steps: 2000         # optimiser steps over all classes together
+  batch_size: 64
+  lr: 2.0e-3
+  p_uncond: 0.1       # condition dropped for classifier-free guidance
+  sampler: heun       # heun | euler
+  sample_steps: 16
+  guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties

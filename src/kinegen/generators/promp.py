@@ -1,0 +1,71 @@
+"""Probabilistic movement primitives (Paraschos et al. 2013) for speed profiles, per class.
+
+Each real profile is put on a normalised phase grid and divided by its mean speed (distance over
+duration), so its shape carries no amplitude; radial-basis weights are fitted to that shape by
+ridge regression. One Gaussian per class over [weights, log duration, log distance] keeps the
+correlations between shape, duration and distance; a sample's shape is rebuilt from its weights,
+scaled back to m/s and rendered at its own length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinegen.data.preprocessing import to_phase_grid
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.kinematics import movement_duration, travelled_distance
+
+GRID = 64
+
+
+def basis(phase: np.ndarray, n_basis: int, width: float) -> np.ndarray:
+    """(len(phase), n_basis) normalised Gaussian bumps centred evenly on [0, 1]."""
+    centres = np.linspace(0, 1, n_basis)
+    phi = np.exp(-0.5 * ((phase[:, None] - centres[None, :]) / width) ** 2)
+    return phi / phi.sum(1, keepdims=True)
+
+
+@dataclass
+class ProMP:
+    n_basis: int = 12
+    width: float = 0.06
+    ridge: float = 1e-6
+    fs: float = 0.0
+    mean: list = field(default_factory=list)
+    cov: list = field(default_factory=list)
+
+    def _phi(self) -> np.ndarray:
+        return basis((np.arange(GRID) + 0.5) / GRID, self.n_basis, self.width)
+
+    def fit(self, real: ProfileSet) -> "ProMP":
+        if len(real) < self.n_basis + 3:
+            raise KinegenError(f"promp: {len(real)} profiles are too few for {self.n_basis} basis weights "
+                               f"(need {self.n_basis + 3}; lower generator.model.n_basis)")
+        self.fs = float(real.fs)
+        phi = self._phi()
+        solve = np.linalg.solve(phi.T @ phi + self.ridge * np.eye(self.n_basis), phi.T)
+        rows = []
+        for p in real.profiles:
+            duration, distance = movement_duration(p, real.fs), travelled_distance(p, real.fs)
+            weights = solve @ (to_phase_grid(p, GRID) / (distance / duration))
+            rows.append(np.concatenate([weights, [np.log(duration), np.log(distance)]]))
+        x = np.array(rows)
+        self.mean, self.cov = x.mean(0).tolist(), np.cov(x, rowvar=False).tolist()
+        return self
+
+    def sample(self, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+        draws = rng.multivariate_normal(self.mean, self.cov, size=int(n))
+        shapes = draws[:, : self.n_basis] @ self._phi().T
+        out = []
+        for shape, log_t, log_d in zip(shapes, draws[:, -2], draws[:, -1]):
+            length = max(2, int(round(np.exp(log_t) * self.fs)))
+            speed = np.clip(to_phase_grid(np.clip(shape, 0, None), length), 0, None) * np.exp(log_d) / np.exp(log_t)
+            out.append(speed)
+        return out
+
+    def state(self) -> dict:
+        return {"n_basis": self.n_basis, "width": self.width, "ridge": self.ridge, "fs": self.fs,
+                "mean": self.mean, "cov": self.cov}
