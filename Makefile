@@ -21,12 +21,14 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-GENERATORS ?= timegan,timegan_lengths,minjerk
+GENERATORS ?= timegan,timegan_lengths,minjerk,promp,flow
 
-# Every generator's four classes train two at a time, one thread each (two jobs fill the two cores),
-# then the iCub replays each class (the paper's TimeGAN), the legibility loop runs, and the report
-# gathers everything: the leaderboard of all generators against the held-out real set first.
+# The flow (one model for all classes) trains first on both cores; then every generator's four
+# classes train two at a time, one thread each (two jobs fill the two cores; the flow's jobs reuse
+# its model), the iCub replays each class (the paper's TimeGAN), the legibility loop runs, and the
+# report gathers everything: the leaderboard of all generators against the held-out real set first.
 run: $(STAMP)
+	$(if $(findstring flow,$(GENERATORS)),$(PY) run.py generator=flow class=W1-NC seed=$(firstword $(subst $(COMMA), ,$(SEEDS))) profile=$(PROFILE) threads=2)
 	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py stage=legibility profile=$(PROFILE)

@@ -130,3 +130,43 @@ def test_generation_restores_lengths_and_units():
     for p, n in zip(out, lengths):
         assert len(p) <= n and np.all(p >= 0.005) and np.all(p <= data.scaler.maximum + 1e-6)
     np.testing.assert_array_equal(sample_lengths(data.lengths, 5, "copy", None, 14), [10, 14, 12, 10, 14])
+
+
+def test_joint_phase_each_solver_changes_only_its_networks(bare):
+    """The reference's joint phase: G and E solvers per generator step, then D; each moves only its nets."""
+    model = bare(d_threshold=0.0)
+    nets = ("embedder", "recovery", "generator", "supervisor", "discriminator")
+    names = ("E0", "GS", "G", "E", "D")
+    seen = []
+    for name, opt in zip(names, model.optimizers()):
+        step = opt.step
+
+        def spy(step=step, name=name):
+            before = {n: _snapshot(getattr(model, n)) for n in nets}
+            step()
+            seen.append((name, {n for n in nets if _changed(before[n], getattr(model, n))}))
+        opt.step = spy
+    _step(model, "joint", 3)
+    assert [n for n, _ in seen] == ["G", "E", "G", "E", "D"]  # generator_steps = 2, then the discriminator
+    expected = {"G": {"generator", "supervisor"}, "E": {"embedder", "recovery"}, "D": {"discriminator"}}
+    for name, changed in seen:
+        assert changed == expected[name], name
+
+
+def test_generation_restores_lengths_and_units_on_the_default_path():
+    """Faithful model (unmasked, lengths copied): generated at the padded length, cut by the threshold."""
+    model = _tiny_model()
+    assert not model.hparams.masked_losses
+    profiles = [np.sin(np.linspace(0.1, 3.0, n)) * 0.8 for n in (10, 14, 12)]
+    data = ClassDataModule(profiles, Schedule(batch_size=2))
+    lengths = sample_lengths(data.lengths, 6, "copy", None, data.padded_length)
+    model.train()
+    torch.manual_seed(5)
+    scaled = model.generate(torch.as_tensor(np.full(6, data.padded_length)), data.padded_length)
+    assert model.training  # generation leaves the mode as it found it
+    torch.manual_seed(5)  # the same noise
+    out = generate_profiles(model, data.scaler, lengths, data.padded_length, threshold=0.005)
+    for p, row in zip(out, scaled.squeeze(-1).double().numpy()):
+        physical = data.scaler.inverse(row)
+        np.testing.assert_allclose(p, physical[physical >= 0.005], rtol=1e-5)  # m/s, only the values kept
+        assert len(p) <= data.padded_length

@@ -143,7 +143,10 @@ class TimeGAN(L.LightningModule):
 
     @torch.no_grad()
     def generate(self, lengths: torch.Tensor, steps: int) -> torch.Tensor:
-        """Scaled synthetic sequences (N, steps, input_size) for the given lengths."""
+        """Scaled synthetic sequences (N, steps, input_size) for the given lengths; the train/eval mode is kept."""
+        was_training = self.training
         self.eval()
         lengths = lengths.to(self.device)
-        return self.synthesize(self.noise(lengths, steps))
+        out = self.synthesize(self.noise(lengths, steps))
+        self.train(was_training)
+        return out

@@ -65,7 +65,7 @@ def generators_to_evaluate(cfg: DictConfig) -> list[str]:
     root = Path(cfg.paths.outputs) / "train" / cfg.profile_name
     found = sorted(d.name for d in root.iterdir() if d.is_dir() and all(
         (run_dir(cfg, n, d.name) / "synthetic.npz").is_file() for n in CLASS_NAMES)) if root.is_dir() else []
-    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk"))}
+    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk", "promp", "flow"))}
     return sorted(found, key=lambda g: (order.get(g, 99), g)) or [generator_name(cfg)]
 
 

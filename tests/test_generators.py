@@ -1,0 +1,101 @@
+"""The generators beside TimeGAN: the flow learns and interpolates, refuses what it cannot condition on;
+ProMP fits shape and duration; every generator trains through the CLI on a small data set."""
+
+import numpy as np
+import pytest
+
+from kinegen.classes import CLASS_NAMES, class_properties
+from kinegen.data.preprocessing import to_phase_grid
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.generators.flow.generator import FlowGenerator
+from kinegen.generators.minjerk import minimum_jerk_profile
+from kinegen.generators.promp import ProMP
+from kinegen.kinematics import acceleration_fraction
+from tests.conftest import run_cli, write_manifest_dataset
+
+FS = 22.0
+DURATION = {"W1-NC": 1.4, "W2-NC": 1.6, "W1-C": 2.6, "W2-C": 3.0}
+
+
+def labelled_bells(n_per_class: int = 60, seed: int = 0) -> ProfileSet:
+    """Min-jerk bells per class: careful ones last longer and peak earlier."""
+    rng = np.random.default_rng(seed)
+    profiles, names = [], []
+    for name in CLASS_NAMES:
+        careful = class_properties(name)[1]
+        for d in rng.normal(DURATION[name], 0.1 * DURATION[name], n_per_class):
+            profiles.append(minimum_jerk_profile(int(round(d * FS)), 0.5, 0.42 if careful else 0.5, FS))
+            names.append(name)
+    return ProfileSet(profiles, FS, {"class_name": np.array(names)})
+
+
+def mean_shape(profiles):
+    return np.mean([to_phase_grid(p, 32) for p in profiles], axis=0)
+
+
+@pytest.fixture(scope="module")
+def trained_flow():
+    data = labelled_bells()
+    untrained = FlowGenerator(channels=8, embed_dim=16, steps=1, batch_size=64, progress=False).fit(data)
+    flow = FlowGenerator(channels=8, embed_dim=16, steps=400, batch_size=64, lr=3e-3, sample_steps=8,
+                         progress=False).fit(data)
+    return data, untrained, flow
+
+
+def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(trained_flow):
+    data, untrained, flow = trained_flow
+    for name in ("W1-NC", "W2-C"):
+        real = data.of_class(name).profiles
+        target, peak = mean_shape(real), max(p.max() for p in real)
+        w, c = class_properties(name)
+        learnt = flow.sample(200, w, c, np.random.default_rng(0))
+        blank = untrained.sample(200, w, c, np.random.default_rng(0))
+        assert np.abs(mean_shape(learnt) - target).max() < 0.2 * peak
+        assert np.abs(mean_shape(blank) - target).max() > 0.3 * peak
+        assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
+
+
+def test_flow_interpolates_between_classes_and_refuses_values_outside(trained_flow, tmp_path):
+    from kinegen.evaluation.interpolation import interpolate
+
+    _, _, flow = trained_flow
+    result = interpolate(flow, FS, np.linspace(1, 2, 3), n=150)
+    for key in ("careful", "not careful"):
+        d = result[key]["mean_duration_s"]
+        assert d[0] < d[1] < d[2] and result[key]["monotone"]
+    with pytest.raises(KinegenError, match="field 'weight'.*outside"):
+        flow.sample(3, 3.0, 0, np.random.default_rng(0))
+    with pytest.raises(KinegenError, match="field 'careful'"):
+        flow.sample(3, 1.0, 1.5, np.random.default_rng(0))
+    flow.save(tmp_path)
+    again = FlowGenerator.load(tmp_path)
+    a, b = flow.sample(4, 1.5, 1, np.random.default_rng(3)), again.sample(4, 1.5, 1, np.random.default_rng(3))
+    assert all(np.allclose(x, y) for x, y in zip(a, b))
+
+
+def test_promp_fits_the_shape_duration_and_distance():
+    data = labelled_bells(200).of_class("W1-C")
+    out = ProMP().fit(data).sample(300, np.random.default_rng(0))
+    dur = lambda ps: np.array([len(p) / FS for p in ps])
+    assert dur(out).mean() == pytest.approx(dur(data.profiles).mean(), rel=0.05)
+    assert np.mean([acceleration_fraction(p) for p in out]) == pytest.approx(0.42, abs=0.04)
+    assert np.abs(mean_shape(out) - mean_shape(data.profiles)).max() < 0.05
+    with pytest.raises(KinegenError, match="too few"):
+        ProMP().fit(ProfileSet(data.profiles[:5], FS))
+
+
+def test_every_generator_trains_from_the_cli_and_unknown_ones_are_named(tmp_path):
+    manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
+    common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2", "logger=none"]
+    for gen, extra in (("minjerk", []), ("promp", ["generator.model.n_basis=4"]),
+                       ("flow", ["generator.model.steps=5"])):  # each setting belongs to one generator
+        res = run_cli("-m", "class=W1-NC,W2-C", f"generator={gen}", *extra, *common, root=tmp_path)
+        assert res.returncode == 0, res.stderr[-2000:]
+    for gen in ("minjerk", "promp", "flow"):
+        for name in ("W1-NC", "W2-C"):
+            s = ProfileSet.load(tmp_path / "outputs" / "train" / "smoke" / gen / name / "seed0" / "synthetic.npz")
+            assert len(s) == 10 and all(len(p) >= 2 and np.all(p >= 0) for p in s.profiles)  # 10 training trials
+    assert (tmp_path / "outputs" / "train" / "smoke" / "flow" / "_model" / "seed0" / "fit.json").is_file()
+    res = run_cli("generator=nonesuch", *common, root=tmp_path)
+    assert res.returncode != 0 and "generator/nonesuch" in res.stderr and "Traceback" not in res.stderr
