@@ -13,6 +13,6 @@ model:
   batch_size: 64
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance
-  sampler: heun       # heun | euler
-  sample_steps: 16
+  sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md; euler 8 samples 1000 in < 1 s)
+  sample_steps: 8
   guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties

@@ -53,10 +53,22 @@ def _pick(sets: dict[str, list[np.ndarray]], name: str) -> list[np.ndarray]:
 
 
 def fidelity(synthetic: dict[str, list[np.ndarray]], train: dict[str, list[np.ndarray]],
-             test: dict[str, list[np.ndarray]], fs: float, cfg, seed: int = 0) -> dict[str, dict[str, float]]:
-    """Per class and pooled: every headline metric of the synthetic set against the test set."""
-    return {name: set_metrics(_pick(synthetic, name), _pick(test, name), _pick(train, name), fs, cfg, seed)
-            for name in [*synthetic, "pooled"]}
+             test: dict[str, list[np.ndarray]], fs: float, cfg, seed: int = 0, held_out: bool = True,
+             subjects: dict[str, np.ndarray] | None = None) -> dict[str, dict[str, float]]:
+    """Per class and pooled: every headline metric of the synthetic set against the test set.
+
+    held_out False (train and test are the same trials): memorisation compares against one subject
+    half of them, with the other half's distances to it as the reference (a trial's nearest
+    neighbour in its own set is itself).
+    """
+    out = {}
+    for name in [*synthetic, "pooled"]:
+        out[name] = set_metrics(_pick(synthetic, name), _pick(test, name), _pick(train, name), fs, cfg, seed)
+        if not held_out:
+            subj = subjects[name] if name != "pooled" else np.concatenate([subjects[c] for c in synthetic])
+            a, b = subject_halves(_pick(test, name), subj, seed)
+            out[name]["memorisation"] = memorisation_ratio(_pick(synthetic, name), a, b)
+    return out
 
 
 def fidelity_floor(train: dict[str, list[np.ndarray]], test: dict[str, list[np.ndarray]], fs: float, cfg,

@@ -197,7 +197,7 @@ def evaluate_generator(cfg: DictConfig, generator: str, train_p: dict, test_p: d
            f"{generator}_features.png",
            figures.feature_histograms({n: feature_arrays(test_p[n], fs) for n in CLASS_NAMES},
                                       {n: feature_arrays(synth_p[n], fs) for n in CLASS_NAMES}))
-    fid = fidelity(synth_p, train_p, test_p, fs, ev.two_sample, cfg.seed)
+    fid = fidelity(synth_p, train_p, test_p, fs, ev.two_sample, cfg.seed, held_out, test_p.subjects)
 
     log.info("%s D. TimeGAN scores", generator)
     scores = timegan_scores(test_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)

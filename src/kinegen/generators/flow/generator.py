@@ -42,9 +42,9 @@ def scaled_properties(weight, careful) -> np.ndarray:
 
 
 class FlowGenerator:
-    def __init__(self, grid: int = 64, channels: int = 32, embed_dim: int = 64, steps: int = 3000,
-                 batch_size: int = 128, lr: float = 2e-3, p_uncond: float = 0.1, sampler: str = "heun",
-                 sample_steps: int = 16, guidance: float = 1.0, progress: bool = True) -> None:
+    def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
+                 batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sampler: str = "euler",
+                 sample_steps: int = 8, guidance: float = 1.0, progress: bool = True) -> None:
         if sampler not in ("euler", "heun"):
             raise located(f"must be 'euler' or 'heun', got {sampler!r}", field="generator.model.sampler")
         self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
