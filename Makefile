@@ -22,6 +22,8 @@ $(STAMP): pyproject.toml constraints.txt
 setup: $(STAMP)
 
 GENERATORS ?= timegan,timegan_lengths,minjerk,promp,flow
+# The legibility loop (80 robot replays each) for the paper's model and the flow.
+LEGIBILITY ?= timegan$(if $(findstring flow,$(GENERATORS)),$(COMMA)flow)
 
 # The flow (one model for all classes) trains first on both cores; then every generator's four
 # classes train two at a time, one thread each (two jobs fill the two cores; the flow's jobs reuse
@@ -31,7 +33,7 @@ run: $(STAMP)
 	$(if $(findstring flow,$(GENERATORS)),$(PY) run.py generator=flow class=W1-NC seed=$(firstword $(subst $(COMMA), ,$(SEEDS))) profile=$(PROFILE) threads=2)
 	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
-	$(PY) run.py stage=legibility profile=$(PROFILE)
+	$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 	$(if $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS))
 	$(PY) run.py stage=evaluate profile=$(PROFILE)
 

@@ -63,7 +63,7 @@ stages:
     outs:
       - outputs/legibility/${profile}/timegan/seed${eval_seed}
     metrics:
-      - outputs/legibility_metrics.json:
+      - outputs/legibility_metrics/${profile}-timegan-seed${eval_seed}.json:
           cache: false
   evaluate:
     cmd: python run.py stage=evaluate profile=${profile} seed=${eval_seed}

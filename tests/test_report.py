@@ -49,6 +49,7 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
         assert (report / fig).stat().st_size > 5_000
         assert f"]({fig})" in md
     assert "timegan: robot replay, iCub carries the glass" in md and "timegan: legibility, observer trained" in md
+    assert "Legibility per generator" in md
     assert (report / "timegan_replay_W2-C_keyframes.png").stat().st_size > 5_000
     assert (report / "timegan_replay_W2-C_replay.mp4").is_file() and "<video" in page
     assert "src='timegan_replay_W2-C_replay.mp4'" in page and str(tmp_path) not in page  # relative, not absolute

@@ -111,10 +111,25 @@ def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
     return out
 
 
+def legibility_table(metrics: dict) -> list[Table]:
+    """One row per generator whose legibility loop has run: can an observer read the robot's motion?"""
+    rows = []
+    for g, m in metrics["generators"].items():
+        lg = m.get("robot", {}).get("legibility")
+        if lg:
+            for what, key in (("robot", "robot"), ("profiles, no robot", "synthetic_profiles_without_robot")):
+                rows.append([g, what, str(lg[key]["n"]), f"{lg[key]['accuracy_4class']:.1f}",
+                             f"{lg[key]['accuracy_careful']:.1f}", f"{lg[key]['accuracy_weight']:.1f}"])
+    if not rows:
+        return []
+    return [("Legibility per generator: an observer trained on real people classifies the robot's motion (%)",
+             ["generator", "input", "replays", "4-class", "careful / not careful", "heavy / light"], rows)]
+
+
 def tables(metrics: dict) -> list[Table]:
     """Every table of the report, the leaderboard first."""
     floor = {**metrics["floor"]["fidelity"], "_scores": metrics["floor"]["scores"]}
-    out = [leaderboard_table(metrics["leaderboard"])]
+    out = [leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
     for g, m in metrics["generators"].items():
         out += generator_tables(g, m, floor)
     return out

@@ -3,7 +3,7 @@
 replay:     outputs/replay/<profile>/<generator>/seed<k>/<class>/ trajectory_{synthetic,real}.{csv,npz},
             replay.rrd, replay.mp4, keyframes.png, speed.png, summary.json
 legibility: outputs/legibility/<profile>/<generator>/seed<k>/ legibility.json, confusion.png, observed.npz;
-            outputs/legibility_metrics.json
+            outputs/legibility_metrics/<profile>-<generator>-seed<k>.json (headline accuracies, `dvc metrics show`)
 Both read the synthetic sets written by the train stage (`generator=`, `seed=`) and log to MLflow.
 The real profile replayed beside the synthetic one comes from the held-out subjects; the
 legibility observer trains on the real training part.
@@ -176,7 +176,8 @@ def legibility_stage(cfg: DictConfig) -> dict:
             atomic_write(out / "legibility.json", json.dumps(result, indent=1))
             ProfileSet(observed, dataset.fs, {"class_name": np.array([CLASS_NAMES[t] for t in true])}).save(
                 out / "observed.npz")
-        atomic_write(Path(cfg.paths.outputs) / "legibility_metrics.json", json.dumps(
+        atomic_write(Path(cfg.paths.outputs) / "legibility_metrics" / f"{cfg.profile_name}-{generator}-seed{cfg.seed}.json",
+                     json.dumps(
             {"robot": {k: robot[k] for k in ("accuracy_4class", "accuracy_careful", "accuracy_weight")},
              "profiles_without_robot": {k: profile_only[k] for k in ("accuracy_4class", "accuracy_careful",
                                                                      "accuracy_weight")},
