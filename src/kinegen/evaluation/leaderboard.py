@@ -60,8 +60,10 @@ def best(rows: dict[str, dict[str, float]]) -> dict[str, str]:
     for key, _, ideal, _ in COLUMNS:
         if not gens:
             break
-        if key == "memorisation":  # anything at or above 1 is fine; below is copying
-            out[key] = max(gens, key=lambda g: min(rows[g][key], 1.0))
+        if key == "memorisation":  # at or above 1 is fine, below is copying: a star only where one stands out
+            fine = [g for g in gens if rows[g][key] >= 1.0]
+            if len(fine) <= 1:
+                out[key] = max(gens, key=lambda g: rows[g][key])
         elif key == "four_class_tstr":
             out[key] = max(gens, key=lambda g: rows[g][key])
         elif ideal == 0.5:  # two-sample scores: lowest wins (under 0.5 is noise, not better)
