@@ -11,6 +11,6 @@ trainer:
   enable_progress_bar: false
   log_every_n_steps: 1
 evaluation:
-  classifier: {epochs: 1, batch_size: 16}
+  classifier: {epochs: 1, batch_size: 16, min_steps: 5}
   scores: {repeats: 2, discriminator_steps: 3, predictor_steps: 3, batch_size: 16}
   tsne: {perplexity: 5}
