@@ -107,14 +107,14 @@ def _prepare_unlocked(data_cfg: DictConfig, path: Path) -> ProfileSet:
     return dataset
 
 
-def class_profiles(dataset: ProfileSet, name: str, outliers: str, min_trials: int) -> ProfileSet:
-    """The trials of one class, outliers kept or dropped, with a clear error when too few remain."""
+def class_profiles(dataset: ProfileSet, name: str | None, outliers: str, min_trials: int) -> ProfileSet:
+    """The trials of one class (every class: name None), outliers kept or dropped, with a clear error when too few remain."""
     if outliers not in ("keep", "drop"):
         raise located(f"must be 'keep' or 'drop', got {outliers!r}", field="data.outliers")
-    subset = dataset.of_class(name)
+    subset = dataset if name is None else dataset.of_class(name)
     if outliers == "drop":
         subset = subset.select(~subset.meta["outlier"])
     if len(subset) < min_trials:
-        raise KinegenError(f"class {name}: only {len(subset)} trials to train on "
+        raise KinegenError(f"class {name or 'any'}: only {len(subset)} trials to train on "
                            f"(data.min_trials = {min_trials})")
     return subset

@@ -67,10 +67,14 @@ def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, descri
     return results
 
 
-def reference_scores(pool: Pool, jobs: list[Job], results: list[dict]) -> None:
+def pool_features(pool: Pool) -> np.ndarray:
+    """(N, 3) MD (in samples: standardised anyway), AD/MD, PA of every pool sequence."""
+    return np.array([[f["MD"], f["AD/MD"], f["PA"]] for f in (features(x[:n], 1.0) for x, n in zip(pool.x, pool.lengths))])
+
+
+def reference_scores(pool: Pool, jobs: list[Job], results: list[dict], feats: np.ndarray | None = None) -> None:
     """Add the majority rate and the feature baseline's accuracy on each job's val / test sets."""
-    feats = np.array([[f["MD"], f["AD/MD"], f["PA"]] for f in
-                      (features(x[:n], 1.0) for x, n in zip(pool.x, pool.lengths))])  # MD in samples: standardised anyway
+    feats = pool_features(pool) if feats is None else feats
     for job, r in zip(jobs, results):
         y = job.labels
         majority = np.bincount(y[job.train]).argmax()
@@ -106,15 +110,14 @@ def cell(rs: list[dict], split: str) -> dict:
 
 def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) -> dict:
     folds_by = cfg.get("folds_by", "trial")
-    results, all_jobs = [], []
+    results, feats = [], pool_features(pool)
     tasks = list(BINARY_TASKS) + [FOUR_CLASS]
     for t, task in enumerate(tasks):
         jobs = [j for scheme in SCHEMES for j in cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)]
         res = train_jobs(pool, jobs, 4 if task == FOUR_CLASS else 2, cfg, seed + t,
                          f"BiLSTM '{task}': {cfg.folds} folds x TSTR/TRTS", progress)
-        reference_scores(pool, jobs, res)
+        reference_scores(pool, jobs, res, feats)
         results += res
-        all_jobs += jobs
     held = pool.held_out
     table = {}
     for task in tasks:

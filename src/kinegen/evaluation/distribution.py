@@ -30,9 +30,3 @@ def tsne_joint(real: np.ndarray, synthetic: np.ndarray, seed: int = 0, perplexit
     """One t-SNE of both sets together (the paper's plots)."""
     emb = np.asarray(_tsne(len(real) + len(synthetic), seed, perplexity).fit(np.vstack([real, synthetic])))
     return emb[: len(real)], emb[len(real):]
-
-
-def tsne_transform(real: np.ndarray, synthetic: np.ndarray, seed: int = 0, perplexity: float = 30.0):
-    """t-SNE fit on real only; synthetic placed into that map (openTSNE's transform)."""
-    emb = _tsne(len(real), seed, perplexity).fit(real)
-    return np.asarray(emb), np.asarray(emb.transform(synthetic))

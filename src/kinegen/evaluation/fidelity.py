@@ -25,9 +25,12 @@ HEADLINE = (("auc_shape", "two-sample AUC, shape + duration", 0.5),
             ("memorisation", "memorisation ratio (≥ 1: no copying)", None))
 
 
-def set_metrics(candidate: list[np.ndarray], test: list[np.ndarray], train: list[np.ndarray], fs: float,
+def set_metrics(candidate: list[np.ndarray], test: list[np.ndarray], train: list[np.ndarray] | None, fs: float,
                 cfg, seed: int) -> dict[str, float]:
-    """Every headline metric of `candidate` against `test`; `train` is what the generator fitted."""
+    """Every headline metric of `candidate` against `test`; `train` is what the generator fitted.
+
+    train None: memorisation is 1 by definition (the floor: new people against the training people).
+    """
     fa, fb = feature_arrays(candidate, fs, ALL_FEATURES), feature_arrays(test, fs, ALL_FEATURES)
     out: dict[str, float] = {}
     for f in ALL_FEATURES:
@@ -37,7 +40,7 @@ def set_metrics(candidate: list[np.ndarray], test: list[np.ndarray], train: list
     out["auc_shape"] = shape_auc(candidate, test, fs, seed, int(cfg.grid))
     out["auc_length"] = length_auc(candidate, test, seed)
     out["nn_dtw"] = nn_dtw_accuracy(candidate, test, seed, int(cfg.dtw_max))
-    out["memorisation"] = memorisation_ratio(candidate, train, test)
+    out["memorisation"] = memorisation_ratio(candidate, train, test) if train is not None else 1.0
     return out
 
 
@@ -63,7 +66,8 @@ def fidelity(synthetic: dict[str, list[np.ndarray]], train: dict[str, list[np.nd
     """
     out = {}
     for name in [*synthetic, "pooled"]:
-        out[name] = set_metrics(_pick(synthetic, name), _pick(test, name), _pick(train, name), fs, cfg, seed)
+        out[name] = set_metrics(_pick(synthetic, name), _pick(test, name), _pick(train, name) if held_out else None,
+                                fs, cfg, seed)
         if not held_out:
             subj = subjects[name] if name != "pooled" else np.concatenate([subjects[c] for c in synthetic])
             a, b = subject_halves(_pick(test, name), subj, seed)
@@ -77,7 +81,7 @@ def fidelity_floor(train: dict[str, list[np.ndarray]], test: dict[str, list[np.n
     """The same metrics between two real sets of different people (what a perfect generator scores).
 
     held_out False (the paper's protocol: train and test are the same trials): two subject halves.
-    Memorisation is 1 by definition (new people against the training people) and set so.
+    Memorisation is 1 by definition (new people against the training people).
     """
     out = {}
     for name in [*train, "pooled"]:
@@ -86,6 +90,5 @@ def fidelity_floor(train: dict[str, list[np.ndarray]], test: dict[str, list[np.n
         else:
             subj = subjects[name] if name != "pooled" else np.concatenate([subjects[c] for c in train])
             a, b = subject_halves(_pick(test, name), subj, seed)
-        out[name] = set_metrics(a, b, a, fs, cfg, seed)
-        out[name]["memorisation"] = 1.0
+        out[name] = set_metrics(a, b, None, fs, cfg, seed)
     return out

@@ -152,11 +152,10 @@ def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_
     return robot
 
 
-def evaluate_generator(cfg: DictConfig, generator: str, train_p: dict, test_p: dict, fs: float, held_out: bool,
-                       figure) -> dict:
-    """Sections A-D for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
+def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, ProfileSet], train_p: dict, test_p: dict,
+                       fs: float, held_out: bool, figure) -> dict:
+    """Sections A-E for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
     ev = cfg.evaluation
-    synthetic = load_synthetic(cfg, generator)
     synth_p = {n: synthetic[n].profiles for n in CLASS_NAMES}
     tag = lambda t: f"{generator}: {t}"
     log.info("%s A. data distribution: PCA and t-SNE", generator)
@@ -230,11 +229,11 @@ def evaluate(cfg: DictConfig) -> dict:
     ev = cfg.evaluation
     dataset = prepare_dataset(cfg.data)
     holdout = holdout_split(cfg.data, ev, dataset)
-    train_p = _Parts({n: class_profiles(holdout.training_part(dataset), n, cfg.data.outliers, 1) for n in CLASS_NAMES})
-    test_p = _Parts({n: class_profiles(holdout.test_part(dataset), n, cfg.data.outliers, 1) for n in CLASS_NAMES})
+    training_part, test_part = holdout.training_part(dataset), holdout.test_part(dataset)
+    train_p = _Parts({n: class_profiles(training_part, n, cfg.data.outliers, 1) for n in CLASS_NAMES})
+    test_p = _Parts({n: class_profiles(test_part, n, cfg.data.outliers, 1) for n in CLASS_NAMES})
     generators = generators_to_evaluate(cfg)
-    for g in generators:
-        load_synthetic(cfg, g)  # every missing set named before any work starts
+    synthetic = {g: load_synthetic(cfg, g) for g in generators}  # every missing set named before any work starts
     fs = dataset.fs
     outputs = Path(cfg.paths.outputs)
     tracker = instantiate(cfg.logger)
@@ -258,15 +257,14 @@ def evaluate(cfg: DictConfig) -> dict:
             floor = fidelity_floor(train_p, test_p, fs, ev.two_sample, cfg.seed, holdout.enabled, test_p.subjects)
             floor_scores = timegan_scores(test_p, train_p if holdout.enabled else test_p, ev.scores, cfg.seed,
                                           cfg.trainer.enable_progress_bar)
-            per_gen, seeds_info, rows = {}, {}, {"floor": leaderboard.row(floor, None, None,
-                                                                          floor_scores["discriminative"])}
+            per_gen, rows = {}, {"floor": leaderboard.row(floor, None, None, floor_scores["discriminative"])}
             for g in generators:
                 g_started = time.perf_counter()
                 with tracker.run(f"evaluate-{g}-{cfg.profile_name}-seed{cfg.seed}",
                                  tags={"kinegen.stage": "evaluate", "kinegen.profile": cfg.profile_name,
                                        "kinegen.seed": cfg.seed, "kinegen.generator": g},
                                  parent_run_id=report_run.run_id) as run:
-                    m = evaluate_generator(cfg, g, train_p, test_p, fs, holdout.enabled, figure)
+                    m = evaluate_generator(cfg, g, synthetic[g], train_p, test_p, fs, holdout.enabled, figure)
                     m["robot"] = collect_robot_results(cfg, g, out, figs)
                     m["wall_s"] = time.perf_counter() - g_started
                     hashes = seed_hashes(cfg, g, dataset, holdout)

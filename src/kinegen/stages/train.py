@@ -110,11 +110,6 @@ def _fit_timegan(cfg: DictConfig, real: ProfileSet, run, out: Path, key: str, ck
             "padded_length": int(data.padded_length), "iterations": schedule.iterations(len(real))}
 
 
-def _all_classes(training_part: ProfileSet, outliers: str) -> ProfileSet:
-    """The training part of every class, outliers kept or dropped as for one class."""
-    return training_part if outliers == "keep" else training_part.select(~training_part.meta["outlier"])
-
-
 def _fit_baseline(cfg: DictConfig, real: ProfileSet, out: Path) -> dict:
     """A closed-form generator (kinegen.generators): fit, sample, state as JSON."""
     model = instantiate(cfg.generator.model)
@@ -181,7 +176,8 @@ def train(cfg: DictConfig) -> dict:
     apply_threads(cfg.threads)
     dataset = prepare_dataset(cfg.data)
     holdout = holdout_split(cfg.data, cfg.evaluation, dataset)
-    real = class_profiles(holdout.training_part(dataset), name, cfg.data.outliers, cfg.data.min_trials)
+    training_part = holdout.training_part(dataset)
+    real = class_profiles(training_part, name, cfg.data.outliers, cfg.data.min_trials)
     tracker = instantiate(cfg.logger)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     tags = {"kinegen.class": name, "kinegen.seed": cfg.seed, "kinegen.profile": cfg.profile_name,
@@ -205,7 +201,7 @@ def train(cfg: DictConfig) -> dict:
             if family == "timegan":
                 fitted = _fit_timegan(cfg, real, run, out, key, ckpt_path, tracker)
             elif family == "joint":
-                fitted = _fit_joint(cfg, _all_classes(holdout.training_part(dataset), cfg.data.outliers), real)
+                fitted = _fit_joint(cfg, class_profiles(training_part, None, cfg.data.outliers, 1), real)
             else:
                 fitted = _fit_baseline(cfg, real, out)
             synthetic = fitted["synthetic"]
