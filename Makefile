@@ -9,7 +9,7 @@ COMMA  := ,
 EXTRA_SEEDS ?= $(if $(filter paper,$(PROFILE)),1$(COMMA)2,)
 SEEDS  := 0$(if $(EXTRA_SEEDS),$(COMMA)$(EXTRA_SEEDS))
 
-.PHONY: setup run test test-all clean
+.PHONY: setup run test test-slow test-all clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -37,8 +37,14 @@ run: $(STAMP)
 	$(if $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS))
 	$(PY) run.py stage=evaluate profile=$(PROFILE)
 
+# make test: unit tests and the quick end-to-end checks (pyproject's addopts skip `slow`);
+# make test-slow: the heavy end-to-end ones (whole smoke studies, sweeps, DVC, tracking server);
+# make test-all: both in one run. CI (.ci/run) runs make test, then make test-slow.
 test: $(STAMP)
 	$(PY) -m pytest
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow
 
 test-all: $(STAMP)
 	$(PY) -m pytest -m ''

@@ -41,8 +41,12 @@ def test_smoke_training_writes_a_synthetic_set_in_physical_units(tmp_path, manif
     (run,) = _runs(tmp_path)
     assert run.info.run_name == "timegan-W2-C-seed0" and run.info.status == "FINISHED"
     assert run.data.params["model.hidden_size"] == "28" and "embedding.e_loss_t0" in run.data.metrics
+    # MLflow 3's UI shows the runs view (not its GenAI pages) for this experiment kind
+    exp = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db").get_experiment_by_name("kinegen")
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_multirun_groups_children_under_one_parent(tmp_path, manifest):
     res = run_cli("-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}", root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
@@ -138,6 +142,7 @@ def test_unknown_class_and_unwritable_outputs(tmp_path):
     _one_line_error(res, "outputs", "not writable")
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_failure_during_training_marks_run_failed_and_leaves_no_outputs(tmp_path, manifest):
     # an impossible optimiser setting fails inside the run, after MLflow has opened it
     res = run_cli(*SMALL, f"data.manifest={manifest}", "model.lr=-1", root=tmp_path)
@@ -147,6 +152,7 @@ def test_failure_during_training_marks_run_failed_and_leaves_no_outputs(tmp_path
     assert not _leftovers(tmp_path)
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_same_seed_same_config_gives_the_same_bytes(tmp_path, manifest):
     outs = []
     for name in ("a", "b"):
@@ -162,6 +168,7 @@ def test_same_seed_same_config_gives_the_same_bytes(tmp_path, manifest):
     assert other != outs[0]
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest):
     res = run_cli("-m", "model.lr=-1,0.001", *SMALL, f"data.manifest={manifest}", root=tmp_path)
     assert res.returncode != 0
@@ -173,6 +180,7 @@ def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest)
     assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W1-NC" / "seed0" / "synthetic.npz").is_file()
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_rerunning_a_finished_sweep_skips_its_jobs_and_keeps_the_run_tree(tmp_path, manifest):
     args = ["-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}"]
     assert run_cli(*args, root=tmp_path).returncode == 0

@@ -85,6 +85,7 @@ def test_promp_fits_the_shape_duration_and_distance():
         ProMP().fit(ProfileSet(data.profiles[:5], FS))
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_every_generator_trains_from_the_cli_and_unknown_ones_are_named(tmp_path):
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
     common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2", "logger=none"]

@@ -3,6 +3,8 @@
 import json
 import re
 
+import pytest
+
 from mlflow.tracking import MlflowClient
 
 from tests.conftest import run_cli, write_manifest_dataset
@@ -19,6 +21,7 @@ def _table(md: str, title_start: str) -> list[list[str]]:
     return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()[2:]]
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_smoke_study_writes_a_complete_report(tmp_path):
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
     common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2"]

@@ -18,6 +18,7 @@ LONG = ["profile=smoke", "data=manifest", "data.min_trials=2", "class=W1-C", "tr
         "train.supervised=20", "train.joint=50", "train.checkpoint_every=5"]
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_killed_training_resumes_and_matches_an_uninterrupted_run(tmp_path):
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=6)
     args = [*LONG, f"data.manifest={manifest}"]

@@ -18,11 +18,13 @@ def figures(surrogate_dataset):
     return calibration_figures(surrogate_dataset)
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_trial_counts_match_the_paper(surrogate_dataset):
     assert surrogate_dataset.info["counts"] == {k: v[0] for k, v in PAPER.items()}
     assert surrogate_dataset.info["n_dropped"] == 0
 
 
+@pytest.mark.slow  # end to end: make test-all
 @pytest.mark.parametrize("name", CLASS_NAMES)
 def test_duration_mean_and_std_within_5_percent(figures, name):
     c = figures["classes"][name]
@@ -32,10 +34,12 @@ def test_duration_mean_and_std_within_5_percent(figures, name):
     assert abs(c["padded_length"] - padded) <= 3
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_about_two_percent_outliers(figures):
     assert 0.015 <= figures["outlier_fraction"] <= 0.03
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_careful_is_slower_peaked_and_decelerates_longer(figures):
     c = figures["classes"]
     for w in ("W1", "W2"):
@@ -45,6 +49,7 @@ def test_careful_is_slower_peaked_and_decelerates_longer(figures):
         assert c[f"W2-{care}"]["MD_mean"] > c[f"W1-{care}"]["MD_mean"]
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_separability_is_near_the_papers_real_data(figures):
     acc = figures["proxy_accuracy"]
     for task in ("all, careful/not careful", "heavy, careful/not careful", "light, careful/not careful"):

@@ -72,6 +72,7 @@ def mlflow_server(tmp_path):
         proc.wait(timeout=30)
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_a_sweep_logs_to_a_tracking_server(tmp_path, mlflow_server):
     manifest = write_manifest_dataset(tmp_path / "rec")
     res = run_cli("-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}",
@@ -86,6 +87,7 @@ def test_a_sweep_logs_to_a_tracking_server(tmp_path, mlflow_server):
     assert not (tmp_path / "mlflow.db").exists()  # nothing fell back to the local store
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_submitit_local_sweep_gives_the_same_structure(tmp_path):
     manifest = write_manifest_dataset(tmp_path / "rec")
     res = run_cli("-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}", "hydra/launcher=submitit_local",

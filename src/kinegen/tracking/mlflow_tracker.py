@@ -114,6 +114,11 @@ class RetryingClient:
         return call
 
 
+# MLflow 3's UI opens an experiment on its GenAI pages ("Send your first trace") unless the
+# experiment says it holds model-training runs; this tag is what its UI reads to choose.
+EXPERIMENT_KIND = {"mlflow.experimentKind": "custom_model_development"}
+
+
 class MlflowTracker:
     def __init__(self, tracking_uri: str, experiment: str = "kinegen") -> None:
         self.tracking_uri, self.experiment = tracking_uri, experiment
@@ -128,9 +133,12 @@ class MlflowTracker:
     def _experiment_id(self) -> str:
         exp = self.client.get_experiment_by_name(self.experiment)
         if exp is not None:
+            if exp.tags.get("mlflow.experimentKind") is None:  # a store made before the tag
+                for key, value in EXPERIMENT_KIND.items():
+                    self.client.set_experiment_tag(exp.experiment_id, key, value)
             return exp.experiment_id
         try:
-            return self.client.create_experiment(self.experiment)
+            return self.client.create_experiment(self.experiment, tags=EXPERIMENT_KIND)
         except Exception:  # created concurrently by a sibling job
             exp = self.client.get_experiment_by_name(self.experiment)
             if exp is None:
