@@ -13,7 +13,9 @@ def test_fill_gaps_interpolates_short_runs_and_rejects_long_ones():
     x = np.column_stack([t * 2, t, -t])
     holed = x.copy()
     holed[5:8] = np.nan
-    np.testing.assert_allclose(fill_gaps(t, holed, max_gap_s=0.05), x, atol=1e-12)
+    filled, longest = fill_gaps(t, holed, max_gap_s=0.05)
+    np.testing.assert_allclose(filled, x, atol=1e-12)
+    assert longest == pytest.approx(0.03)
     holed[5:15] = np.nan
     with pytest.raises(TrialRejected, match="gap-fill limit"):
         fill_gaps(t, holed, max_gap_s=0.05, source="trial.csv")

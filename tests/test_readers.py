@@ -1,3 +1,4 @@
+import re
 from pathlib import Path
 
 import numpy as np
@@ -5,6 +6,7 @@ import pandas as pd
 import pytest
 
 from kinegen.data.readers import LastricoReader, ManifestReader
+from kinegen.data.trial import Rejected
 from kinegen.errors import KinegenError
 from tests.conftest import min_jerk_positions, write_manifest_dataset
 
@@ -60,8 +62,10 @@ def test_lastrico_missing_column_names_file_and_field(tmp_path):
     write_lastrico(tmp_path)
     path = tmp_path / "P01" / "trial_001.csv"
     pd.read_csv(path).drop(columns=["mkr2_y"]).to_csv(path, index=False)
-    with pytest.raises(KinegenError, match=r"trial_001.csv field 'mkr2_y': missing column"):
-        list(LastricoReader(str(tmp_path)))
+    items = list(LastricoReader(str(tmp_path)))
+    (bad,) = [t for t in items if isinstance(t, Rejected)]  # the trial sheet's other trials still come
+    assert len(items) == 4 and bad.trial_id == "P01/trial_001" and bad.error.reason == "layout"
+    assert re.search(r"trial_001.csv field 'mkr2_y': missing column", str(bad.error))
 
 
 def test_lastrico_unknown_label_names_row(tmp_path):
@@ -105,8 +109,9 @@ def test_manifest_non_numeric_and_missing_file(tmp_path):
     table["x"] = table["x"].astype(object)
     table.loc[7, "x"] = "oops"
     table.to_csv(path, index=False)
-    with pytest.raises(KinegenError, match=r"w1c0_1.csv:9 field 'x': non-numeric value 'oops'"):
-        list(ManifestReader(str(manifest)))
+    (bad,) = [t for t in ManifestReader(str(manifest)) if isinstance(t, Rejected)]
+    assert bad.error.reason == "non-numeric value"
+    assert re.search(r"w1c0_1.csv:9 field 'x': non-numeric value 'oops'", str(bad.error))
     path.unlink()
-    with pytest.raises(KinegenError, match=r"w1c0_1.csv: file not found"):
-        list(ManifestReader(str(manifest)))
+    (bad,) = [t for t in ManifestReader(str(manifest)) if isinstance(t, Rejected)]
+    assert bad.error.reason == "missing file" and re.search(r"w1c0_1.csv: file not found", str(bad.error))

@@ -20,7 +20,8 @@ reader:
   position: [x, y, z]   # or null and set velocity: [vx, vy, vz]
   velocity: null
   units: mm             # m | cm | mm (velocities: unit per second)
-  time_units: s         # s | ms | us
+  time_units: s         # s | ms | us | frames (a frame index; needs rate_hz)
+  rate_hz: null         # frame rate; also reads a seconds column that turns out to be frame indices
 on_bad_trial: drop
 outliers: keep
 outlier_std: 3.0

@@ -14,6 +14,9 @@ reader:
   _target_: kinegen.data.readers.LastricoReader
   root: ${data.root}
   units: mm
+preprocessing:        # the settings the surrogate was calibrated with (its occlusions are short)
+  max_gap_s: 0.1
+  fill: linear
 on_bad_trial: error   # error | drop (dropped trials are counted and listed in the dataset info)
 outliers: keep        # keep (paper) | drop trials beyond outlier_std of their class duration
 outlier_std: 3.0

@@ -10,8 +10,12 @@ class KinegenError(Exception):
 
 
 def located(message: str, file: str | Path | None = None, row: int | None = None,
-            field: str | None = None) -> KinegenError:
-    """Build an error whose prefix says where the problem is (file:row [field])."""
+            field: str | None = None, reason: str | None = None) -> KinegenError:
+    """Build an error whose prefix says where the problem is (file:row [field]).
+
+    `reason` is a short category (e.g. "missing file"), kept on the error as `.reason` so that a
+    reader dropping the trial can count it.
+    """
     where = []
     if file is not None:
         where.append(str(file) + (f":{row}" if row is not None else ""))
@@ -20,4 +24,6 @@ def located(message: str, file: str | Path | None = None, row: int | None = None
     if field is not None:
         where.append(f"field '{field}'")
     prefix = " ".join(where)
-    return KinegenError(f"{prefix}: {message}" if prefix else message)
+    error = KinegenError(f"{prefix}: {message}" if prefix else message)
+    error.reason = reason
+    return error

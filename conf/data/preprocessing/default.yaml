@@ -1,6 +1,9 @@
 # Per-trial chain (kinegen.data.preprocessing.Preprocessing).
 _target_: kinegen.data.preprocessing.Preprocessing
-max_gap_s: 0.1        # longest dropout filled by interpolation; longer gaps reject the trial
+max_gap_s: 0.2        # longest dropout filled, in seconds of missing samples; longer gaps reject the trial
+fill: cubic           # cubic (through two good samples each side, as mocap tools fill) | linear
+max_speed: 5.0        # m/s: position samples reached faster than this (marker swaps) become gaps
+min_samples: 4        # rows a trial file needs at all
 lowpass_hz: 6.0       # zero-phase Butterworth on positions before differentiation
 filter_order: 4
 fs: 22.0              # the study's sampling rate

@@ -36,7 +36,7 @@ def parse_careful(value, path: Path, row: int, field: str) -> bool:
 
 def parse_direction(value, path: Path, row: int, field: str) -> str:
     """Destination of the transport: 0 = shelf, 1 = scale (the public dataset's coding)."""
-    if value is None or (isinstance(value, float) and value != value):
+    if value is None or (isinstance(value, float) and value != value) or str(value).strip() == "":
         return ""
     try:
         return _DIRECTION[_key(value)]

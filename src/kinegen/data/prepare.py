@@ -6,9 +6,12 @@ later stage; the surrogate recordings are (re)generated only when their settings
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import json
 import logging
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +23,9 @@ from tqdm import tqdm
 from kinegen.classes import CLASS_NAMES
 from kinegen.data.preprocessing import flag_duration_outliers
 from kinegen.data.profiles import ProfileSet
-from kinegen.data.trial import TrialRejected
+from kinegen.data.trial import Rejected, TrialRejected
 from kinegen.errors import KinegenError, located
+from kinegen.files import atomic_write
 from kinegen.kinematics import movement_duration
 
 log = logging.getLogger(__name__)
@@ -47,24 +51,39 @@ def ensure_surrogate(data_cfg: DictConfig) -> None:
 
 
 def build_profiles(data_cfg: DictConfig) -> ProfileSet:
-    """Run the reader and the per-trial preprocessing; flag outliers per class."""
+    """Run the reader and the per-trial preprocessing; flag outliers per class.
+
+    A trial that cannot be used stops the run with its located error (`on_bad_trial=error`) or is
+    dropped and counted by reason (`drop`); every trial, kept or not, gets a row in info["trials"].
+    """
+    if data_cfg.on_bad_trial not in ("error", "drop"):
+        raise located(f"must be 'error' or 'drop', got {data_cfg.on_bad_trial!r}", field="data.on_bad_trial")
     reader = instantiate(data_cfg.reader)
     pre = instantiate(data_cfg.preprocessing)
-    profiles, rows, dropped = [], [], []
+    profiles, rows, dropped, trials = [], [], [], []
     for trial in tqdm(reader, desc="preprocessing trials", unit="trial", leave=False):
+        entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": trial.class_name}
         try:
-            profile = pre.velocity_profile(trial)
+            if isinstance(trial, Rejected):
+                raise trial.error
+            profile, repaired = pre.process(trial)
         except TrialRejected as exc:
             if data_cfg.on_bad_trial == "error":
                 raise
-            dropped.append({"trial": trial.trial_id, "reason": str(exc)})
+            dropped.append({**entry, "reason": str(exc), "category": exc.reason})
+            trials.append({**entry, "status": "dropped", "reason": exc.reason})
             continue
         profiles.append(profile)
+        duration = movement_duration(profile, pre.fs)
         rows.append({"trial_id": trial.trial_id, "subject": trial.subject, "class_name": trial.class_name,
                      "weight": trial.weight, "careful": trial.careful, "direction": trial.direction,
-                     "source": trial.source, "duration": movement_duration(profile, pre.fs)})
+                     "source": trial.source, "duration": duration})
+        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration})
     if not profiles:
-        raise located("no usable trials", data_cfg.get("root") or data_cfg.reader.get("manifest"))
+        reasons = Counter(d["category"] for d in dropped)
+        raise located("no usable trials" + (f" (dropped: {dict(reasons)}; first: {dropped[0]['reason']})"
+                                            if dropped else ""),
+                      data_cfg.get("root") or data_cfg.reader.get("manifest"))
     meta = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     outlier = np.zeros(len(rows), dtype=bool)
     for name in CLASS_NAMES:
@@ -73,10 +92,72 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
     meta["outlier"] = outlier
     counts = {name: int(np.sum(meta["class_name"] == name)) for name in CLASS_NAMES}
     info = {"counts": counts, "dropped": dropped, "n_dropped": len(dropped),
-            "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std)}
+            "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std), "trials": trials}
+    info["summary"] = dataset_summary(profiles, meta, dropped, trials, pre.fs)
     if dropped:
-        log.warning("dropped %d trials (see info.dropped); first: %s", len(dropped), dropped[0]["reason"])
+        log.warning("dropped %d trials (%s); first: %s", len(dropped),
+                    ", ".join(f"{n} {r}" for r, n in Counter(d["category"] for d in dropped).most_common()),
+                    dropped[0]["reason"])
     return ProfileSet(profiles, pre.fs, meta, info)
+
+
+def dataset_summary(profiles: list[np.ndarray], meta: dict, dropped: list[dict], trials: list[dict],
+                    fs: float) -> dict:
+    """Per class: trials kept, dropped by reason, duration mean ± std (ddof 1), padded length, repairs."""
+    out = {}
+    for name in CLASS_NAMES:
+        idx = np.flatnonzero(meta["class_name"] == name)
+        durations = meta["duration"][idx]
+        mine = [t for t in trials if t["class_name"] == name and t["status"] == "kept"]
+        out[name] = {"kept": int(idx.size),
+                     "dropped": dict(Counter(d["category"] for d in dropped if d["class_name"] == name)),
+                     "duration_mean_s": float(durations.mean()) if idx.size else float("nan"),
+                     "duration_std_s": float(durations.std(ddof=1)) if idx.size > 1 else float("nan"),
+                     "padded_length": int(max(len(profiles[i]) for i in idx)) if idx.size else 0,
+                     "gaps_filled": int(sum(t.get("longest_gap_s", 0) > 0 for t in mine)),
+                     "longest_gap_s": float(max([t.get("longest_gap_s", 0.0) for t in mine], default=0.0)),
+                     "jump_samples": int(sum(t.get("jump_samples", 0) for t in mine))}
+    return out
+
+
+def summary_markdown(dataset: ProfileSet) -> str:
+    """The dataset summary a person reads first: one row per class, the drops by reason, the repairs."""
+    summary = dataset.info["summary"]
+    reasons = sorted({r for row in summary.values() for r in row["dropped"]})
+    lines = [f"# Dataset {dataset.info.get('data', '')}: {len(dataset)} trials kept, "
+             f"{dataset.info['n_dropped']} dropped", "",
+             "| class | kept | " + " | ".join(f"dropped: {r}" for r in reasons) +
+             (" | " if reasons else "") + "duration s (mean ± std) | padded length | trials with a gap filled "
+             "| longest gap filled s | samples removed as jumps |",
+             "|" + "---|" * (7 + len(reasons))]
+    for name, row in summary.items():
+        cells = [name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
+                 f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
+                 str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    notes = Counter(t["time"] for t in dataset.info.get("trials", []) if "time" in t)
+    if notes:
+        lines += ["", "Time columns read as frames: " + "; ".join(f"{n} trials, {k}" for k, n in notes.items())]
+    if dataset.info["dropped"]:
+        lines += ["", "Dropped trials (first 20; all in trials.csv):", ""]
+        lines += [f"- {d['trial']} ({d['category']}): {d['reason']}" for d in dataset.info["dropped"][:20]]
+    return "\n".join(lines) + "\n"
+
+
+def write_summary(dataset: ProfileSet, folder: Path) -> Path:
+    """outputs/data/<name>/summary.md and trials.csv (one row per trial, kept or dropped)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "summary.md"
+    atomic_write(path, summary_markdown(dataset))
+    trials = dataset.info.get("trials", [])
+    columns = ["trial", "subject", "class_name", "status", "reason", "longest_gap_s", "jump_samples", "time",
+               "duration_s"]
+    text = io.StringIO()
+    writer = csv.DictWriter(text, columns, extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(trials)
+    atomic_write(folder / "trials.csv", text.getvalue())
+    return path
 
 
 def prepare_dataset(data_cfg: DictConfig) -> ProfileSet:
@@ -102,6 +183,7 @@ def _prepare_unlocked(data_cfg: DictConfig, path: Path) -> ProfileSet:
     dataset.info["config_hash"] = key
     dataset.info["data"] = data_cfg.name
     dataset.save(path)
+    write_summary(dataset, path.parent)
     log.info("processed dataset: %s (%s trials, %d dropped, %d outliers)", path,
              dataset.info["counts"], dataset.info["n_dropped"], dataset.info["n_outliers"])
     return dataset

@@ -15,36 +15,88 @@ from scipy.signal import butter, filtfilt
 from kinegen.data.trial import Trial, TrialRejected
 
 
-def check_time_increasing(time: np.ndarray, source: str = "") -> None:
+def check_time_increasing(time: np.ndarray, source: str = "", first_line: int | None = None) -> None:
     """Reject time stamps that repeat or go back: differentiation would divide by <= 0."""
     steps = np.diff(time)
     bad = np.flatnonzero(~(steps > 0))
     if bad.size:
         k = int(bad[0]) + 1
-        raise TrialRejected(f"{source}: time not increasing at sample {k} "
-                            f"({time[k - 1]:.6g} -> {time[k]:.6g} s)")
+        what = "duplicated time stamp" if steps[k - 1] == 0 else "time goes back (restarts)"
+        line = f" (file line {first_line + k})" if first_line is not None else ""
+        raise TrialRejected(f"{source}: time not increasing at sample {k}{line}: {what}, "
+                            f"{time[k - 1]:.6g} -> {time[k]:.6g} s", "bad time")
 
 
-def fill_gaps(time: np.ndarray, values: np.ndarray, max_gap_s: float, source: str = "") -> np.ndarray:
-    """Linearly interpolate missing samples (NaN rows) in runs no longer than max_gap_s."""
+def remove_jumps(time: np.ndarray, values: np.ndarray, max_speed: float, source: str = "") -> tuple[np.ndarray, int]:
+    """Samples reached faster than max_speed (m/s) from the last good one become missing.
+
+    A marker swap or a ghost marker shows as a jump out and a jump back; every sample in between
+    is further from the last good sample than a hand can move, so it is removed and the gap is
+    filled like an occlusion. More than half the samples removed rejects the trial.
+    """
+    valid = np.flatnonzero(~np.isnan(values).any(axis=1))
+    if valid.size < 2:
+        return values, 0
+    step = np.linalg.norm(np.diff(values[valid], axis=0), axis=1) / np.diff(time[valid])
+    if not np.any(step > max_speed):
+        return values, 0
+    out, last, removed = values.copy(), valid[0], 0
+    for i in valid[1:]:
+        if np.linalg.norm(values[i] - values[last]) / (time[i] - time[last]) > max_speed:
+            out[i] = np.nan
+            removed += 1
+        else:
+            last = i
+    if removed > valid.size / 2:
+        raise TrialRejected(f"{source}: {removed} of {valid.size} samples jump faster than "
+                            f"data.preprocessing.max_speed = {max_speed} m/s (marker swaps?)", "marker jumps")
+    return out, removed
+
+
+def _cubic_fill(time: np.ndarray, values: np.ndarray, start: int, stop: int, valid: np.ndarray) -> np.ndarray:
+    """A cubic through two good samples each side of the gap [start, stop) (fewer where there are fewer)."""
+    before = valid[valid < start][-2:]
+    after = valid[valid >= stop][:2]
+    knots = np.concatenate([before, after])
+    t0 = time[start]
+    deg = min(3, len(knots) - 1)
+    return np.column_stack([np.polyval(np.polyfit(time[knots] - t0, values[knots, c], deg), time[start:stop] - t0)
+                            for c in range(values.shape[1])])
+
+
+def fill_gaps(time: np.ndarray, values: np.ndarray, max_gap_s: float, source: str = "",
+              method: str = "linear") -> tuple[np.ndarray, float]:
+    """Interpolate missing samples (NaN rows) in runs of at most max_gap_s; the longest run filled (s).
+
+    A run's length is its number of missing samples times the median sample period, compared with
+    half a sample of tolerance, so a gap as long as the limit is filled. `linear` joins the good
+    samples either side; `cubic` fits a cubic through two good samples each side (the polynomial
+    fill of motion-capture tools). Runs at the start or end hold the nearest good value.
+    """
+    if method not in ("linear", "cubic"):
+        raise ValueError(f"unknown gap fill {method!r} (linear | cubic)")
     missing = np.isnan(values).any(axis=1)
     if not missing.any():
-        return values
+        return values, 0.0
     if missing.all():
-        raise TrialRejected(f"{source}: no valid samples")
+        raise TrialRejected(f"{source}: no valid samples (every position is empty)", "no valid samples")
+    dt = float(np.median(np.diff(time)))
     edges = np.diff(np.concatenate([[0], missing.astype(int), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    for start, stop in zip(starts, stops):
-        before = time[start - 1] if start > 0 else time[start]
-        after = time[stop] if stop < len(time) else time[stop - 1]
-        if after - before > max_gap_s:
-            raise TrialRejected(f"{source}: NaN gap of {after - before:.3f} s at t={time[start]:.3f} s "
-                                f"exceeds the gap-fill limit of {max_gap_s} s")
-    valid = ~missing
+    lengths = (stops - starts) * dt
+    for start, stop, length in zip(starts, stops, lengths):
+        if stop - start > max_gap_s / dt + 0.5:
+            raise TrialRejected(f"{source}: gap of {stop - start} samples ({length:.3f} s) at t={time[start]:.3f} s "
+                                f"exceeds the gap-fill limit data.preprocessing.max_gap_s = {max_gap_s} s", "gap too long")
+    valid = np.flatnonzero(~missing)
     filled = values.copy()
     for col in range(values.shape[1]):
         filled[missing, col] = np.interp(time[missing], time[valid], values[valid, col])
-    return filled
+    if method == "cubic":
+        for start, stop in zip(starts, stops):
+            if start > 0 and stop < len(time):
+                filled[start:stop] = _cubic_fill(time, values, start, stop, valid)
+    return filled, float(lengths.max())
 
 
 def to_uniform_grid(time: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, float]:
@@ -144,15 +196,30 @@ class Preprocessing:
     """The per-trial chain from raw samples to a segmented velocity-norm profile at `fs` Hz."""
 
     max_gap_s: float = 0.1
+    fill: str = "linear"          # linear | cubic
+    max_speed: float | None = None  # m/s; faster jumps between position samples are removed (None: off)
+    min_samples: int = 4          # rows a file needs at all
     lowpass_hz: float = 6.0
     filter_order: int = 4
     fs: float = 22.0
     peak_fraction: float = 0.05
     min_length: int = 8
 
-    def velocity_profile(self, trial: Trial) -> np.ndarray:
-        check_time_increasing(trial.time, trial.source)
-        filled = fill_gaps(trial.time, trial.values, self.max_gap_s, trial.source)
+    def process(self, trial: Trial) -> tuple[np.ndarray, dict]:
+        """The profile and what was repaired on the way (longest gap filled, samples removed as jumps)."""
+        n = len(trial.time)
+        if n < self.min_samples:
+            raise TrialRejected(f"{trial.source}: only {n} rows (at least {self.min_samples} needed)", "too few samples")
+        check_time_increasing(trial.time, trial.source, trial.first_line)
+        values = np.where(np.isfinite(trial.values), trial.values, np.nan)
+        jumps = 0
+        if self.max_speed and trial.kind == "position":
+            values, jumps = remove_jumps(trial.time, values, self.max_speed, trial.source)
+        filled, longest = fill_gaps(trial.time, values, self.max_gap_s, trial.source, self.fill)
+        rate = 1.0 / float(np.median(np.diff(trial.time)))
+        if self.lowpass_hz >= rate / 2:
+            raise TrialRejected(f"{trial.source}: sampled at {rate:.3g} Hz, too slow for the {self.lowpass_hz} Hz "
+                                f"low-pass (time in other units than data.reader.time_units?)", "bad time")
         uniform, fs_in = to_uniform_grid(trial.time, filled)
         smooth = lowpass(uniform, fs_in, self.lowpass_hz, self.filter_order)
         velocity = differentiate(smooth, fs_in) if trial.kind == "position" else smooth
@@ -160,8 +227,11 @@ class Preprocessing:
         profile = speed[segment_at_peak_fraction(speed, self.peak_fraction)]
         if len(profile) < self.min_length:
             raise TrialRejected(f"{trial.source}: only {len(profile)} samples after segmentation "
-                                f"(minimum {self.min_length})")
-        return profile
+                                f"(minimum {self.min_length})", "too short after segmentation")
+        return profile, {"longest_gap_s": longest, "jump_samples": jumps}
+
+    def velocity_profile(self, trial: Trial) -> np.ndarray:
+        return self.process(trial)[0]
 
 
 def to_phase_grid(profile: np.ndarray, grid: int) -> np.ndarray:

@@ -1,7 +1,10 @@
 """Readers of real recordings: the group's public layout and a generic manifest of CSV trials.
 
-Each reader yields Trial objects in metres (or m/s) and seconds; format problems raise a located
-KinegenError, data-quality problems are left to preprocessing.
+Each reader yields Trial objects in metres (or m/s) and seconds. Problems of the list of trials
+(the manifest or trial sheet: missing columns, unknown labels) raise a located KinegenError; problems
+of one trial's file (missing, empty, unreadable, another layout, non-numeric cells, frame-index time
+with no rate) yield a `Rejected` item instead, which `data.on_bad_trial` turns into an error or a
+counted drop. Data-quality problems are left to preprocessing.
 """
 
 from __future__ import annotations
@@ -14,11 +17,39 @@ import numpy as np
 
 from kinegen.data.labels import parse_careful, parse_direction, parse_weight
 from kinegen.data.tables import line_of, numeric_column, read_table, require_columns
-from kinegen.data.trial import Trial
-from kinegen.errors import located
+from kinegen.data.trial import Rejected, Trial, TrialRejected
+from kinegen.errors import KinegenError, located
 
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
-TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6}
+TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6, "frames": None}
+
+
+def as_rejected(exc: KinegenError) -> TrialRejected:
+    """A file-level error of one trial as a rejection, keeping its location and category."""
+    return exc if isinstance(exc, TrialRejected) else TrialRejected(str(exc), getattr(exc, "reason", None)
+                                                                     or "unreadable file")
+
+
+def to_seconds(time: np.ndarray, units: str, rate_hz: float | None, path: Path, field: str) -> tuple[np.ndarray, dict]:
+    """Time stamps in seconds, and a note when a seconds column turned out to be frame indices.
+
+    `frames` needs `rate_hz`. A column said to be seconds whose values are whole numbers stepping by
+    one is a frame index (no recording runs at 1 Hz): converted with `rate_hz` if set, else refused.
+    """
+    if units == "frames":
+        if not rate_hz:
+            raise located("time_units=frames needs data.reader.rate_hz (the recording's frame rate)",
+                          field="data.reader.rate_hz")
+        return time / float(rate_hz), {"time": f"frames at {rate_hz:g} Hz"}
+    scaled = time * TIME_UNITS[units]
+    finite = time[np.isfinite(time)]
+    if units == "s" and finite.size > 2 and np.all(finite == np.round(finite)) and np.median(np.diff(finite)) == 1:
+        if rate_hz:
+            return time / float(rate_hz), {"time": f"frame indices detected, read at {rate_hz:g} Hz"}
+        raise located("time column looks like frame indices (whole numbers stepping by 1), not seconds: "
+                      "set data.reader.time_units=frames and data.reader.rate_hz", path, field=field,
+                      reason="frame-index time")
+    return scaled, {}
 
 
 def _unit(table: dict, name: str, what: str) -> float:
@@ -66,14 +97,16 @@ class LastricoReader:
             require_columns(sheet, ["trial", "weight", "carefulness"], sheet_path)
             for i, row in sheet.iterrows():
                 line = line_of(int(i))
-                yield Trial(
-                    trial_id=f"{folder.name}/{row['trial']}",
-                    subject=folder.name,
-                    weight=parse_weight(row["weight"], sheet_path, line, "weight"),
-                    careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness"),
-                    direction=parse_direction(row.get("direction"), sheet_path, line, "direction"),
-                    **self._samples(folder / f"{row['trial']}.csv", scale),
-                )
+                labels = dict(trial_id=f"{folder.name}/{row['trial']}", subject=folder.name,
+                              weight=parse_weight(row["weight"], sheet_path, line, "weight"),
+                              careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness"))
+                try:
+                    samples = self._samples(folder / f"{row['trial']}.csv", scale)
+                except KinegenError as exc:
+                    yield Rejected(**labels, error=as_rejected(exc))
+                    continue
+                yield Trial(**labels, direction=parse_direction(row.get("direction"), sheet_path, line, "direction"),
+                            **samples)
 
     def _samples(self, path: Path, scale: float) -> dict:
         table = read_table(path)
@@ -93,7 +126,7 @@ class LastricoReader:
             hand = np.where(count > 0, np.nansum(stack, axis=0) / np.maximum(count, 1), np.nan)
         if np.isnan(time).any():
             raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0])),
-                          field=self.time_column)
+                          field=self.time_column, reason="bad time")
         return {"time": time, "values": hand * scale, "kind": "position", "source": str(path)}
 
 
@@ -117,41 +150,55 @@ class ManifestReader:
     position: list | None = field(default_factory=lambda: ["x", "y", "z"])
     velocity: list | None = None
     units: str = "mm"
-    time_units: str = "s"
+    time_units: str = "s"  # s | ms | us | frames (then rate_hz)
+    rate_hz: float | None = None  # frame rate: for time_units=frames, and for frame indices found in a seconds column
 
-    def __iter__(self) -> Iterator[Trial]:
+    def __iter__(self) -> Iterator[Trial | Rejected]:
         if (self.position is None) == (self.velocity is None):
             raise located("set exactly one of 'position' and 'velocity' columns", field="data.reader")
         scale = _unit(LENGTH_UNITS, self.units, "length")
-        tscale = _unit(TIME_UNITS, self.time_units, "time")
+        _unit(TIME_UNITS, self.time_units, "time")
+        if self.time_units == "frames" and not self.rate_hz:
+            raise located("time_units=frames needs the recording's frame rate", field="data.reader.rate_hz")
         manifest = Path(self.manifest)
         table = read_table(manifest)
         base = [self.path_column, self.subject_column, self.weight_column, self.careful_column]
         require_columns(table, base + ([self.direction_column] if self.direction_column else []), manifest)
         extras = [c for c in table.columns if c not in base]
+        seen: dict[str, int] = {}
         for i, row in table.iterrows():
             line = line_of(int(i))
-            path = Path(str(row[self.path_column]))
+            name = str(row[self.path_column]).strip()
+            labels = dict(trial_id=name, subject=str(row[self.subject_column]).strip(),
+                          weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column),
+                          careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column))
+            path = Path(name)
             path = path if path.is_absolute() else manifest.parent / path
-            yield Trial(
-                trial_id=str(row[self.path_column]),
-                subject=str(row[self.subject_column]),
-                weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column),
-                careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column),
-                direction=(parse_direction(row[self.direction_column], manifest, line, self.direction_column)
-                           if self.direction_column else ""),
-                extra={c: row[c] for c in extras},
-                **self._samples(path, scale, tscale),
-            )
+            if name in seen:
+                yield Rejected(**labels, error=TrialRejected(
+                    f"{manifest}:{line} field '{self.path_column}': duplicate of line {seen[name]} ({name})",
+                    "duplicate manifest row"))
+                continue
+            seen[name] = line
+            try:
+                samples = self._samples(path, scale)
+            except KinegenError as exc:
+                yield Rejected(**labels, error=as_rejected(exc))
+                continue
+            yield Trial(**labels, direction=(parse_direction(row[self.direction_column], manifest, line,
+                                                             self.direction_column) if self.direction_column else ""),
+                        extra={c: row[c] for c in extras}, **samples)
 
-    def _samples(self, path: Path, scale: float, tscale: float) -> dict:
+    def _samples(self, path: Path, scale: float) -> dict:
         table = read_table(path, header=self.header)
         axes = list(self.position if self.position is not None else self.velocity)
         require_columns(table, [self.time] + axes, path)
-        time = numeric_column(table, self.time, path, self.header) * tscale
+        time = numeric_column(table, self.time, path, self.header)
         values = np.column_stack([numeric_column(table, a, path, self.header) for a in axes]) * scale
         if np.isnan(time).any():
             raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0]), self.header),
-                          field=str(self.time))
+                          field=str(self.time), reason="bad time")
+        time, notes = to_seconds(time, self.time_units, self.rate_hz, path, str(self.time))
         kind = "position" if self.position is not None else "velocity"
-        return {"time": time, "values": values, "kind": kind, "source": str(path)}
+        return {"time": time, "values": values, "kind": kind, "source": str(path),
+                "first_line": 2 if self.header else 1, "notes": notes}

@@ -24,6 +24,8 @@ class Trial:
     direction: str = ""  # "to_scale", "to_shelf" or "" when unknown
     source: str = ""
     extra: dict = field(default_factory=dict)
+    first_line: int = 2  # file line of sample 0 (2 with a header row, 1 without)
+    notes: dict = field(default_factory=dict)  # what the reader repaired (e.g. frame-index time)
 
     @property
     def class_name(self) -> str:
@@ -31,4 +33,26 @@ class Trial:
 
 
 class TrialRejected(KinegenError):
-    """A trial whose data cannot be used (gap too long, too short...); dropped or fatal by config."""
+    """A trial whose data cannot be used (gap too long, too short...); dropped or fatal by config.
+
+    `reason` is the short category the dataset summary counts drops by; the message says where.
+    """
+
+    def __init__(self, message: str, reason: str = "unusable") -> None:
+        super().__init__(message)
+        self.reason = reason
+
+
+@dataclass
+class Rejected:
+    """A trial the reader could label but not load (missing or unreadable file, bad layout...)."""
+
+    trial_id: str
+    subject: str
+    weight: int
+    careful: bool
+    error: TrialRejected
+
+    @property
+    def class_name(self) -> str:
+        return class_name(self.weight, self.careful)

@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 from kinegen.data.prepare import config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import located
-from kinegen.stages.common import atomic_write
+from kinegen.files import atomic_write
 
 log = logging.getLogger(__name__)
 MODES = ("subject", "none")

@@ -14,6 +14,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
 from kinegen.errors import located
+from kinegen.files import atomic_write  # noqa: F401 - stages write files through it
 from kinegen.tracking.sweep import parent_run_id
 
 # Known, harmless warnings of the training stages: the phase and bank batch iterables define
@@ -52,14 +53,6 @@ def sweep_parent() -> str | None:
 
 def in_multirun() -> bool:
     return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
-
-
-def atomic_write(path: Path, text: str) -> None:
-    """Write a text file via a temporary sibling and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
 
 
 @contextmanager

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 import logging
+from pathlib import Path
 
 from omegaconf import DictConfig
 
 from kinegen.data.calibration import calibration_figures
-from kinegen.data.prepare import prepare_dataset
+from kinegen.data.prepare import prepare_dataset, summary_markdown
 from kinegen.stages.common import ensure_writable
 
 log = logging.getLogger(__name__)
@@ -18,5 +19,8 @@ def prepare(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     dataset = prepare_dataset(cfg.data)
     report = {**dataset.info, "calibration": calibration_figures(dataset)}
-    log.info("dataset report:\n%s", json.dumps({k: v for k, v in report.items() if k != "dropped"}, indent=1))
+    folder = Path(cfg.data.processed).parent
+    log.info("dataset summary (%s, per trial: %s):\n%s", folder / "summary.md", folder / "trials.csv",
+             summary_markdown(dataset))
+    log.info("calibration: %s", json.dumps(report["calibration"], indent=1))
     return report
