@@ -72,3 +72,44 @@ def run_cli(*args: str, root: Path, timeout: int = 300) -> subprocess.CompletedP
     env = {**os.environ, "KINEGEN_ROOT": str(root), "HYDRA_FULL_ERROR": "0"}
     return subprocess.run([sys.executable, str(ROOT / "run.py"), *args], capture_output=True, text=True,
                           env=env, timeout=timeout, cwd=root)
+
+
+def write_lab_export(folder: Path, per_class: int = 4) -> Path:
+    """A small lab export as it comes: the study's four classes labelled in words, 120 Hz frame
+    indices in some files and seconds in others, occlusions, a BOM, comma decimals, a marker swap,
+    and the defects that cost trials (a one-row file, a long gap, a missing file, a duplicate row)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(1)
+    rows = []
+    for weight, wname in ((1, "light"), (2, "heavy")):
+        for careful, cname in ((0, "not careful"), (1, "careful")):
+            for k in range(per_class):
+                i = len(rows)
+                t, xyz = min_jerk_positions((1.4 if not careful else 2.6) * (1 + 0.1 * weight) + 0.05 * k, rate=120.0)
+                xyz = xyz + rng.normal(0, 0.2, size=xyz.shape)
+                table = pd.DataFrame({"time": t, "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]})
+                mid = len(table) // 2
+                name = f"sub{k}/trial_{i:02d}.csv"
+                (folder / name).parent.mkdir(exist_ok=True)
+                if i % 3 == 0:  # a frame index instead of seconds
+                    table["time"] = np.arange(len(table))
+                if i % 4 == 1:  # an occlusion of 0.15 s
+                    table.loc[mid:mid + 17, ["x", "y", "z"]] = np.nan
+                if i == 5:
+                    table.loc[mid + 40:mid + 43, "x"] += 250.0  # a marker swap of 4 frames
+                if i == 6:
+                    table.loc[mid:mid + 59, ["x", "y", "z"]] = np.nan  # 0.5 s lost
+                if i == 7:
+                    table = table.iloc[:1]
+                if i == 9:
+                    (folder / name).write_text(table.to_csv(index=False, sep=";", decimal=","))
+                elif i == 10:
+                    (folder / name).write_text("\ufeff" + table.to_csv(index=False), encoding="utf-8")
+                elif i != 11:  # trial 11's file is missing
+                    table.to_csv(folder / name, index=False)
+                rows.append({"path": name, "subject": f"sub{k}", "weight": wname, "carefulness": cname,
+                             "object": "glass"})
+    rows.append(dict(rows[0]))  # the same trial listed twice
+    manifest = folder / "manifest.csv"
+    pd.DataFrame(rows).to_csv(manifest, index=False)
+    return manifest

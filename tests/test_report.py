@@ -9,7 +9,7 @@ from mlflow.tracking import MlflowClient
 
 from tests.conftest import run_cli, write_manifest_dataset
 
-TABLES = ["Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: 4-class accuracy",
+TABLES = ["Dataset: 48 trials kept, 0 dropped", "Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: 4-class accuracy",
           "timegan: fidelity per class", "timegan: features, held-out real vs synthetic", "timegan: TimeGAN post-hoc scores"]
 FIGURES = ["timegan_mean_profiles.png", "timegan_durations.png", "timegan_embeddings.png", "timegan_tsne_all.png",
            "timegan_confusion.png", "timegan_features.png"]
@@ -59,6 +59,7 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     assert len(re.findall(r"src='data:image/png;base64,", page)) == len(FIGURES) + 3  # keyframes, speed, legibility
     assert "97.40 ± 1.08" in md  # the paper's numbers stand beside ours
     assert "Held-out test set: subjects" in md
+    assert md.index("## Dataset:") < md.index("## Leaderboard")  # what the data was, before any score
     metrics = json.loads((report / "metrics.json").read_text())
     assert list(metrics["leaderboard"]["rows"]) == ["floor", "timegan"]
     m = metrics["generators"]["timegan"]

@@ -17,19 +17,26 @@ from kinegen.data.profiles import ProfileSet
 from kinegen.kinematics import features
 from kinegen.paper import real_validation
 
+
 def feature_table(dataset: ProfileSet) -> np.ndarray:
     return np.array([[f["MD"], f["AD/MD"], f["PA"]] for f in (features(p, dataset.fs) for p in dataset.profiles)])
 
 
-def proxy_accuracies(dataset: ProfileSet, seed: int = 0) -> dict[str, float]:
+def proxy_accuracies(dataset: ProfileSet, seed: int = 0, folds: int = 5) -> dict[str, float | str]:
+    """Per task, the proxy's CV accuracy (%), or why it was not computed (too few trials of a label)."""
     x = feature_table(dataset)
     w, c = dataset.meta["weight"].astype(int), dataset.meta["careful"].astype(bool)
-    out = {}
+    out: dict[str, float | str] = {}
     for task, (subset, label) in BINARY_TASKS.items():
         mask = subset(w, c).astype(bool)
+        y = label(w, c)[mask]
+        smallest = int(np.bincount(y, minlength=2).min())
+        if smallest < folds:
+            out[task] = f"not computed: {smallest} trials of one label, fewer than {folds} folds"
+            continue
         clf = make_pipeline(StandardScaler(), SVC())
-        cv = StratifiedKFold(5, shuffle=True, random_state=seed)
-        out[task] = float(100 * cross_val_score(clf, x[mask], label(w, c)[mask], cv=cv).mean())
+        cv = StratifiedKFold(folds, shuffle=True, random_state=seed)
+        out[task] = float(100 * cross_val_score(clf, x[mask], y, cv=cv).mean())
     return out
 
 

@@ -28,25 +28,32 @@ def check_time_increasing(time: np.ndarray, source: str = "", first_line: int | 
 
 
 def remove_jumps(time: np.ndarray, values: np.ndarray, max_speed: float, source: str = "") -> tuple[np.ndarray, int]:
-    """Samples reached faster than max_speed (m/s) from the last good one become missing.
+    """Runs of samples reached by a jump faster than max_speed (m/s) become missing.
 
-    A marker swap or a ghost marker shows as a jump out and a jump back; every sample in between
-    is further from the last good sample than a hand can move, so it is removed and the gap is
-    filled like an occlusion. More than half the samples removed rejects the trial.
+    A marker swap or a ghost marker shows as a jump out and a jump back. Jumps between consecutive
+    samples cut the trial into runs; the longest run is taken as good, and walking from it outwards
+    a run is kept only if its first sample is within max_speed of the last good one, so a swapped
+    stretch goes as a whole and its gap is filled like an occlusion. More than half the samples
+    removed rejects the trial.
     """
     valid = np.flatnonzero(~np.isnan(values).any(axis=1))
     if valid.size < 2:
         return values, 0
     step = np.linalg.norm(np.diff(values[valid], axis=0), axis=1) / np.diff(time[valid])
-    if not np.any(step > max_speed):
+    jumps = np.flatnonzero(step > max_speed)
+    if not jumps.size:
         return values, 0
-    out, last, removed = values.copy(), valid[0], 0
-    for i in valid[1:]:
-        if np.linalg.norm(values[i] - values[last]) / (time[i] - time[last]) > max_speed:
-            out[i] = np.nan
-            removed += 1
-        else:
-            last = i
+    runs = [valid[a:b] for a, b in zip(np.concatenate([[0], jumps + 1]), np.concatenate([jumps + 1, [valid.size]]))]
+    anchor = int(np.argmax([len(r) for r in runs]))
+    out, removed = values.copy(), 0
+    for side, ref, forward in ((runs[anchor + 1:], runs[anchor][-1], True), (runs[:anchor][::-1], runs[anchor][0], False)):
+        for run in side:
+            entry, leave = (run[0], run[-1]) if forward else (run[-1], run[0])
+            if np.linalg.norm(values[entry] - values[ref]) / abs(time[entry] - time[ref]) > max_speed:
+                out[run] = np.nan
+                removed += len(run)
+            else:
+                ref = leave
     if removed > valid.size / 2:
         raise TrialRejected(f"{source}: {removed} of {valid.size} samples jump faster than "
                             f"data.preprocessing.max_speed = {max_speed} m/s (marker swaps?)", "marker jumps")
@@ -215,7 +222,13 @@ class Preprocessing:
         jumps = 0
         if self.max_speed and trial.kind == "position":
             values, jumps = remove_jumps(trial.time, values, self.max_speed, trial.source)
-        filled, longest = fill_gaps(trial.time, values, self.max_gap_s, trial.source, self.fill)
+        try:
+            filled, longest = fill_gaps(trial.time, values, self.max_gap_s, trial.source, self.fill)
+        except TrialRejected as exc:
+            if jumps and exc.reason == "gap too long":  # the gap is where the jumps were removed
+                raise TrialRejected(f"{exc} ({jumps} samples removed as marker jumps faster than "
+                                    f"{self.max_speed} m/s)", "marker jumps") from None
+            raise
         rate = 1.0 / float(np.median(np.diff(trial.time)))
         if self.lowpass_hz >= rate / 2:
             raise TrialRejected(f"{trial.source}: sampled at {rate:.3g} Hz, too slow for the {self.lowpass_hz} Hz "

@@ -126,10 +126,26 @@ def legibility_table(metrics: dict) -> list[Table]:
              ["generator", "input", "replays", "4-class", "careful / not careful", "heavy / light"], rows)]
 
 
+def dataset_table(metrics: dict) -> list[Table]:
+    """The dataset as stage=prepare summarised it: what was kept and dropped, per class."""
+    data = metrics.get("dataset")
+    if not data:
+        return []
+    summary = data["summary"]
+    reasons = sorted({r for row in summary.values() for r in row["dropped"]})
+    rows = [[name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
+             f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
+             f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])] for name, row in summary.items()]
+    return [(f"Dataset: {sum(r['kept'] for r in summary.values())} trials kept, {data['n_dropped']} dropped "
+             f"(outputs/data/{metrics['data']}/summary.md, per trial: trials.csv)",
+             ["class", "kept", *[f"dropped: {r}" for r in reasons], "duration s (mean ± std)", "padded length",
+              "longest gap filled s", "samples removed as jumps"], rows)]
+
+
 def tables(metrics: dict) -> list[Table]:
-    """Every table of the report, the leaderboard first."""
+    """Every table of the report: the dataset, then the leaderboard, then each generator's."""
     floor = {**metrics["floor"]["fidelity"], "_scores": metrics["floor"]["scores"]}
-    out = [leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
+    out = [*dataset_table(metrics), leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
     for g, m in metrics["generators"].items():
         out += generator_tables(g, m, floor)
     return out

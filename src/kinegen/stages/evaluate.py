@@ -289,6 +289,8 @@ def evaluate(cfg: DictConfig) -> dict:
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
                        "surrogate": cfg.data.get("surrogate") is not None,
                        "holdout": {"mode": holdout.mode, "held_subjects": list(holdout.held_subjects)},
+                       "dataset": {"summary": dataset.info.get("summary", {}),
+                                   "n_dropped": int(dataset.info.get("n_dropped", 0))},
                        "n_real_train": int(sum(len(v) for v in train_p.values())),
                        "n_real_test": int(sum(len(v) for v in test_p.values())),
                        "leaderboard": board, "floor": {"fidelity": floor, "scores": floor_scores},
