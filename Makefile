@@ -9,7 +9,7 @@ COMMA  := ,
 EXTRA_SEEDS ?= $(if $(filter paper,$(PROFILE)),1$(COMMA)2,)
 SEEDS  := 0$(if $(EXTRA_SEEDS),$(COMMA)$(EXTRA_SEEDS))
 
-.PHONY: setup run test test-slow test-all clean
+.PHONY: setup run ui test test-slow test-all clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -21,21 +21,32 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-GENERATORS ?= timegan,timegan_lengths,minjerk,promp,flow
-# The legibility loop (80 robot replays each) for the paper's model and the flow.
+GENERATORS ?= timegan,minjerk,promp,flow
+# The legibility loop (robot replays classified by an observer) for the paper's model and the flow.
 LEGIBILITY ?= timegan$(if $(findstring flow,$(GENERATORS)),$(COMMA)flow)
+CLASSES := W1-NC$(COMMA)W2-NC$(COMMA)W1-C$(COMMA)W2-C
+FIRST_SEED := $(firstword $(subst $(COMMA), ,$(SEEDS)))
+# Each step says how long it took: `make run: <step> took N s`.
+TIMED = t0=$$(date +%s); $(2) && echo "make run: $(1) took $$(( $$(date +%s) - t0 )) s"
 
-# The flow (one model for all classes) trains first on both cores; then every generator's four
-# classes train two at a time, one thread each (two jobs fill the two cores; the flow's jobs reuse
-# its model), the iCub replays each class (the paper's TimeGAN), the legibility loop runs, and the
-# report gathers everything: the leaderboard of all generators against the held-out real set first.
+# First the data and one class of a closed-form baseline (its figure in seconds); then the flow
+# (one model for all classes) on both cores; then every generator's four classes, two jobs at a
+# time with one thread each (the flow's jobs reuse its model); the iCub replays each class with
+# the paper's TimeGAN, the legibility loop runs, and the report gathers everything: the dataset,
+# then the leaderboard of all generators against the held-out real set.
 run: $(STAMP)
-	$(if $(findstring flow,$(GENERATORS)),$(PY) run.py generator=flow class=W1-NC seed=$(firstword $(subst $(COMMA), ,$(SEEDS))) profile=$(PROFILE) threads=2)
-	$(PY) run.py -m class=W1-NC,W2-NC,W1-C,W2-C generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
-	$(PY) run.py -m stage=replay class=W1-NC,W2-NC,W1-C,W2-C profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
-	$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
-	$(if $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS))
-	$(PY) run.py stage=evaluate profile=$(PROFILE)
+	@$(call TIMED,data + first class (promp W1-NC - outputs/train/$(PROFILE)/promp/W1-NC/seed$(FIRST_SEED)/profiles.png),$(PY) run.py generator=promp class=W1-NC seed=$(FIRST_SEED) profile=$(PROFILE))
+	@$(if $(findstring flow,$(GENERATORS)),$(call TIMED,the flow (one model for all classes),$(PY) run.py generator=flow class=W1-NC seed=$(FIRST_SEED) profile=$(PROFILE) threads=2))
+	@$(call TIMED,training $(GENERATORS) x 4 classes,$(PY) run.py -m class=$(CLASSES) generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,robot replays,$(PY) run.py -m stage=replay class=$(CLASSES) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,legibility loop,$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(if $(EXTRA_SEEDS),$(call TIMED,evaluation of seeds $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS)))
+	@$(call TIMED,evaluation and report - outputs/report/report.html,$(PY) run.py stage=evaluate profile=$(PROFILE))
+
+# MLflow's UI on mlflow.db; prints the address of the kinegen runs table (PORT=5000).
+PORT ?= 5000
+ui: $(STAMP)
+	$(PY) -m kinegen.tracking.ui --port $(PORT)
 
 # make test: unit tests and the quick end-to-end checks (pyproject's addopts skip `slow`);
 # make test-slow: the heavy end-to-end ones (whole smoke studies, sweeps, DVC, tracking server);

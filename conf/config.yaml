@@ -29,6 +29,11 @@ train:
   generator_steps: ${model.generator_steps}
   checkpoint_every: 200  # iterations between crash-safety checkpoints; a re-run resumes (0: off)
 
+# Training budgets of generators whose own config group the profile cannot reach (set per profile;
+# each is resolved into that generator's config, e.g. generator.model.steps of the flow).
+budget:
+  flow_steps: 2000
+
 generation:
   n: null             # profiles to write; null = as many as the class has real trials
   lengths: copy       # copy (reference) | empirical; used only by models trained with masked losses

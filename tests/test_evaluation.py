@@ -117,7 +117,7 @@ def test_classifier_learns_a_separable_set_and_not_shuffled_labels():
             members = rng.permutation(jobs[0].train[labels[jobs[0].train] == c])
             shuffled[members] = np.arange(len(members)) % 2
         controls.append(Job("TRTS", task, 9 + k, shuffled, jobs[0].train, jobs[0].val, jobs[0].test))
-    results = train_jobs(pool, jobs + controls, 2, CFG, seed=0, description="toy", progress=False)
+    results, _ = train_jobs(pool, jobs + controls, 2, CFG, seed=0, description="toy", progress=False)
     assert results[0]["val_acc"] > 95 and results[1]["test_acc"] > 95
     true_test = [100 * np.mean(r["test_pred"] == labels[jobs[0].test]) for r in results[2:]]
     assert 20 < np.mean(true_test) < 80  # about chance on the true labels, on average
@@ -194,3 +194,19 @@ def test_pool_predictions_do_not_depend_on_the_memory_bound_chunking():
     whole = bank.predict_pool(x, lengths)
     small = bank.predict_pool(x, lengths, row_steps=3 * 17 * 2)  # two sequences per chunk
     assert whole.shape == (3, 23, 2) and np.allclose(whole, small, atol=1e-6)
+
+
+def test_real_trained_classifiers_are_trained_once_and_shared_by_every_generator():
+    from kinegen.evaluation.discrimination import discriminating_power
+
+    cfg = OmegaConf.merge(CFG, {"epochs": 2, "folds": 3, "folds_by": "subject"})
+    first, second = _toy_pool(96, seed=0, held_out=3), _toy_pool(96, seed=0, held_out=3)
+    rng = np.random.default_rng(5)  # the second generator: other synthetic sequences, same real part
+    second.x[second.source == "synthetic"] *= rng.uniform(0.5, 1.5, (int((second.source == "synthetic").sum()), 1))
+    banks: dict = {}
+    a = discriminating_power(first, cfg, seed=0, progress=False, real_banks=banks)
+    b = discriminating_power(second, cfg, seed=0, progress=False, real_banks=banks)
+    assert a["n_trained"] == a["n_classifiers"] == 42 and b["n_trained"] == 21  # only its TSTR banks
+    for task in a["tables"]:  # the same real-trained models on the same held-out people
+        assert a["tables"][task]["TRTR"] == b["tables"][task]["TRTR"]
+    assert any(a["tables"][t]["TRTS"]["test"]["acc"] != b["tables"][t]["TRTS"]["test"]["acc"] for t in a["tables"])

@@ -7,6 +7,7 @@ import pytest
 
 from mlflow.tracking import MlflowClient
 
+from tests import browser
 from tests.conftest import run_cli, write_manifest_dataset
 
 TABLES = ["Dataset: 48 trials kept, 0 dropped", "Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: 4-class accuracy",
@@ -21,8 +22,10 @@ def _table(md: str, title_start: str) -> list[list[str]]:
     return [[c.strip() for c in line.strip("|").split("|")] for line in block.splitlines()[2:]]
 
 
-@pytest.mark.slow  # end to end: make test-all
-def test_smoke_study_writes_a_complete_report(tmp_path):
+@pytest.fixture(scope="module")
+def smoke_study(tmp_path_factory):
+    """Four classes trained, one replay, the legibility loop and the report: once for this module."""
+    tmp_path = tmp_path_factory.mktemp("study")
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
     common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2"]
     res = run_cli("-m", "class=W1-NC,W2-NC,W1-C,W2-C", *common, root=tmp_path)
@@ -44,6 +47,12 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     assert legibility["synthetic_profiles_through_the_data_chain"]["n"] == 12
     res = run_cli("stage=evaluate", *common, root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
+    return tmp_path
+
+
+@pytest.mark.slow  # end to end: make test-all
+def test_smoke_study_writes_a_complete_report(smoke_study):
+    tmp_path = smoke_study
     report = tmp_path / "outputs" / "report"
     md, page = (report / "report.md").read_text(), (report / "report.html").read_text()
     for title in TABLES:
@@ -88,6 +97,19 @@ def test_smoke_study_writes_a_complete_report(tmp_path):
     for stage in ("replay", "legibility"):
         (run,) = client.search_runs([exp.experiment_id], filter_string=f"tags.`kinegen.stage` = '{stage}'")
         assert run.info.status == "FINISHED" and run.data.metrics
+
+
+@pytest.mark.slow  # end to end: make test-all
+def test_the_report_renders_in_a_browser_with_every_image_and_video_loaded(smoke_study, tmp_path):
+    if browser.chromium() is None:
+        pytest.skip("no chromium on PATH (Debian: apt-get install chromium); the browser check needs it")
+    report = smoke_study / "outputs" / "report" / "report.html"
+    shot = browser.screenshot(report, tmp_path / "report.png")
+    assert shot.stat().st_size > 20_000  # a rendered page, not a blank one
+    media = browser.loaded_media(report)
+    assert media["images"] >= len(FIGURES) and media["videos"] >= 1
+    assert media["bad_images"] == [] and media["bad_videos"] == [], media
+    assert all(w > 0 and h > 0 for w, h in media["video_sizes"])  # the MP4 decodes in the browser
 
 
 def test_evaluate_without_synthetic_sets_says_what_to_run(tmp_path):

@@ -109,3 +109,16 @@ def test_the_retrying_client_survives_pickling():
 
     copy = pickle.loads(pickle.dumps(RetryingClient(FlakyClient(failures=0), delay_s=0.001)))
     assert copy.create_run() == "run"
+
+
+def test_the_ui_address_opens_the_kinegen_runs_in_model_training_mode(tmp_path):
+    from kinegen.tracking.mlflow_tracker import MlflowTracker
+    from kinegen.tracking.ui import runs_url
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    with MlflowTracker(uri).run("timegan-W1-NC-seed0"):
+        pass
+    exp = MlflowClient(tracking_uri=uri).get_experiment_by_name("kinegen")
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"
+    assert runs_url(uri, "127.0.0.1", 5000) == (f"http://127.0.0.1:5000/#/experiments/{exp.experiment_id}/runs"
+                                                "?workflowType=machine_learning")

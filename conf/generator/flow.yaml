@@ -9,7 +9,7 @@ model:
   grid: 64            # normalised time grid of the shapes
   channels: 24
   embed_dim: 64
-  steps: 2000         # optimiser steps over all classes together
+  steps: ${budget.flow_steps}  # optimiser steps over all classes together (2000; quick: 1000)
   batch_size: 64
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance

@@ -14,3 +14,5 @@ evaluation:
   classifier: {epochs: 1, batch_size: 16, min_steps: 5}
   scores: {repeats: 2, discriminator_steps: 3, predictor_steps: 3, batch_size: 16}
   tsne: {perplexity: 5}
+budget:
+  flow_steps: 20

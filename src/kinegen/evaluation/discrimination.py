@@ -37,15 +37,20 @@ def train_steps(train: list[np.ndarray], cfg) -> int:
 
 
 def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, description: str,
-               progress: bool = True) -> list[dict]:
-    """Train one bank holding a classifier per job; accuracies and predictions per job."""
-    rng = np.random.default_rng(seed)
-    train = [balanced(j.train, j.labels, rng) if cfg.get("balanced", False) else j.train for j in jobs]
-    module = BankClassifier(len(jobs), classes, cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
-    labels = np.stack([j.labels for j in jobs])
-    batches = BankBatches(pool.x, pool.lengths, labels, train, cfg.batch_size, cfg.epochs, seed,
-                          steps=train_steps(train, cfg))
-    fit_bank(module, batches, f"{description} ({batches.steps} steps)", progress)
+               progress: bool = True, trained: tuple[BankClassifier, int] | None = None
+               ) -> tuple[list[dict], tuple[BankClassifier, int]]:
+    """Train one bank holding a classifier per job (or reuse `trained`, the same jobs' bank and its
+    steps); accuracies and predictions per job, and the bank."""
+    if trained is None:
+        rng = np.random.default_rng(seed)
+        train = [balanced(j.train, j.labels, rng) if cfg.get("balanced", False) else j.train for j in jobs]
+        module = BankClassifier(len(jobs), classes, cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
+        labels = np.stack([j.labels for j in jobs])
+        batches = BankBatches(pool.x, pool.lengths, labels, train, cfg.batch_size, cfg.epochs, seed,
+                              steps=train_steps(train, cfg))
+        fit_bank(module, batches, f"{description} ({batches.steps} steps)", progress)
+        trained = (module, batches.steps)
+    module, steps = trained
     extra = [j.real_test for j in jobs if j.real_test is not None]
     needed = np.unique(np.concatenate([np.concatenate([j.val, j.test]) for j in jobs] + extra))
     probs = module.predict_pool(pool.x[needed], pool.lengths[needed])
@@ -54,7 +59,7 @@ def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, descri
     for k, job in enumerate(jobs):
         pred = lambda idx: probs[k, [where[int(i)] for i in idx]].argmax(-1)
         val_pred, test_pred = pred(job.val), pred(job.test)
-        r = {"scheme": job.scheme, "task": job.task, "fold": job.fold, "steps": batches.steps,
+        r = {"scheme": job.scheme, "task": job.task, "fold": job.fold, "steps": steps,
              "val_acc": float(100 * np.mean(val_pred == job.labels[job.val])),
              "test_acc": float(100 * np.mean(test_pred == job.labels[job.test])),
              "val_true": job.labels[job.val], "val_pred": val_pred,
@@ -64,7 +69,7 @@ def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, descri
             r.update(real_test_acc=float(100 * np.mean(rt_pred == job.labels[job.real_test])),
                      real_test_true=job.labels[job.real_test], real_test_pred=rt_pred)
         results.append(r)
-    return results
+    return results, trained
 
 
 def pool_features(pool: Pool) -> np.ndarray:
@@ -108,16 +113,31 @@ def cell(rs: list[dict], split: str) -> dict:
             "at_majority": bool(acc[0] <= majority[0] + MAJORITY_MARGIN)}
 
 
-def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) -> dict:
+def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
+                         real_banks: dict | None = None) -> dict:
+    """Tables I/II, TRTR and the 4-class task for one generator's synthetic sets.
+
+    The TRTS classifiers train on the real training part only, so they are the same for every
+    generator: `real_banks` (a dict kept across generators of one evaluation) holds them once
+    trained, and each later generator only tests them on its own synthetic set.
+    """
     folds_by = cfg.get("folds_by", "trial")
     results, feats = [], pool_features(pool)
+    real_banks = {} if real_banks is None else real_banks
     tasks = list(BINARY_TASKS) + [FOUR_CLASS]
+    trained_here = 0
     for t, task in enumerate(tasks):
-        jobs = [j for scheme in SCHEMES for j in cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)]
-        res = train_jobs(pool, jobs, 4 if task == FOUR_CLASS else 2, cfg, seed + t,
-                         f"BiLSTM '{task}': {cfg.folds} folds x TSTR/TRTS", progress)
-        reference_scores(pool, jobs, res, feats)
-        results += res
+        classes = 4 if task == FOUR_CLASS else 2
+        for scheme in SCHEMES:
+            jobs = cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)
+            reuse = real_banks.get(task) if scheme == "TRTS" else None
+            res, bank = train_jobs(pool, jobs, classes, cfg, seed + t + (100 if scheme == "TRTS" else 0),
+                                   f"BiLSTM '{task}': {cfg.folds} folds x {scheme}", progress, reuse)
+            if scheme == "TRTS":
+                real_banks[task] = bank
+            trained_here += len(jobs) if reuse is None else 0
+            reference_scores(pool, jobs, res, feats)
+            results += res
     held = pool.held_out
     table = {}
     for task in tasks:
@@ -147,4 +167,5 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True) 
                                         np.concatenate([r[f"{trtr_key}_pred"] for r in trts]), 4).tolist(),
         },
         "n_classifiers": len(results),
+        "n_trained": trained_here,  # the rest are the real-trained TRTS banks of an earlier generator
     }

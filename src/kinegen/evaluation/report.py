@@ -208,7 +208,7 @@ def header_lines(metrics: dict) -> list[str]:
                 f"evaluation.holdout=none (the paper's protocol): the generators saw the test set; every 'test on "
                 f"real' uses the {metrics['n_real_test']} trials they trained on.")
     gens = metrics["generators"]
-    n_cls = sum(m["discrimination"]["n_classifiers"] for m in gens.values())
+    n_cls = sum(m["discrimination"].get("n_trained", m["discrimination"]["n_classifiers"]) for m in gens.values())
     lines = [f"Data: {metrics['data']}. {protocol} Generators: {', '.join(gens)}. {n_cls} classifiers; "
              f"wall time {metrics['wall_s']:.0f} s."]
     lines += [f"Verdict, {v}" for v in metrics["leaderboard"]["verdicts"]]

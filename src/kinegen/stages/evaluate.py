@@ -153,7 +153,7 @@ def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_
 
 
 def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, ProfileSet], train_p: dict, test_p: dict,
-                       fs: float, held_out: bool, figure) -> dict:
+                       fs: float, held_out: bool, figure, real_banks: dict | None = None) -> dict:
     """Sections A-E for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
     ev = cfg.evaluation
     synth_p = {n: synthetic[n].profiles for n in CLASS_NAMES}
@@ -184,7 +184,7 @@ def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, Pro
         "class_name": np.array([n for n in CLASS_NAMES for _ in d[n]]),
         "subject": np.concatenate([d.subjects[n] for n in CLASS_NAMES])})
     pool = build_pool(as_set(train_p), as_set(test_p) if held_out else None, synthetic)
-    disc = discriminating_power(pool, ev.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
+    disc = discriminating_power(pool, ev.classifier, cfg.seed, cfg.trainer.enable_progress_bar, real_banks)
     fc = disc["four_class"]
     figure(tag("4-class confusion matrices (rows: true class, %)"), f"{generator}_confusion.png",
            figures.confusion_matrices({"TSTR (test on held-out real)": fc["TSTR_confusion"],
@@ -258,13 +258,14 @@ def evaluate(cfg: DictConfig) -> dict:
             floor_scores = timegan_scores(test_p, train_p if holdout.enabled else test_p, ev.scores, cfg.seed,
                                           cfg.trainer.enable_progress_bar)
             per_gen, rows = {}, {"floor": leaderboard.row(floor, None, None, floor_scores["discriminative"])}
+            real_banks: dict = {}  # the real-trained TRTS classifiers, trained once for every generator
             for g in generators:
                 g_started = time.perf_counter()
                 with tracker.run(f"evaluate-{g}-{cfg.profile_name}-seed{cfg.seed}",
                                  tags={"kinegen.stage": "evaluate", "kinegen.profile": cfg.profile_name,
                                        "kinegen.seed": cfg.seed, "kinegen.generator": g},
                                  parent_run_id=report_run.run_id) as run:
-                    m = evaluate_generator(cfg, g, synthetic[g], train_p, test_p, fs, holdout.enabled, figure)
+                    m = evaluate_generator(cfg, g, synthetic[g], train_p, test_p, fs, holdout.enabled, figure, real_banks)
                     m["robot"] = collect_robot_results(cfg, g, out, figs)
                     m["wall_s"] = time.perf_counter() - g_started
                     hashes = seed_hashes(cfg, g, dataset, holdout)

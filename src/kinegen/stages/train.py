@@ -34,7 +34,8 @@ from kinegen.tracking.tracker import flatten
 log = logging.getLogger(__name__)
 FAMILIES = ("timegan", "baseline", "joint")
 # Settings that change neither what a generator learns nor what it generates.
-NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage")
+NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage",
+                "budget")  # budget: already resolved into the generator's own config
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
 
 
