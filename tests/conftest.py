@@ -56,6 +56,23 @@ def compose_cfg(tmp_path):
     return _compose
 
 
+@pytest.fixture
+def stage_error(compose_cfg, capsys):
+    """Run a stage in this process (the entry point's code past Hydra's main): it must exit with
+    status 2 and one `error: ` line, which is returned. Seconds faster than a subprocess."""
+    from kinegen.stages.dispatch import run_stage
+
+    def _run(*overrides: str) -> str:
+        with pytest.raises(SystemExit) as exit_:
+            run_stage(compose_cfg(*overrides))
+        assert exit_.value.code == 2
+        err = capsys.readouterr().err
+        lines = [l for l in err.splitlines() if l.startswith("error: ")]
+        assert len(lines) == 1 and "Traceback" not in err, err[-2000:]
+        return lines[0]
+    return _run
+
+
 @pytest.fixture(scope="session")
 def surrogate_dataset(tmp_path_factory):
     """The full embedded surrogate, written to files and read back through the real chain (~30 s)."""

@@ -8,6 +8,7 @@ import pytest
 from mlflow.tracking import MlflowClient
 
 from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
 from tests.conftest import run_cli, write_manifest_dataset
 
 SMALL = ["profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu",
@@ -60,6 +61,7 @@ def test_multirun_groups_children_under_one_parent(tmp_path, manifest):
         assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / name / "seed0" / "synthetic.npz").is_file()
 
 
+@pytest.mark.slow  # end to end: make test-all
 def test_logger_none_runs_without_mlflow(tmp_path, manifest):
     res = run_cli(*SMALL, f"data.manifest={manifest}", "logger=none", root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
@@ -96,42 +98,59 @@ BAD_INPUTS = {
 
 
 @pytest.mark.parametrize("case", sorted(BAD_INPUTS))
-def test_bad_input_files_give_one_line_errors(tmp_path, manifest, case):
+def test_bad_input_files_give_one_line_errors(tmp_path, manifest, case, compose_cfg, stage_error):
     corrupt, needles = BAD_INPUTS[case]
     corrupt(manifest)
-    res = run_cli(*SMALL, f"data.manifest={manifest}", root=tmp_path)
-    _one_line_error(res, *needles)
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error")
+    assert all(n in line for n in needles), line
     assert not _leftovers(tmp_path)
+    # data.on_bad_trial=drop (the default for real data): a bad trial file is a counted drop, a bad
+    # manifest row (an unknown label) stays an error
+    from kinegen.data.prepare import prepare_dataset
+
+    cfg = compose_cfg(*SMALL, f"data.manifest={manifest}")
+    if case == "unknown label":
+        with pytest.raises(KinegenError, match="W3"):
+            prepare_dataset(cfg.data)
+    else:
+        info = prepare_dataset(cfg.data).info
+        assert info["n_dropped"] == 1 and needles[0] in info["dropped"][0]["reason"]
 
 
-def test_nan_beyond_gap_limit_and_non_increasing_time(tmp_path, manifest):
+def test_a_bad_file_fails_the_real_entry_point_in_one_line(tmp_path, manifest):
+    (manifest.parent / "w1c1_0.csv").unlink()
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error", root=tmp_path)
+    _one_line_error(res, "w1c1_0.csv", "file not found")
+
+
+def test_nan_beyond_gap_limit_and_non_increasing_time(tmp_path, manifest, stage_error):
     def nan_gap(t):
         t.loc[40:80, ["x", "y", "z"]] = ""
     _corrupt(manifest, "w1c0_2.csv", nan_gap)
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error", root=tmp_path)
-    _one_line_error(res, "w1c0_2.csv", "gap-fill limit")
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error")
+    assert "w1c0_2.csv" in line and "gap-fill limit" in line
     # with on_bad_trial=drop the trial is counted and reported, the run goes on
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=drop", root=tmp_path)
+    res = run_cli(*SMALL, "stage=prepare", f"data.manifest={manifest}", "data.on_bad_trial=drop", root=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     data = ProfileSet.load(tmp_path / "outputs" / "data" / "manifest" / "processed.npz")
     assert data.info["n_dropped"] == 1 and "w1c0_2.csv" in data.info["dropped"][0]["reason"]
     assert "dropped 1 trials" in res.stderr + res.stdout
 
 
-def test_time_not_increasing(tmp_path, manifest):
+def test_time_not_increasing(tmp_path, manifest, stage_error):
     _corrupt(manifest, "w2c1_0.csv", lambda t: t.loc.__setitem__((10, "time"), "0.0"))
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error", root=tmp_path)
-    _one_line_error(res, "w2c1_0.csv", "time not increasing")
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error")
+    assert "w2c1_0.csv" in line and "time not increasing" in line and "file line 12" in line
 
 
-def test_too_few_trials_and_too_short_trials(tmp_path, manifest):
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.min_trials=50", root=tmp_path)
-    _one_line_error(res, "W1-NC", "only 3 trials", "data.min_trials")
+def test_too_few_trials_and_too_short_trials(tmp_path, manifest, stage_error):
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "data.min_trials=50")
+    assert all(n in line for n in ("W1-NC", "only 3 trials", "data.min_trials")), line
     runs = _runs(tmp_path)
     assert all(r.info.status != "RUNNING" for r in runs)
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error",
-                  "data.preprocessing.min_length=500", root=tmp_path)
-    _one_line_error(res, "after segmentation")
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "data.on_bad_trial=error",
+                        "data.preprocessing.min_length=500")
+    assert "after segmentation" in line
 
 
 def test_unknown_class_and_unwritable_outputs(tmp_path):

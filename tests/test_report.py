@@ -112,9 +112,8 @@ def test_the_report_renders_in_a_browser_with_every_image_and_video_loaded(smoke
     assert all(w > 0 and h > 0 for w, h in media["video_sizes"])  # the MP4 decodes in the browser
 
 
-def test_evaluate_without_synthetic_sets_says_what_to_run(tmp_path):
+def test_evaluate_without_synthetic_sets_says_what_to_run(tmp_path, stage_error):
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
-    res = run_cli("stage=evaluate", "profile=smoke", "data=manifest", f"data.manifest={manifest}",
-                  "data.min_trials=2", "logger=none", root=tmp_path)
-    assert res.returncode == 2
-    assert "no synthetic set for class W1-NC" in res.stderr and "python run.py -m class=" in res.stderr
+    line = stage_error("stage=evaluate", "profile=smoke", "data=manifest", f"data.manifest={manifest}",
+                       "data.min_trials=2", "logger=none")
+    assert "no synthetic set for class W1-NC" in line and "python run.py -m class=" in line

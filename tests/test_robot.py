@@ -195,14 +195,13 @@ def test_one_headless_frame_is_not_empty(scene, cfg):
     assert frame.std() > 10 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
 
 
-def test_replay_stage_says_what_to_train_first(tmp_path):
-    from tests.conftest import run_cli, write_manifest_dataset
+def test_replay_stage_says_what_to_train_first(tmp_path, stage_error):
+    from tests.conftest import write_manifest_dataset
 
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=3)
-    res = run_cli("stage=replay", "class=W1-C", "profile=smoke", "data=manifest", f"data.manifest={manifest}",
-                  "data.min_trials=2", "logger=none", root=tmp_path)
-    assert res.returncode == 2
-    assert "no synthetic set for class W1-C" in res.stderr and "python run.py class=W1-C" in res.stderr
+    line = stage_error("stage=replay", "class=W1-C", "profile=smoke", "data=manifest", f"data.manifest={manifest}",
+                       "data.min_trials=2", "logger=none")
+    assert "no synthetic set for class W1-C" in line and "python run.py class=W1-C" in line
     assert not (tmp_path / "outputs" / "replay").exists()
 
 
