@@ -29,14 +29,14 @@ FIRST_SEED := $(firstword $(subst $(COMMA), ,$(SEEDS)))
 # Each step says how long it took: `make run: <step> took N s`.
 TIMED = t0=$$(date +%s); $(2) && echo "make run: $(1) took $$(( $$(date +%s) - t0 )) s"
 
-# First the data and one class of a closed-form baseline (its figure in seconds); then the flow
-# (one model for all classes) on both cores; then every generator's four classes, two jobs at a
-# time with one thread each (the flow's jobs reuse its model); the iCub replays each class with
-# the paper's TimeGAN, the legibility loop runs, and the report gathers everything: the dataset,
-# then the leaderboard of all generators against the held-out real set.
+# First the data and one class of a closed-form baseline (its figure in seconds); then every
+# generator's four classes, two jobs at a time with one thread each (the flow's first job fits its
+# one model for all classes while the other worker trains TimeGANs; its other jobs reuse the
+# model); the iCub replays each class with the paper's TimeGAN, the legibility loop runs, and the
+# report gathers everything: the dataset, then the leaderboard of all generators against the
+# held-out real set.
 run: $(STAMP)
 	@$(call TIMED,data + first class (promp W1-NC - outputs/train/$(PROFILE)/promp/W1-NC/seed$(FIRST_SEED)/profiles.png),$(PY) run.py generator=promp class=W1-NC seed=$(FIRST_SEED) profile=$(PROFILE))
-	@$(if $(findstring flow,$(GENERATORS)),$(call TIMED,the flow (one model for all classes),$(PY) run.py generator=flow class=W1-NC seed=$(FIRST_SEED) profile=$(PROFILE) threads=2))
 	@$(call TIMED,training $(GENERATORS) x 4 classes,$(PY) run.py -m class=$(CLASSES) generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(call TIMED,robot replays,$(PY) run.py -m stage=replay class=$(CLASSES) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(call TIMED,legibility loop,$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)

@@ -23,7 +23,7 @@ def pca_pair(real: np.ndarray, synthetic: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def _tsne(n: int, seed: int, perplexity: float) -> TSNE:
     return TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (n - 1) / 3)), random_state=seed,
-                n_jobs=1, verbose=False)
+                n_jobs=-1, verbose=False)  # every core: the evaluation runs alone
 
 
 def tsne_joint(real: np.ndarray, synthetic: np.ndarray, seed: int = 0, perplexity: float = 30.0):

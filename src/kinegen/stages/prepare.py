@@ -22,5 +22,5 @@ def prepare(cfg: DictConfig) -> dict:
     folder = Path(cfg.data.processed).parent
     log.info("dataset summary (%s, per trial: %s):\n%s", folder / "summary.md", folder / "trials.csv",
              summary_markdown(dataset))
-    log.info("calibration: %s", json.dumps(report["calibration"], indent=1))
+    log.info("calibration (vs the paper): %s", json.dumps(report["calibration"]))
     return report
