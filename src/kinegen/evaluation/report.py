@@ -222,7 +222,7 @@ def header_lines(metrics: dict) -> list[str]:
 
 
 def markdown(metrics: dict, figures: dict[str, str]) -> str:
-    lines = [f"# kinegen evaluation report ({metrics['profile']}, seed {metrics['seed']})", ""]
+    lines = [f"# kinegen evaluation report ({metrics['profile']}, seed {metrics['seed']})", "", "## Summary", ""]
     for text in header_lines(metrics):
         lines += [f"- {text}"]
     lines.append("")
@@ -251,7 +251,7 @@ def _videos(metrics: dict) -> list[str]:
 
 def html_page(metrics: dict, figures: dict[str, str], folder: Path) -> str:
     parts = [f"<h1>kinegen evaluation report ({html.escape(metrics['profile'])}, seed {metrics['seed']})</h1>",
-             "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in header_lines(metrics)) + "</ul>"]
+             "<h2>Summary</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in header_lines(metrics)) + "</ul>"]
     for title, header, rows in tables(metrics):
         parts.append(f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
                      + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
