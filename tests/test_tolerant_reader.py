@@ -236,3 +236,22 @@ def test_a_messy_lab_export_is_prepared_with_every_drop_counted(tmp_path):
     assert res.returncode == 2 and "Traceback" not in res.stderr
     (line,) = [l for l in res.stderr.splitlines() if l.startswith("error: ")]
     assert "trial_06.csv" in line and "gap of 60 samples (0.500 s)" in line
+
+
+def test_labels_as_people_write_them_are_mapped_in_config_and_unknown_ones_located(tmp_path, compose_cfg):
+    from kinegen.data.prepare import prepare_dataset
+
+    manifest = write_lab_export(tmp_path / "lab")
+    table = pd.read_csv(manifest)
+    table["weight"] = table["weight"].map({"light": "glass 167 g", "heavy": "glass 667 g"})
+    table["carefulness"] = table["carefulness"].map({"not careful": "empty", "careful": "full of water"})
+    table.to_csv(manifest, index=False)
+    common = ["data=manifest", f"data.manifest={manifest}", "data.reader.rate_hz=120", "data.min_trials=2"]
+    with pytest.raises(KinegenError, match=r"manifest.csv:2 field 'weight': unknown weight label 'glass 167 g'.*"
+                                           r"data.properties.weight.map"):
+        prepare_dataset(compose_cfg(*common).data)
+    cfg = compose_cfg(*common)  # maps with spaces in their keys live in a config file; set them here
+    cfg.data.properties.weight.map = {"glass 167 g": 1, "Glass 667 g": 2}
+    cfg.data.properties.careful.map = {"empty": 0, "full of water": 1}
+    dataset = prepare_dataset(cfg.data)
+    assert dict(dataset.info["counts"]) == {"W1-NC": 4, "W2-NC": 3, "W1-C": 2, "W2-C": 4}

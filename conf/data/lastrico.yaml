@@ -9,6 +9,9 @@ name: lastrico
 root: ???
 processed: ${paths.outputs}/data/${data.name}/processed.npz
 surrogate: null
+properties:            # how the labels are written, on top of the built-in spellings (kinegen.data.labels)
+  weight: {map: {}}    # e.g. {"light glass": 1, "heavy glass": 2}; levels 1 and 2
+  careful: {map: {}}   # e.g. {empty: 0, "full of water": 1}; levels 0 and 1
 reader:
   _target_: kinegen.data.readers.LastricoReader
   root: ${data.root}
@@ -16,6 +19,7 @@ reader:
   hand_markers: [1, 2, 3]
   time_column: timestamp_yarp
   units: mm
+  label_maps: {weight: "${data.properties.weight.map}", careful: "${data.properties.careful.map}"}
 on_bad_trial: drop
 outliers: keep
 outlier_std: 3.0

@@ -7,6 +7,9 @@ name: manifest
 manifest: ???
 processed: ${paths.outputs}/data/${data.name}/processed.npz
 surrogate: null
+properties:            # how the labels are written, on top of the built-in spellings (kinegen.data.labels)
+  weight: {map: {}}    # e.g. {"light glass": 1, "heavy glass": 2}; levels 1 and 2
+  careful: {map: {}}   # e.g. {empty: 0, "full of water": 1}; levels 0 and 1
 reader:
   _target_: kinegen.data.readers.ManifestReader
   manifest: ${data.manifest}
@@ -20,6 +23,7 @@ reader:
   position: [x, y, z]   # or null and set velocity: [vx, vy, vz]
   velocity: null
   units: mm             # m | cm | mm (velocities: unit per second)
+  label_maps: {weight: "${data.properties.weight.map}", careful: "${data.properties.careful.map}"}
   time_units: s         # s | ms | us | frames (a frame index; needs rate_hz)
   rate_hz: null         # frame rate; also reads a seconds column that turns out to be frame indices
 on_bad_trial: drop

@@ -18,20 +18,34 @@ def _key(value) -> str:
     return text[:-2] if text.endswith(".0") else text
 
 
-def parse_weight(value, path: Path, row: int, field: str) -> int:
-    try:
-        return _WEIGHTS[_key(value)]
-    except KeyError:
-        raise located(f"unknown weight label {value!r} (expected 1/2, W1/W2 or light/heavy)",
-                      path, row=row, field=field) from None
+def _lookup(table: dict, extra: dict | None, value, what: str, expected: str, path: Path, row: int, field: str,
+            shown: str | None = None):
+    """The level of a label: the user's map (data.properties.<name>.map) first, then the built-in spellings."""
+    mine = {_key(k): v for k, v in (extra or {}).items()}
+    key = _key(value)
+    if key in mine:
+        return mine[key]
+    if key in table:
+        return table[key]
+    listed = f"; data.properties.{what}.map has: {', '.join(map(str, extra))}" if extra else ""
+    raise located(f"unknown {shown or what} label {value!r} (expected {expected}{listed}; map other spellings with "
+                  f"data.properties.{what}.map)", path, row=row, field=field)
 
 
-def parse_careful(value, path: Path, row: int, field: str) -> bool:
-    try:
-        return _CAREFUL[_key(value)]
-    except KeyError:
-        raise located(f"unknown carefulness label {value!r} (expected 0/1, NC/C)",
-                      path, row=row, field=field) from None
+def parse_weight(value, path: Path, row: int, field: str, extra: dict | None = None) -> int:
+    level = _lookup(_WEIGHTS, extra, value, "weight", "1/2, W1/W2 or light/heavy", path, row, field)
+    if level not in (1, 2):
+        raise located(f"data.properties.weight.map maps {value!r} to {level!r}; weight levels are 1 and 2",
+                      field="data.properties.weight.map")
+    return int(level)
+
+
+def parse_careful(value, path: Path, row: int, field: str, extra: dict | None = None) -> bool:
+    level = _lookup(_CAREFUL, extra, value, "careful", "0/1, NC/C", path, row, field, "carefulness")
+    if level not in (0, 1, True, False):
+        raise located(f"data.properties.careful.map maps {value!r} to {level!r}; careful levels are 0 and 1",
+                      field="data.properties.careful.map")
+    return bool(level)
 
 
 def parse_direction(value, path: Path, row: int, field: str) -> str:

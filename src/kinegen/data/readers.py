@@ -72,6 +72,7 @@ class LastricoReader:
     hand_markers: list[int] = field(default_factory=lambda: [1, 2, 3])
     time_column: str = "timestamp_yarp"
     units: str = "mm"
+    label_maps: dict = field(default_factory=dict)  # {weight: {text: 1|2}, careful: {text: 0|1}}
 
     def _sheet_path(self, folder: Path) -> Path:
         for suffix in (".csv", ".xlsx"):
@@ -98,8 +99,10 @@ class LastricoReader:
             for i, row in sheet.iterrows():
                 line = line_of(int(i))
                 labels = dict(trial_id=f"{folder.name}/{row['trial']}", subject=folder.name,
-                              weight=parse_weight(row["weight"], sheet_path, line, "weight"),
-                              careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness"))
+                              weight=parse_weight(row["weight"], sheet_path, line, "weight",
+                                                  self.label_maps.get("weight")),
+                              careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness",
+                                                    self.label_maps.get("careful")))
                 try:
                     samples = self._samples(folder / f"{row['trial']}.csv", scale)
                 except KinegenError as exc:
@@ -152,6 +155,7 @@ class ManifestReader:
     units: str = "mm"
     time_units: str = "s"  # s | ms | us | frames (then rate_hz)
     rate_hz: float | None = None  # frame rate: for time_units=frames, and for frame indices found in a seconds column
+    label_maps: dict = field(default_factory=dict)  # {weight: {text: 1|2}, careful: {text: 0|1}}
 
     def __iter__(self) -> Iterator[Trial | Rejected]:
         if (self.position is None) == (self.velocity is None):
@@ -170,8 +174,10 @@ class ManifestReader:
             line = line_of(int(i))
             name = str(row[self.path_column]).strip()
             labels = dict(trial_id=name, subject=str(row[self.subject_column]).strip(),
-                          weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column),
-                          careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column))
+                          weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column,
+                                              self.label_maps.get("weight")),
+                          careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column,
+                                                self.label_maps.get("careful")))
             path = Path(name)
             path = path if path.is_absolute() else manifest.parent / path
             if name in seen:
