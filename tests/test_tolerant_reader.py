@@ -185,7 +185,7 @@ def test_gap_as_long_as_the_limit_is_filled_and_one_sample_longer_is_not():
     holed[50:62] = np.nan  # 12 samples = 0.100 s at 120 Hz
     filled, longest = fill_gaps(t, holed, 0.1, method="cubic")
     assert longest == pytest.approx(0.1, abs=2e-3)
-    np.testing.assert_allclose(filled, x, atol=1e-6)  # a cubic through a smooth curve: near exact
+    np.testing.assert_allclose(filled, x, atol=1e-5)  # a cubic along a smooth curve: near exact (linear: ~1e-3)
     holed[62] = np.nan
     with pytest.raises(TrialRejected, match="13 samples") as info:
         fill_gaps(t, holed, 0.1, method="cubic")

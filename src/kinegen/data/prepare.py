@@ -127,7 +127,7 @@ def summary_markdown(dataset: ProfileSet) -> str:
     lines = [f"# Dataset {dataset.info.get('data', '')}: {len(dataset)} trials kept, "
              f"{dataset.info['n_dropped']} dropped", "",
              "| class | kept | " + " | ".join(f"dropped: {r}" for r in reasons) +
-             (" | " if reasons else "") + "duration s (mean ± std) | padded length | trials with a gap filled "
+             (" | " if reasons else "") + "duration s (mean ± std, ddof 1) | padded length | trials with a gap filled "
              "| longest gap filled s | samples removed as jumps |",
              "|" + "---|" * (7 + len(reasons))]
     for name, row in summary.items():

@@ -60,11 +60,14 @@ def remove_jumps(time: np.ndarray, values: np.ndarray, max_speed: float, source:
     return out, removed
 
 
-def _cubic_fill(time: np.ndarray, values: np.ndarray, start: int, stop: int, valid: np.ndarray) -> np.ndarray:
-    """A cubic through two good samples each side of the gap [start, stop) (fewer where there are fewer)."""
-    before = valid[valid < start][-2:]
-    after = valid[valid >= stop][:2]
-    knots = np.concatenate([before, after])
+def _cubic_fill(time: np.ndarray, values: np.ndarray, start: int, stop: int, valid: np.ndarray,
+                side_s: float = 0.05) -> np.ndarray:
+    """A cubic fitted (least squares) to the good samples within side_s of each side of the gap
+    [start, stop), at least two a side: a few more than four points keep marker noise from being
+    swung across the gap."""
+    dt = float(np.median(np.diff(time)))
+    k = max(2, int(round(side_s / dt)))
+    knots = np.concatenate([valid[valid < start][-k:], valid[valid >= stop][:k]])
     t0 = time[start]
     deg = min(3, len(knots) - 1)
     return np.column_stack([np.polyval(np.polyfit(time[knots] - t0, values[knots, c], deg), time[start:stop] - t0)
@@ -77,8 +80,8 @@ def fill_gaps(time: np.ndarray, values: np.ndarray, max_gap_s: float, source: st
 
     A run's length is its number of missing samples times the median sample period, compared with
     half a sample of tolerance, so a gap as long as the limit is filled. `linear` joins the good
-    samples either side; `cubic` fits a cubic through two good samples each side (the polynomial
-    fill of motion-capture tools). Runs at the start or end hold the nearest good value.
+    samples either side; `cubic` fits a cubic to the good samples within 0.05 s of each side (the
+    polynomial fill of motion-capture tools, made robust to marker noise). Runs at the start or end hold the nearest good value.
     """
     if method not in ("linear", "cubic"):
         raise ValueError(f"unknown gap fill {method!r} (linear | cubic)")
