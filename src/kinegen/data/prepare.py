@@ -93,49 +93,54 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
     counts = {name: int(np.sum(meta["class_name"] == name)) for name in CLASS_NAMES}
     info = {"counts": counts, "dropped": dropped, "n_dropped": len(dropped),
             "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std), "trials": trials}
-    info["summary"] = dataset_summary(profiles, meta, dropped, trials, pre.fs)
     if dropped:
         log.warning("dropped %d trials (%s); first: %s", len(dropped),
                     ", ".join(f"{n} {r}" for r, n in Counter(d["category"] for d in dropped).most_common()),
                     dropped[0]["reason"])
-    return ProfileSet(profiles, pre.fs, meta, info)
+    dataset = ProfileSet(profiles, pre.fs, meta, info)
+    info["summary"] = dataset_summary(dataset)
+    return dataset
 
 
-def dataset_summary(profiles: list[np.ndarray], meta: dict, dropped: list[dict], trials: list[dict],
-                    fs: float) -> dict:
+def dataset_summary(dataset: ProfileSet) -> dict:
     """Per class: trials kept, dropped by reason, duration mean ± std (ddof 1), padded length, repairs."""
     out = {}
+    lengths = dataset.lengths
     for name in CLASS_NAMES:
-        idx = np.flatnonzero(meta["class_name"] == name)
-        durations = meta["duration"][idx]
-        mine = [t for t in trials if t["class_name"] == name and t["status"] == "kept"]
+        idx = np.flatnonzero(dataset.meta["class_name"] == name)
+        durations = dataset.meta["duration"][idx]
+        mine = [t for t in dataset.info["trials"] if t["class_name"] == name]
+        kept = [t for t in mine if t["status"] == "kept"]
         out[name] = {"kept": int(idx.size),
-                     "dropped": dict(Counter(d["category"] for d in dropped if d["class_name"] == name)),
+                     "dropped": dict(Counter(t["reason"] for t in mine if t["status"] == "dropped")),
                      "duration_mean_s": float(durations.mean()) if idx.size else float("nan"),
                      "duration_std_s": float(durations.std(ddof=1)) if idx.size > 1 else float("nan"),
-                     "padded_length": int(max(len(profiles[i]) for i in idx)) if idx.size else 0,
-                     "gaps_filled": int(sum(t.get("longest_gap_s", 0) > 0 for t in mine)),
-                     "longest_gap_s": float(max([t.get("longest_gap_s", 0.0) for t in mine], default=0.0)),
-                     "jump_samples": int(sum(t.get("jump_samples", 0) for t in mine))}
+                     "padded_length": int(lengths[idx].max()) if idx.size else 0,
+                     "gaps_filled": int(sum(t["longest_gap_s"] > 0 for t in kept)),
+                     "longest_gap_s": float(max([t["longest_gap_s"] for t in kept], default=0.0)),
+                     "jump_samples": int(sum(t["jump_samples"] for t in kept))}
     return out
+
+
+def summary_table(summary: dict) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of the per-class dataset summary: one table for summary.md and the report."""
+    reasons = sorted({r for row in summary.values() for r in row["dropped"]})
+    header = ["class", "kept", *[f"dropped: {r}" for r in reasons], "duration s (mean ± std, ddof 1)", "padded length",
+              "trials with a gap filled", "longest gap filled s", "samples removed as jumps"]
+    rows = [[name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
+             f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
+             str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])]
+            for name, row in summary.items()]
+    return header, rows
 
 
 def summary_markdown(dataset: ProfileSet) -> str:
     """The dataset summary a person reads first: one row per class, the drops by reason, the repairs."""
-    summary = dataset.info["summary"]
-    reasons = sorted({r for row in summary.values() for r in row["dropped"]})
+    header, rows = summary_table(dataset.info["summary"])
     lines = [f"# Dataset {dataset.info.get('data', '')}: {len(dataset)} trials kept, "
-             f"{dataset.info['n_dropped']} dropped", "",
-             "| class | kept | " + " | ".join(f"dropped: {r}" for r in reasons) +
-             (" | " if reasons else "") + "duration s (mean ± std, ddof 1) | padded length | trials with a gap filled "
-             "| longest gap filled s | samples removed as jumps |",
-             "|" + "---|" * (7 + len(reasons))]
-    for name, row in summary.items():
-        cells = [name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
-                 f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
-                 str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])]
-        lines.append("| " + " | ".join(cells) + " |")
-    notes = Counter(t["time"] for t in dataset.info.get("trials", []) if "time" in t)
+             f"{dataset.info['n_dropped']} dropped", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    notes = Counter(t["time"] for t in dataset.info["trials"] if "time" in t)
     if notes:
         lines += ["", "Time columns read as frames: " + "; ".join(f"{n} trials, {k}" for k, n in notes.items())]
     if dataset.info["dropped"]:
@@ -146,16 +151,14 @@ def summary_markdown(dataset: ProfileSet) -> str:
 
 def write_summary(dataset: ProfileSet, folder: Path) -> Path:
     """outputs/data/<name>/summary.md and trials.csv (one row per trial, kept or dropped)."""
-    folder.mkdir(parents=True, exist_ok=True)
     path = folder / "summary.md"
     atomic_write(path, summary_markdown(dataset))
-    trials = dataset.info.get("trials", [])
     columns = ["trial", "subject", "class_name", "status", "reason", "longest_gap_s", "jump_samples", "time",
                "duration_s"]
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, extrasaction="ignore")
     writer.writeheader()
-    writer.writerows(trials)
+    writer.writerows(dataset.info["trials"])
     atomic_write(folder / "trials.csv", text.getvalue())
     return path
 

@@ -26,20 +26,17 @@ TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6, "frames": None}
 
 def as_rejected(exc: KinegenError) -> TrialRejected:
     """A file-level error of one trial as a rejection, keeping its location and category."""
-    return exc if isinstance(exc, TrialRejected) else TrialRejected(str(exc), getattr(exc, "reason", None)
-                                                                     or "unreadable file")
+    return exc if isinstance(exc, TrialRejected) else TrialRejected(str(exc), exc.reason or "unreadable file")
 
 
 def to_seconds(time: np.ndarray, units: str, rate_hz: float | None, path: Path, field: str) -> tuple[np.ndarray, dict]:
     """Time stamps in seconds, and a note when a seconds column turned out to be frame indices.
 
-    `frames` needs `rate_hz`. A column said to be seconds whose values are whole numbers stepping by
-    one is a frame index (no recording runs at 1 Hz): converted with `rate_hz` if set, else refused.
+    `frames` needs `rate_hz` (checked once by the reader, before any file). A column said to be
+    seconds whose values are whole numbers stepping by one is a frame index (no recording runs at
+    1 Hz): converted with `rate_hz` if set, else refused.
     """
     if units == "frames":
-        if not rate_hz:
-            raise located("time_units=frames needs data.reader.rate_hz (the recording's frame rate)",
-                          field="data.reader.rate_hz")
         return time / float(rate_hz), {"time": f"frames at {rate_hz:g} Hz"}
     scaled = time * TIME_UNITS[units]
     finite = time[np.isfinite(time)]

@@ -92,11 +92,7 @@ def numeric_column(table: pd.DataFrame, column, path: Path, header: bool = True)
     if pd.api.types.is_numeric_dtype(raw):
         return raw.to_numpy(dtype=np.float64)
     text = raw.astype(str).str.strip()
-    values = pd.to_numeric(text, errors="coerce")
-    retry = values.isna() & text.str.contains(",", regex=False)
-    if retry.any():
-        values = values.where(~retry, pd.to_numeric(text.where(~retry, text.str.replace(",", ".", regex=False)),
-                                                    errors="coerce"))
+    values = pd.to_numeric(text.str.replace(",", ".", regex=False), errors="coerce")  # no number holds a comma
     empty = raw.isna() | (text == "") | text.str.lower().isin(("nan", "na", "null"))
     bad = values.isna() & ~empty
     if bad.any():

@@ -39,8 +39,7 @@ class TrialRejected(KinegenError):
     """
 
     def __init__(self, message: str, reason: str = "unusable") -> None:
-        super().__init__(message)
-        self.reason = reason
+        super().__init__(message, reason)
 
 
 @dataclass

@@ -21,6 +21,7 @@ from kinegen.evaluation.protocol import FOUR_CLASS, SCHEMES, Job, Pool, cv_jobs
 from kinegen.kinematics import features
 
 MAJORITY_MARGIN = 2.0  # points
+REAL_BANK_SEED = 100  # seed offset of the real-trained TRTS banks: the same whichever generator trains them
 
 
 def balanced(train: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -131,7 +132,7 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
         for scheme in SCHEMES:
             jobs = cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)
             reuse = real_banks.get(task) if scheme == "TRTS" else None
-            res, bank = train_jobs(pool, jobs, classes, cfg, seed + t + (100 if scheme == "TRTS" else 0),
+            res, bank = train_jobs(pool, jobs, classes, cfg, seed + t + (REAL_BANK_SEED if scheme == "TRTS" else 0),
                                    f"BiLSTM '{task}': {cfg.folds} folds x {scheme}", progress, reuse)
             if scheme == "TRTS":
                 real_banks[task] = bank

@@ -11,6 +11,7 @@ import html
 import json
 from pathlib import Path
 
+from kinegen.data.prepare import summary_table
 from kinegen.evaluation.features import FEATURES
 from kinegen.evaluation.fidelity import HEADLINE
 from kinegen.paper import TABLES as PAPER
@@ -131,15 +132,9 @@ def dataset_table(metrics: dict) -> list[Table]:
     data = metrics.get("dataset")
     if not data:
         return []
-    summary = data["summary"]
-    reasons = sorted({r for row in summary.values() for r in row["dropped"]})
-    rows = [[name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
-             f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
-             f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])] for name, row in summary.items()]
-    return [(f"Dataset: {sum(r['kept'] for r in summary.values())} trials kept, {data['n_dropped']} dropped "
-             f"(outputs/data/{metrics['data']}/summary.md, per trial: trials.csv)",
-             ["class", "kept", *[f"dropped: {r}" for r in reasons], "duration s (mean ± std)", "padded length",
-              "longest gap filled s", "samples removed as jumps"], rows)]
+    header, rows = summary_table(data["summary"])
+    return [(f"Dataset: {sum(r['kept'] for r in data['summary'].values())} trials kept, {data['n_dropped']} dropped "
+             f"(outputs/data/{metrics['data']}/summary.md, per trial: trials.csv)", header, rows)]
 
 
 def tables(metrics: dict) -> list[Table]:
@@ -208,7 +203,7 @@ def header_lines(metrics: dict) -> list[str]:
                 f"evaluation.holdout=none (the paper's protocol): the generators saw the test set; every 'test on "
                 f"real' uses the {metrics['n_real_test']} trials they trained on.")
     gens = metrics["generators"]
-    n_cls = sum(m["discrimination"].get("n_trained", m["discrimination"]["n_classifiers"]) for m in gens.values())
+    n_cls = sum(m["discrimination"]["n_trained"] for m in gens.values())
     lines = [f"Data: {metrics['data']}. {protocol} Generators: {', '.join(gens)}. {n_cls} classifiers; "
              f"wall time {metrics['wall_s']:.0f} s."]
     lines += [f"Verdict, {v}" for v in metrics["leaderboard"]["verdicts"]]

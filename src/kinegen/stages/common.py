@@ -14,7 +14,6 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 
 from kinegen.errors import located
-from kinegen.files import atomic_write  # noqa: F401 - stages write files through it
 from kinegen.tracking.sweep import parent_run_id
 
 # Known, harmless warnings of the training stages: the phase and bank batch iterables define

@@ -35,7 +35,8 @@ from kinegen.evaluation.scores import timegan_scores
 from kinegen.evaluation.seeds import load_and_combine, seed_file
 from kinegen.models.allocator import retain_freed_memory
 from kinegen.plots import save_figure
-from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
+from kinegen.files import atomic_write
+from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.stages.train import generator_name, joint_model_dir, load_joint, run_dir
 from kinegen.tracking.tracker import flatten
 

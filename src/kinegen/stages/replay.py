@@ -26,7 +26,8 @@ from kinegen.data.prepare import class_profiles, prepare_dataset
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.plots import save_figure
-from kinegen.stages.common import apply_threads, atomic_folder, atomic_write, ensure_writable, sweep_parent
+from kinegen.files import atomic_write
+from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.evaluation.holdout import holdout_split
 from kinegen.stages.evaluate import load_synthetic, numeric_metrics, robot_dir
 from kinegen.stages.train import generator_name, run_dir
