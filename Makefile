@@ -21,11 +21,14 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-GENERATORS ?= timegan,minjerk,promp,flow
+# Lists from params.yaml (one place for make run and dvc repro): `key: [a, b]` -> a,b
+param = $(shell sed -n 's/^$(1): *\[\([^]]*\)\].*/\1/p' params.yaml | tr -d ' ')
+GENERATORS ?= $(call param,run_generators)
 # The legibility loop (robot replays classified by an observer) for the paper's model and the flow.
 LEGIBILITY ?= timegan$(if $(findstring flow,$(GENERATORS)),$(COMMA)flow)
-CLASSES := W1-NC$(COMMA)W2-NC$(COMMA)W1-C$(COMMA)W2-C
+CLASSES := $(call param,classes)
 FIRST_SEED := $(firstword $(subst $(COMMA), ,$(SEEDS)))
+FIRST_CLASS := $(firstword $(subst $(COMMA), ,$(CLASSES)))
 # Each step says how long it took: `make run: <step> took N s`.
 TIMED = t0=$$(date +%s); $(2) && echo "make run: $(1) took $$(( $$(date +%s) - t0 )) s"
 
@@ -36,8 +39,8 @@ TIMED = t0=$$(date +%s); $(2) && echo "make run: $(1) took $$(( $$(date +%s) - t
 # report gathers everything: the dataset, then the leaderboard of all generators against the
 # held-out real set.
 run: $(STAMP)
-	@$(call TIMED,data + first class (promp W1-NC - outputs/train/$(PROFILE)/promp/W1-NC/seed$(FIRST_SEED)/profiles.png),$(PY) run.py generator=promp class=W1-NC seed=$(FIRST_SEED) profile=$(PROFILE))
-	@$(call TIMED,training $(GENERATORS) x 4 classes,$(PY) run.py -m class=$(CLASSES) generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,data + first class (promp $(FIRST_CLASS) - outputs/train/$(PROFILE)/promp/$(FIRST_CLASS)/seed$(FIRST_SEED)/profiles.png),$(PY) run.py generator=promp class=$(FIRST_CLASS) seed=$(FIRST_SEED) profile=$(PROFILE))
+	@$(call TIMED,training $(GENERATORS) x $(CLASSES),$(PY) run.py -m class=$(CLASSES) generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(call TIMED,robot replays,$(PY) run.py -m stage=replay class=$(CLASSES) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(call TIMED,legibility loop,$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(if $(EXTRA_SEEDS),$(call TIMED,evaluation of seeds $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS)))

@@ -1,5 +1,5 @@
-# `dvc repro` rebuilds the study: data -> one generator per class and seed (the paper's TimeGAN and
-# the baselines in params.yaml) -> robot replays and the legibility loop (first generator) ->
+# `dvc repro` rebuilds the study: data -> one generator per class and seed (the generators and the
+# classes of the scheme in params.yaml) -> robot replays and the legibility loop (first generator) ->
 # evaluation report with the leaderboard against the held-out real set.
 # Each stage calls run.py with explicit overrides; Hydra composes the rest from conf/.
 vars:
@@ -11,6 +11,7 @@ stages:
       - run.py
       - src/kinegen/data
       - conf/data
+      - conf/scheme
     outs:
       - outputs/data/surrogate/processed.npz
       - outputs/data/surrogate/raw:
@@ -23,12 +24,12 @@ stages:
     cmd: python run.py stage=train generator=${item.generator} class=${item.class} seed=${item.seed} profile=${profile}
     deps:
       - outputs/data/surrogate/processed.npz
-      - src/kinegen/models
+      - src/kinegen/nn
       - src/kinegen/generators
       - src/kinegen/stages/train.py
-      - src/kinegen/evaluation/holdout.py
+      - src/kinegen/data/split.py
       - conf/config.yaml
-      - conf/class/${item.class}.yaml
+      - conf/scheme
       - conf/model
       - conf/generator
       - conf/trainer
@@ -51,10 +52,7 @@ stages:
     cmd: python run.py stage=legibility profile=${profile} seed=${eval_seed}
     deps:
       - outputs/data/surrogate/processed.npz
-      - outputs/train/${profile}/timegan/W1-NC/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W2-NC/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W1-C/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W2-C/seed${eval_seed}
+      - outputs/train/${profile}/timegan
       - src/kinegen/robot
       - src/kinegen/stages/replay.py
       - src/kinegen/evaluation/classifier.py
@@ -69,18 +67,9 @@ stages:
     cmd: python run.py stage=evaluate profile=${profile} seed=${eval_seed}
     deps:
       - outputs/data/surrogate/processed.npz
-      - outputs/train/${profile}/timegan/W1-NC/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W2-NC/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W1-C/seed${eval_seed}
-      - outputs/train/${profile}/timegan/W2-C/seed${eval_seed}
-      - outputs/train/${profile}/minjerk/W1-NC/seed${eval_seed}
-      - outputs/train/${profile}/minjerk/W2-NC/seed${eval_seed}
-      - outputs/train/${profile}/minjerk/W1-C/seed${eval_seed}
-      - outputs/train/${profile}/minjerk/W2-C/seed${eval_seed}
-      - outputs/replay/${profile}/timegan/seed${eval_seed}/W1-NC
-      - outputs/replay/${profile}/timegan/seed${eval_seed}/W2-NC
-      - outputs/replay/${profile}/timegan/seed${eval_seed}/W1-C
-      - outputs/replay/${profile}/timegan/seed${eval_seed}/W2-C
+      - outputs/train/${profile}/timegan
+      - outputs/train/${profile}/minjerk
+      - outputs/replay/${profile}/timegan/seed${eval_seed}
       - outputs/legibility/${profile}/timegan/seed${eval_seed}
       - src/kinegen/evaluation
       - src/kinegen/stages/evaluate.py

@@ -4,7 +4,7 @@ python benchmarks/classifier_speed.py [--repeats 5]
 Shapes as the evaluation on the surrogate data: batch 32, 133 padded steps, lengths drawn from
 the real length distribution (mean ~62). Reports ms per training step and per model-step, first
 with glibc's default allocation, then (rows marked "retained") after
-kinegen.models.allocator.retain_freed_memory(), as the evaluation stage runs. Within each of the
+kinegen.nn.allocator.retain_freed_memory(), as the evaluation stage runs. Within each of the
 two, all steps' repeats are interleaved.
 """
 
@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, paired_ms, table  # noqa: E402
 
 from kinegen.evaluation.classifier import BankClassifier  # noqa: E402
-from kinegen.models.allocator import retain_freed_memory  # noqa: E402
+from kinegen.nn.allocator import retain_freed_memory  # noqa: E402
 
 B, T, UNITS = 32, 133, 64
 

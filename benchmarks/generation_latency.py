@@ -17,8 +17,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, median_ms, table  # noqa: E402
 
 from kinegen.data.preprocessing import MinMaxScaler  # noqa: E402
-from kinegen.models.generation import generate_profiles  # noqa: E402
-from kinegen.models.timegan import TimeGAN  # noqa: E402
+from kinegen.generators.timegan.sampling import generate_profiles  # noqa: E402
+from kinegen.generators.timegan.module import TimeGAN  # noqa: E402
 
 
 def main() -> None:

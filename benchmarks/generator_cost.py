@@ -21,7 +21,7 @@ from common import machine, median_ms, table  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 
 from kinegen.data.prepare import prepare_dataset  # noqa: E402
-from kinegen.evaluation.holdout import holdout_split  # noqa: E402
+from kinegen.data.split import holdout_split  # noqa: E402
 from kinegen.generators.flow.generator import FlowGenerator  # noqa: E402
 from kinegen.generators.minjerk import MinimumJerk  # noqa: E402
 from kinegen.generators.promp import ProMP  # noqa: E402

@@ -17,9 +17,9 @@ from torch import nn
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, paired_ms, table  # noqa: E402
 
-from kinegen.models.fused_rnn import fused_forward  # noqa: E402
-from kinegen.models.standalone import standalone  # noqa: E402
-from kinegen.models.timegan import TimeGAN  # noqa: E402
+from kinegen.nn.fused_rnn import fused_forward  # noqa: E402
+from kinegen.nn.standalone import standalone  # noqa: E402
+from kinegen.generators.timegan.module import TimeGAN  # noqa: E402
 
 B, T, LAYERS, UNITS = 15, 131, 3, 28
 

@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import machine, table  # noqa: E402
 
 from kinegen.data.batches import PhaseBatches, Schedule  # noqa: E402
-from kinegen.models.timegan import TimeGAN  # noqa: E402
+from kinegen.generators.timegan.module import TimeGAN  # noqa: E402
 
 
 def sines(n: int, length: int = 24, dim: int = 5, seed: int = 0) -> torch.Tensor:

@@ -1,9 +1,11 @@
-# kinegen: one generator per object class on transport velocity profiles (the paper's: TimeGAN).
+# kinegen: generators of transport velocity profiles per object class or conditioned on the
+# object's properties (the paper's: one TimeGAN per class). The classes come from the property
+# scheme (`scheme` group, kinegen.scheme; the study's 2 x 2 by default).
 # Compose: python run.py class=W2-C profile=paper; sweep: python run.py -m class=W1-NC,W2-C generator=timegan,minjerk
 defaults:
   - _self_
   - paths: default
-  - class: W1-NC
+  - scheme: garello2021   # garello2021 (the study's W1/W2 x C/NC) | fill3 | size3 | grams | fill3_grams | none
   - data: surrogate
   - model: timegan
   - generator: timegan   # timegan (paper) | timegan_lengths | minjerk
@@ -13,7 +15,8 @@ defaults:
   - robot: icub
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility
+stage: train          # prepare | train | evaluate | replay | legibility | sample
+class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config
 threads: null        # torch threads per job; 1 when jobs run in parallel (hydra/launcher=joblib)
@@ -33,6 +36,14 @@ train:
 # each is resolved into that generator's config, e.g. generator.model.steps of the flow).
 budget:
   flow_steps: 2000
+
+# stage=sample: n profiles of a trained generator for class= or for property values
+sample:
+  n: 5
+  values: null        # e.g. {weight: 1.4, careful: 1} (generators conditioned on properties); null: class=
+  duration_s: null    # a fixed movement duration (generators that take one, e.g. flow)
+  seed: 0             # of the draw (the generator's training seed is `seed`)
+  name: null          # folder under outputs/samples/...; default: the class or the values
 
 generation:
   n: null             # profiles to write; null = as many as the class has real trials

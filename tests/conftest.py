@@ -18,6 +18,19 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 
 
+def shipped_scheme(name: str):
+    """A property scheme shipped in conf/scheme/ (kinegen.scheme.Scheme)."""
+    import yaml
+
+    from kinegen.scheme import Scheme
+
+    return Scheme.from_config(yaml.safe_load((CONF / "scheme" / f"{name}.yaml").read_text()))
+
+
+STUDY = shipped_scheme("garello2021")  # the study's 2 x 2: W1-NC, W2-NC, W1-C, W2-C
+CLASS_NAMES = STUDY.classes
+
+
 def min_jerk_positions(duration: float = 1.5, rate: float = 100.0, distance_mm: float = 500.0,
                        rest: float = 0.4) -> tuple[np.ndarray, np.ndarray]:
     """A straight minimum-jerk reach along x between rests: (time s, xyz mm)."""

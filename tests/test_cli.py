@@ -156,8 +156,10 @@ def test_too_few_trials_and_too_short_trials(tmp_path, manifest, stage_error):
 def test_unknown_class_and_unwritable_outputs(tmp_path):
     res = run_cli("class=W3-X", root=tmp_path)
     _one_line_error(res, "class", "W3-X", "W1-NC")
-    (tmp_path / "outputs").write_text("not a folder")
-    res = run_cli("profile=smoke", root=tmp_path)
+    assert not (tmp_path / "outputs" / "data").exists()  # refused before any data is built
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "outputs").write_text("not a folder")
+    res = run_cli("profile=smoke", root=tmp_path / "other")
     _one_line_error(res, "outputs", "not writable")
 
 

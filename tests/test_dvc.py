@@ -1,4 +1,4 @@
-"""`dvc repro` on a fresh clone (smoke profile): builds everything, then nothing, then one class."""
+"""`dvc repro` on a fresh clone (smoke profile): builds everything, then nothing, then one generator."""
 
 import os
 import shutil
@@ -32,12 +32,11 @@ def test_dvc_repro_builds_skips_and_rebuilds_only_what_changed(tmp_path):
     assert (repo / "outputs" / "report" / "report.html").is_file()
     assert (repo / "outputs" / "replay" / "smoke" / "timegan" / "seed0" / "W2-C" / "replay.mp4").is_file()
     assert "didn't change" in _dvc("repro", cwd=repo) and "Running stage" not in _dvc("repro", cwd=repo)
-    with open(repo / "conf" / "class" / "W2-C.yaml", "a") as fh:
+    with open(repo / "conf" / "generator" / "minjerk.yaml", "a") as fh:
         fh.write("# changed\n")
     third = _dvc("repro", cwd=repo)
-    assert "Running stage 'train@timegan-W2-C-0'" in third and "Running stage 'evaluate'" in third
-    assert "Running stage 'replay@W2-C'" in third and "Running stage 'legibility'" in third
+    assert "Running stage 'train@minjerk-W2-C-0'" in third and "Running stage 'evaluate'" in third
     assert "Running stage 'train@timegan-W1-NC-0'" not in third and "Running stage 'prepare'" not in third
-    assert "Running stage 'replay@W1-NC'" not in third
+    assert "Running stage 'replay@W1-NC'" not in third and "Running stage 'legibility'" not in third
     metrics = _dvc("metrics", "show", "--json", cwd=repo)
-    assert "tables" in metrics and "accuracy_4class" in metrics
+    assert "tables" in metrics and "accuracy_classes" in metrics

@@ -3,16 +3,19 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from kinegen.classes import CLASS_NAMES
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation.bank import reverse_within_lengths
 from kinegen.evaluation.classifier import BankClassifier
 from kinegen.evaluation.discrimination import confusion, train_jobs
 from kinegen.evaluation.features import compare_features
-from kinegen.evaluation.protocol import BINARY_TASKS, FOUR_CLASS, SCHEMES, Job, Pool, build_pool, cv_jobs
+from kinegen.evaluation.protocol import SCHEMES, Job, Pool, build_pool, cv_jobs
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.kinematics import features
-from kinegen.models.fused_rnn import available
+from kinegen.nn.fused_rnn import available
+from tests.conftest import CLASS_NAMES, STUDY
+
+TASKS = [t.name for t in STUDY.tasks]  # the paper's six and "4 classes"
+FOUR_CLASS = STUDY.class_task.name
 
 
 def min_jerk_speed(duration: float, distance: float, fs: float = 22.0) -> np.ndarray:
@@ -53,15 +56,15 @@ def _toy_pool(n: int = 120, seed: int = 0, held_out: int = 0) -> Pool:
     real = ProfileSet(profiles[:n], 22.0, {"class_name": names[:n], "subject": subjects})
     synth = {c: ProfileSet([p for p, k in zip(profiles[n:], names[n:]) if k == c], 22.0) for c in CLASS_NAMES}
     if not held_out:
-        return build_pool(real, None, synth)
+        return build_pool(real, None, synth, STUDY)
     test = np.isin(subjects, [f"S{i}" for i in range(held_out)])
-    return build_pool(real.select(~test), real.select(test), synth)
+    return build_pool(real.select(~test), real.select(test), synth, STUDY)
 
 
 def test_held_out_subjects_are_only_tested_on_and_folds_keep_subjects_together():
     pool = _toy_pool(held_out=3)
     assert pool.held_out and not np.any(pool.real_train & pool.real_test)
-    for task in list(BINARY_TASKS) + [FOUR_CLASS]:
+    for task in TASKS:
         tstr = cv_jobs(pool, task, "TSTR", folds=5)
         trts = cv_jobs(pool, task, "TRTS", folds=5, folds_by="subject")
         for job in tstr:  # the generator's data trains, the held-out people test
@@ -85,7 +88,7 @@ def test_paper_protocol_tests_on_the_trials_the_generator_saw():
 def test_splits_never_leak_the_test_source():
     pool = _toy_pool()
     for scheme, (train_source, test_source) in SCHEMES.items():
-        for task in list(BINARY_TASKS) + [FOUR_CLASS]:
+        for task in TASKS:
             jobs = cv_jobs(pool, task, scheme, folds=5, folds_by="trial")
             assert len(jobs) == 5
             for job in jobs:

@@ -6,9 +6,11 @@ from omegaconf import OmegaConf
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
-from kinegen.evaluation.holdout import choose_subjects, holdout_split
+from kinegen.data.split import choose_subjects, holdout_split
 from kinegen.evaluation.two_sample import length_auc, memorisation_ratio, nn_dtw_accuracy, shape_auc
+from kinegen.generators.base import Condition
 from kinegen.generators.minjerk import MinimumJerk, minimum_jerk_profile
+from tests.conftest import STUDY
 from kinegen.kinematics import acceleration_fraction, log_dimensionless_jerk, travelled_distance
 
 FS = 22.0
@@ -72,20 +74,25 @@ def test_held_out_subjects_are_whole_people_in_every_class(tmp_path):
     assert len(none.test_part(dataset)) == len(none.training_part(dataset)) == 64
 
 
+ANY = Condition(STUDY.levels_of("W1-NC"), "W1-NC")  # an unlabelled set: any class of the scheme
+
+
 def test_minimum_jerk_baseline_fits_duration_distance_and_peak_position():
     rng = np.random.default_rng(3)
     real = bells(rng, 200, duration=2.0, spread=0.3, peak_at=0.4)
-    model = MinimumJerk(asymmetric=True).fit(ProfileSet(real, FS))
-    out = model.sample(400, np.random.default_rng(0))
+    model = MinimumJerk(asymmetric=True).fit(ProfileSet(real, FS), STUDY)
+    out = model.sample(400, ANY, np.random.default_rng(0))
     dur = lambda ps: np.array([len(p) / FS for p in ps])
     assert dur(out).mean() == pytest.approx(dur(real).mean(), rel=0.05)
     assert dur(out).std() == pytest.approx(dur(real).std(), rel=0.2)
     assert np.mean([acceleration_fraction(p) for p in out]) == pytest.approx(0.4, abs=0.03)
     assert np.mean([travelled_distance(p, FS) for p in out]) == pytest.approx(0.5, rel=0.05)
-    symmetric = MinimumJerk(asymmetric=False).fit(ProfileSet(real, FS)).sample(50, np.random.default_rng(0))
+    symmetric = MinimumJerk(asymmetric=False).fit(ProfileSet(real, FS), STUDY).sample(50, ANY, np.random.default_rng(0))
     assert np.mean([acceleration_fraction(p) for p in symmetric]) == pytest.approx(0.5, abs=0.03)
     rebuilt = MinimumJerk(**model.state())
-    assert rebuilt.sample(5, np.random.default_rng(7))[0].tolist() == model.sample(5, np.random.default_rng(7))[0].tolist()
+    rebuilt.scheme = STUDY
+    assert rebuilt.sample(5, ANY, np.random.default_rng(7))[0].tolist() == \
+        model.sample(5, ANY, np.random.default_rng(7))[0].tolist()
 
 
 def test_smoothness_prefers_a_bell_to_a_noisy_bell():

@@ -4,8 +4,8 @@ import pytest
 import torch
 from torch import nn
 
-from kinegen.models.fused_rnn import available, fused_forward, use_fused
-from kinegen.models.recurrent import RecurrentNet
+from kinegen.nn.fused_rnn import available, fused_forward, use_fused
+from kinegen.nn.recurrent import RecurrentNet
 
 pytestmark = pytest.mark.skipif(not available(), reason="no C compiler for the fused kernels")
 TOL = {torch.float64: 1e-5, torch.float32: 1e-4}
@@ -50,7 +50,7 @@ def test_recurrent_net_paths_agree_and_share_parameters():
 def test_read_out_head_matches_linear_and_sigmoid(dtype, hidden, outputs, sigmoid):
     """LinearHead on time-major states = nn.Linear (+ sigmoid), outputs and all three gradients,
     with the incoming gradient in a transposed (batch-first) layout as the nets' losses give it."""
-    from kinegen.models.fused_rnn import LinearHead
+    from kinegen.nn.fused_rnn import LinearHead
     gen = torch.Generator().manual_seed(outputs)
     T, B = 13, 7  # T * B = 91 rows: not a multiple of any block size
     states = torch.randn(T, B, hidden, dtype=dtype, generator=gen).requires_grad_()
@@ -83,7 +83,7 @@ def test_recurrent_net_gradients_agree_between_paths(sigmoid):
 def test_no_grad_forward_saves_nothing_and_computes_the_same(cell, monkeypatch):
     """Under no_grad the kernels get no buffers for saved gates (parameters still 'need' grad
     inside an autograd Function), and the outputs are the same bytes."""
-    from kinegen.models import fused_rnn
+    from kinegen.nn import fused_rnn
     torch.manual_seed(2)
     net = RecurrentNet(1, 28, 28, 2, cell=cell, impl="fused")
     x = torch.rand(3, 11, 1)
@@ -113,7 +113,7 @@ def test_non_cpu_tensors_take_the_stock_path():
 @pytest.mark.parametrize("hidden,inputs", [(5, 1), (28, 28), (64, 3)])
 def test_model_groups_and_lengths_match_stock_per_sequence(cell, layer, dtype, hidden, inputs):
     """K models x Bg sequences of random lengths: each valid prefix as stock computes it alone."""
-    from kinegen.models.fused_rnn import GRULayer, LSTMLayer
+    from kinegen.nn.fused_rnn import GRULayer, LSTMLayer
     gen = torch.Generator().manual_seed(hidden)
     K, Bg, T = 2, 5, 19
     modules = [cell(inputs, hidden).to(dtype) for _ in range(K)]
@@ -144,7 +144,7 @@ def test_model_groups_and_lengths_match_stock_per_sequence(cell, layer, dtype, h
 @pytest.mark.parametrize("layer", ["gru", "lstm"])
 def test_threaded_model_groups_give_the_same_bytes(monkeypatch, layer):
     """Groups split over threads compute exactly what one thread computes."""
-    from kinegen.models import fused_rnn
+    from kinegen.nn import fused_rnn
     gen = torch.Generator().manual_seed(3)
     K, Bg, T, H = 3, 4, 11, 28
     g = 3 if layer == "gru" else 4
@@ -179,7 +179,7 @@ def test_streamed_calls_and_last_state_mode_match_small_calls(layer):
     """A call whose saved arrays pass the kernels' streaming size (4 MB of gates) computes what
     per-model calls below it compute, and last-state mode (only each sequence's last valid state
     returned, its gradient injected in the kernel) equals picking those states from all outputs."""
-    from kinegen.models.fused_rnn import GRULayer, LSTMLayer
+    from kinegen.nn.fused_rnn import GRULayer, LSTMLayer
     gen = torch.Generator().manual_seed(5)
     K, Bg, T, H, I = 2, 64, 48, 64, 3
     gates = (3 if layer == "gru" else 4) * H
@@ -217,7 +217,7 @@ def test_threads_over_one_models_blocks_match_one_thread(monkeypatch, layer):
     """One model (a TimeGAN layer) on two threads: its blocks split over them, each thread adding
     weight gradients in its own slot. Outputs are the same bytes; gradients differ only by the
     order of the slots' sum; both still match stock."""
-    from kinegen.models import fused_rnn
+    from kinegen.nn import fused_rnn
     if not fused_rnn.OPENMP:
         pytest.skip("block threads need PyTorch's OpenMP runtime")
     torch.manual_seed(4)
@@ -247,14 +247,14 @@ def test_threads_over_one_models_blocks_match_one_thread(monkeypatch, layer):
 def test_retaining_freed_memory_is_idempotent_on_glibc():
     import platform
 
-    from kinegen.models.allocator import retain_freed_memory
+    from kinegen.nn.allocator import retain_freed_memory
     if platform.libc_ver()[0] != "glibc":
         pytest.skip("mallopt is glibc's")
     assert retain_freed_memory() and retain_freed_memory()
 
 
 def test_a_failing_compiler_falls_back_to_the_stock_path(monkeypatch, tmp_path, caplog):
-    from kinegen.models import fused_rnn
+    from kinegen.nn import fused_rnn
     monkeypatch.setenv("CC", "false")  # a "compiler" that always fails
     monkeypatch.setenv("KINEGEN_CACHE", str(tmp_path))
     fused_rnn.library.cache_clear()

@@ -4,15 +4,15 @@ ProMP fits shape and duration; every generator trains through the CLI on a small
 import numpy as np
 import pytest
 
-from kinegen.classes import CLASS_NAMES, class_properties
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition
 from kinegen.generators.flow.generator import FlowGenerator
 from kinegen.generators.minjerk import minimum_jerk_profile
 from kinegen.generators.promp import ProMP
 from kinegen.kinematics import acceleration_fraction
-from tests.conftest import run_cli, write_manifest_dataset
+from tests.conftest import CLASS_NAMES, STUDY, run_cli, write_manifest_dataset
 
 FS = 22.0
 DURATION = {"W1-NC": 1.4, "W2-NC": 1.6, "W1-C": 2.6, "W2-C": 3.0}
@@ -23,11 +23,17 @@ def labelled_bells(n_per_class: int = 60, seed: int = 0) -> ProfileSet:
     rng = np.random.default_rng(seed)
     profiles, names = [], []
     for name in CLASS_NAMES:
-        careful = class_properties(name)[1]
+        careful = STUDY.levels_of(name)["careful"]
         for d in rng.normal(DURATION[name], 0.1 * DURATION[name], n_per_class):
             profiles.append(minimum_jerk_profile(int(round(d * FS)), 0.5, 0.42 if careful else 0.5, FS))
             names.append(name)
-    return ProfileSet(profiles, FS, {"class_name": np.array(names)})
+    levels = [STUDY.levels_of(n) for n in names]
+    return ProfileSet(profiles, FS, {"class_name": np.array(names), **{p: np.array([lv[p] for lv in levels])
+                                                                       for p in STUDY.names}})
+
+
+def at(**values) -> Condition:
+    return Condition.of_values(STUDY, values)
 
 
 def mean_shape(profiles):
@@ -37,9 +43,9 @@ def mean_shape(profiles):
 @pytest.fixture(scope="module")
 def trained_flow():
     data = labelled_bells()
-    untrained = FlowGenerator(channels=8, embed_dim=16, steps=1, batch_size=64, progress=False).fit(data)
+    untrained = FlowGenerator(channels=8, embed_dim=16, steps=1, batch_size=64, progress=False).fit(data, STUDY)
     flow = FlowGenerator(channels=8, embed_dim=16, steps=400, batch_size=64, lr=3e-3, sample_steps=8,
-                         progress=False).fit(data)
+                         progress=False).fit(data, STUDY)
     return data, untrained, flow
 
 
@@ -48,9 +54,8 @@ def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(train
     for name in ("W1-NC", "W2-C"):
         real = data.of_class(name).profiles
         target, peak = mean_shape(real), max(p.max() for p in real)
-        w, c = class_properties(name)
-        learnt = flow.sample(200, w, c, np.random.default_rng(0))
-        blank = untrained.sample(200, w, c, np.random.default_rng(0))
+        learnt = flow.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
+        blank = untrained.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
         assert np.abs(mean_shape(learnt) - target).max() < 0.2 * peak
         assert np.abs(mean_shape(blank) - target).max() > 0.3 * peak
         assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
@@ -60,29 +65,30 @@ def test_flow_interpolates_between_classes_and_refuses_values_outside(trained_fl
     from kinegen.evaluation.interpolation import interpolate
 
     _, _, flow = trained_flow
-    result = interpolate(flow, FS, np.linspace(1, 2, 3), n=150)
+    weight = next(r for r in interpolate(flow, STUDY, FS, steps=3, n=150) if r["property"] == "weight")
     for key in ("careful", "not careful"):
-        d = result[key]["mean_duration_s"]
-        assert d[0] < d[1] < d[2] and result[key]["monotone"]
-    with pytest.raises(KinegenError, match="field 'weight'.*outside"):
-        flow.sample(3, 3.0, 0, np.random.default_rng(0))
-    with pytest.raises(KinegenError, match="field 'careful'"):
-        flow.sample(3, 1.0, 1.5, np.random.default_rng(0))
+        d = weight["curves"][key]["mean_duration_s"]
+        assert d[0] < d[1] < d[2] and weight["curves"][key]["monotone"]
+    with pytest.raises(KinegenError, match="field 'condition.weight'.*outside"):
+        flow.sample(3, at(weight=3.0, careful=0), np.random.default_rng(0))
+    with pytest.raises(KinegenError, match="field 'condition.careful'"):
+        flow.sample(3, at(weight=1.0, careful=1.5), np.random.default_rng(0))
     flow.save(tmp_path)
     again = FlowGenerator.load(tmp_path)
-    a, b = flow.sample(4, 1.5, 1, np.random.default_rng(3)), again.sample(4, 1.5, 1, np.random.default_rng(3))
+    a = flow.sample(4, at(weight=1.5, careful=1), np.random.default_rng(3))
+    b = again.sample(4, at(weight=1.5, careful=1), np.random.default_rng(3))
     assert all(np.allclose(x, y) for x, y in zip(a, b))
 
 
 def test_promp_fits_the_shape_duration_and_distance():
     data = labelled_bells(200).of_class("W1-C")
-    out = ProMP().fit(data).sample(300, np.random.default_rng(0))
+    out = ProMP().fit(data, STUDY).sample(300, Condition.of_class(STUDY, "W1-C"), np.random.default_rng(0))
     dur = lambda ps: np.array([len(p) / FS for p in ps])
     assert dur(out).mean() == pytest.approx(dur(data.profiles).mean(), rel=0.05)
     assert np.mean([acceleration_fraction(p) for p in out]) == pytest.approx(0.42, abs=0.04)
     assert np.abs(mean_shape(out) - mean_shape(data.profiles)).max() < 0.05
     with pytest.raises(KinegenError, match="too few"):
-        ProMP().fit(ProfileSet(data.profiles[:5], FS))
+        ProMP().fit(ProfileSet(data.profiles[:5], FS), STUDY)
 
 
 @pytest.mark.slow  # end to end: make test-all

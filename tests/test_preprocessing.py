@@ -85,7 +85,7 @@ def test_outlier_flags_beyond_three_std():
 def test_chain_measures_a_minimum_jerk_reach():
     duration = 1.5
     t, xyz = min_jerk_positions(duration)
-    trial = Trial("t", "s", 1, False, t, xyz / 1000.0)
+    trial = Trial("t", "s", t, xyz / 1000.0)
     profile = Preprocessing().velocity_profile(trial)
     # min-jerk speed stays above 5 % of its peak for 88.1 % of the movement
     assert len(profile) / 22.0 == pytest.approx(0.881 * duration, abs=0.06)
@@ -95,4 +95,4 @@ def test_chain_measures_a_minimum_jerk_reach():
 def test_chain_rejects_too_short_trials():
     t, xyz = min_jerk_positions(0.2)
     with pytest.raises(TrialRejected, match="after segmentation"):
-        Preprocessing(min_length=8).velocity_profile(Trial("t", "s", 1, False, t, xyz / 1000.0, source="x.csv"))
+        Preprocessing(min_length=8).velocity_profile(Trial("t", "s", t, xyz / 1000.0, source="x.csv"))

@@ -8,7 +8,7 @@ import pytest
 from kinegen.data.readers import LastricoReader, ManifestReader
 from kinegen.data.trial import Rejected
 from kinegen.errors import KinegenError
-from tests.conftest import min_jerk_positions, write_manifest_dataset
+from tests.conftest import STUDY, min_jerk_positions, write_manifest_dataset
 
 
 def write_lastrico(root: Path, sheet_format: str = "csv", hide_marker_rows: slice | None = None) -> Path:
@@ -42,11 +42,11 @@ def write_lastrico(root: Path, sheet_format: str = "csv", hide_marker_rows: slic
 
 @pytest.mark.parametrize("sheet_format", ["csv", "xlsx"])
 def test_lastrico_layout_reads_hand_point_and_labels(tmp_path, sheet_format):
-    trials = list(LastricoReader(str(write_lastrico(tmp_path, sheet_format))))
+    trials = list(LastricoReader(str(write_lastrico(tmp_path, sheet_format)), scheme=STUDY))
     assert len(trials) == 4
     first = trials[0]
-    assert (first.subject, first.weight, first.careful, first.direction) == ("P01", 1, False, "to_shelf")
-    assert trials[1].class_name == "W2-C" and trials[1].direction == "to_scale"
+    assert (first.subject, first.levels, first.direction) == ("P01", {"weight": 1, "careful": False}, "to_shelf")
+    assert STUDY.class_name(trials[1].levels) == "W2-C" and trials[1].direction == "to_scale"
     t, hand = min_jerk_positions(1.5)
     # mean of markers 1-3 = hand + mean offset (0, 20/3, 0), in metres
     np.testing.assert_allclose(first.values, (hand + [0, 20 / 3, 0]) / 1000, atol=1e-6)
@@ -54,7 +54,7 @@ def test_lastrico_layout_reads_hand_point_and_labels(tmp_path, sheet_format):
 
 
 def test_lastrico_hidden_hand_markers_become_missing(tmp_path):
-    trials = list(LastricoReader(str(write_lastrico(tmp_path, hide_marker_rows=slice(30, 33)))))
+    trials = list(LastricoReader(str(write_lastrico(tmp_path, hide_marker_rows=slice(30, 33))), scheme=STUDY))
     assert np.isnan(trials[0].values[30:33]).all() and not np.isnan(trials[0].values[:30]).any()
 
 
@@ -62,7 +62,7 @@ def test_lastrico_missing_column_names_file_and_field(tmp_path):
     write_lastrico(tmp_path)
     path = tmp_path / "P01" / "trial_001.csv"
     pd.read_csv(path).drop(columns=["mkr2_y"]).to_csv(path, index=False)
-    items = list(LastricoReader(str(tmp_path)))
+    items = list(LastricoReader(str(tmp_path), scheme=STUDY))
     (bad,) = [t for t in items if isinstance(t, Rejected)]  # the trial sheet's other trials still come
     assert len(items) == 4 and bad.trial_id == "P01/trial_001" and bad.error.reason == "layout"
     assert re.search(r"trial_001.csv field 'mkr2_y': missing column", str(bad.error))
@@ -75,18 +75,18 @@ def test_lastrico_unknown_label_names_row(tmp_path):
     table.loc[1, "carefulness"] = "maybe"
     table.to_csv(sheet, index=False)
     with pytest.raises(KinegenError, match=r"trials.csv:3 field 'carefulness': unknown carefulness label 'maybe'"):
-        list(LastricoReader(str(tmp_path)))
+        list(LastricoReader(str(tmp_path), scheme=STUDY))
 
 
 def test_manifest_with_header_positions_in_mm(tmp_path):
-    trials = list(ManifestReader(str(write_manifest_dataset(tmp_path))))
-    assert len(trials) == 12 and {t.class_name for t in trials} == {"W1-NC", "W2-NC", "W1-C", "W2-C"}
+    trials = list(ManifestReader(str(write_manifest_dataset(tmp_path)), scheme=STUDY))
+    assert len(trials) == 12 and {STUDY.class_name(t.levels) for t in trials} == {"W1-NC", "W2-NC", "W1-C", "W2-C"}
     assert trials[0].values[:, 2].mean() == pytest.approx(0.8, abs=1e-3)  # 800 mm -> m
 
 
 def test_manifest_without_header_by_column_index(tmp_path):
     manifest = write_manifest_dataset(tmp_path, header=False)
-    trials = list(ManifestReader(str(manifest), header=False, time=0, position=[1, 2, 3], units="mm"))
+    trials = list(ManifestReader(str(manifest), header=False, time=0, position=[1, 2, 3], units="mm", scheme=STUDY))
     assert len(trials) == 12 and trials[0].values.shape[1] == 3
 
 
@@ -97,8 +97,8 @@ def test_manifest_velocity_columns(tmp_path):
     pd.DataFrame([{"path": "v.csv", "subject": "S", "weight": "heavy", "carefulness": "C", "note": "x"}]).to_csv(
         tmp_path / "m.csv", index=False)
     (trial,) = ManifestReader(str(tmp_path / "m.csv"), time="t_ms", time_units="ms", position=None,
-                              velocity=["vx", "vy", "vz"], units="m")
-    assert trial.kind == "velocity" and trial.class_name == "W2-C" and trial.extra == {"note": "x"}
+                              velocity=["vx", "vy", "vz"], units="m", scheme=STUDY)
+    assert trial.kind == "velocity" and STUDY.class_name(trial.levels) == "W2-C" and trial.extra == {"note": "x"}
     assert trial.time[-1] == pytest.approx(1.99)
 
 
@@ -109,9 +109,9 @@ def test_manifest_non_numeric_and_missing_file(tmp_path):
     table["x"] = table["x"].astype(object)
     table.loc[7, "x"] = "oops"
     table.to_csv(path, index=False)
-    (bad,) = [t for t in ManifestReader(str(manifest)) if isinstance(t, Rejected)]
+    (bad,) = [t for t in ManifestReader(str(manifest), scheme=STUDY) if isinstance(t, Rejected)]
     assert bad.error.reason == "non-numeric value"
     assert re.search(r"w1c0_1.csv:9 field 'x': non-numeric value 'oops'", str(bad.error))
     path.unlink()
-    (bad,) = [t for t in ManifestReader(str(manifest)) if isinstance(t, Rejected)]
+    (bad,) = [t for t in ManifestReader(str(manifest), scheme=STUDY) if isinstance(t, Rejected)]
     assert bad.error.reason == "missing file" and re.search(r"w1c0_1.csv: file not found", str(bad.error))

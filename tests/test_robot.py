@@ -19,6 +19,7 @@ from kinegen.robot.legibility import chain_only_profile, legibility_summary, obs
 from kinegen.robot.path import time_profile
 from kinegen.robot.replay import relative_rmse, replay
 from kinegen.robot.scene import build_scene
+from tests.conftest import STUDY
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "robot" / "icub.yaml"
 FS = 22.0
@@ -39,7 +40,7 @@ def cfg():
 
 @pytest.fixture(scope="module")
 def scene(cfg):
-    return build_scene(cfg, careful=True)
+    return build_scene(cfg, filled=True)
 
 
 def min_jerk_profile(duration: float = 2.0, peak: float = 0.6) -> np.ndarray:
@@ -82,7 +83,7 @@ def test_scene_compiles_with_robot_setup_and_a_full_glass(scene, cfg):
     # the floor level is measured: the lowest robot vertex touches z = 0
     assert icub.lowest_point(m, d) == pytest.approx(0.0, abs=1e-6)
     assert 0.55 < scene.floor_offset < 0.7
-    dry = build_scene(cfg, careful=False).model
+    dry = build_scene(cfg, filled=False).model
     assert mujoco.mj_name2id(dry, mujoco.mjtObj.mjOBJ_GEOM, "water") == -1
 
 
@@ -147,8 +148,8 @@ def test_the_robot_motion_measured_back_is_the_profile(scene, cfg):
 def test_legibility_summary_counts_weight_and_carefulness():
     true = np.array([0, 1, 2, 3, 3])
     pred = np.array([0, 0, 2, 2, 3])  # W2-NC read as W1-NC (weight wrong), one W2-C as W1-C (weight wrong)
-    s = legibility_summary(true, pred)
-    assert s["accuracy_4class"] == pytest.approx(60.0)
+    s = legibility_summary(true, pred, STUDY)
+    assert s["accuracy_classes"] == pytest.approx(60.0)
     assert s["accuracy_careful"] == pytest.approx(100.0)
     assert s["accuracy_weight"] == pytest.approx(60.0)
     assert s["confusion"][3] == [0.0, 0.0, 50.0, 50.0]

@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from kinegen.evaluation.seeds import load_and_combine, over_seeds, seed_file
+from kinegen.evaluation.seeds import load_and_combine, over_seeds
+from kinegen.layout import Layout
 
 TASKS = ["all, heavy/light", "careful, heavy/light"]
 HASHES = {"train": "t", "data": "d", "evaluation": "e"}
@@ -17,7 +18,7 @@ def fake_metrics(seed: int, base: float, hashes: dict = HASHES) -> dict:
                      "test": c(v + 2, 3.0)}, "TRTR": c(v + 3, 0.5)}
     return {"profile": "p", "seed": seed, "generator": "g", "hashes": hashes,
             "discrimination": {"tables": {t: row(base + i) for i, t in enumerate(TASKS)},
-                               "four_class": {"TSTR": c(base, 1.0), "TRTR": c(base + 5, 1.0)}},
+                               "all_classes": {"TSTR": c(base, 1.0), "TRTR": c(base + 5, 1.0)}},
             "scores": {"discriminative": {"W1-NC": [0.1 * seed, 0.0]}, "predictive": {"W1-NC": [0.05, 0.0]}},
             "fidelity": {"W1-NC": {"auc_shape": 0.9 + 0.01 * seed}}}
 
@@ -34,13 +35,15 @@ def test_over_seeds_takes_the_spread_of_fold_means(tmp_path):
 
 
 def test_only_seeds_made_by_the_same_config_data_and_evaluation_are_combined(tmp_path):
-    write = lambda seed, m: seed_file(tmp_path, "p", "g", seed).parent.mkdir(parents=True, exist_ok=True) or \
-        seed_file(tmp_path, "p", "g", seed).write_text(json.dumps(m))
+    seed_file = lambda seed: Layout(tmp_path, "p", seed).seed_file("g")
+    write = lambda seed, m: seed_file(seed).parent.mkdir(parents=True, exist_ok=True) or \
+        seed_file(seed).write_text(json.dumps(m))
+    files = lambda: Layout(tmp_path, "p", 0).seed_files("g")
     write(0, fake_metrics(0, 60.0))
-    assert load_and_combine(tmp_path, "p", "g", HASHES) == (None, [])  # one seed: nothing to combine
+    assert load_and_combine(files(), HASHES) == (None, [])  # one seed: nothing to combine
     write(10, fake_metrics(10, 70.0))
     write(2, fake_metrics(2, 80.0, {**HASHES, "train": "older"}))  # a stale seed of another config
-    combined, left_out = load_and_combine(tmp_path, "p", "g", HASHES)
+    combined, left_out = load_and_combine(files(), HASHES)
     assert combined["seeds"] == [0, 10]
     assert len(left_out) == 1 and "seed2.json" in left_out[0] and "train" in left_out[0]
 

@@ -5,7 +5,7 @@ import hashlib
 import numpy as np
 import pytest
 
-from kinegen.classes import CLASS_NAMES
+from tests.conftest import CLASS_NAMES
 from kinegen.data.calibration import calibration_figures
 from kinegen.data.surrogate import SurrogateRecordings
 

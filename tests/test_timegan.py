@@ -5,10 +5,10 @@ import pytest
 import torch
 
 from kinegen.data.batches import ClassDataModule, PhaseBatches, Schedule
-from kinegen.models import losses
-from kinegen.models.generation import generate_profiles, sample_lengths
-from kinegen.models.standalone import standalone
-from kinegen.models.timegan import TimeGAN, length_mask
+from kinegen.generators.timegan import losses
+from kinegen.generators.timegan.sampling import generate_profiles, sample_lengths
+from kinegen.nn.standalone import standalone
+from kinegen.generators.timegan.module import TimeGAN, length_mask
 
 
 def test_mse_and_embedding_loss_on_tiny_tensors():

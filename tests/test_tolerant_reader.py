@@ -104,6 +104,7 @@ def data_cfg(manifest: Path, on_bad_trial: str):
     pre = OmegaConf.load(CONF / "data" / "preprocessing" / "default.yaml")
     return OmegaConf.create({
         "name": "lab", "root": None, "on_bad_trial": on_bad_trial, "outlier_std": 3.0, "preprocessing": pre,
+        "scheme": OmegaConf.load(CONF / "scheme" / "garello2021.yaml"),
         "reader": {"_target_": "kinegen.data.readers.ManifestReader", "manifest": str(manifest)}})
 
 
@@ -251,7 +252,7 @@ def test_labels_as_people_write_them_are_mapped_in_config_and_unknown_ones_locat
                                            r"data.properties.weight.map"):
         prepare_dataset(compose_cfg(*common).data)
     cfg = compose_cfg(*common)  # maps with spaces in their keys live in a config file; set them here
-    cfg.data.properties.weight.map = {"glass 167 g": 1, "Glass 667 g": 2}
-    cfg.data.properties.careful.map = {"empty": 0, "full of water": 1}
+    OmegaConf.update(cfg, "data.properties", {"weight": {"map": {"glass 167 g": 1, "Glass 667 g": 2}},
+                                              "careful": {"map": {"empty": 0, "full of water": "C"}}}, force_add=True)
     dataset = prepare_dataset(cfg.data)
     assert dict(dataset.info["counts"]) == {"W1-NC": 4, "W2-NC": 3, "W1-C": 2, "W2-C": 4}

@@ -9,9 +9,10 @@ name: lastrico
 root: ???
 processed: ${paths.outputs}/data/${data.name}/processed.npz
 surrogate: null
-properties:            # how the labels are written, on top of the built-in spellings (kinegen.data.labels)
-  weight: {map: {}}    # e.g. {"light glass": 1, "heavy glass": 2}; levels 1 and 2
-  careful: {map: {}}   # e.g. {empty: 0, "full of water": 1}; levels 0 and 1
+scheme: ${scheme}      # the property scheme the labels are read with (conf/scheme/)
+# How labels are written, on top of the scheme's spellings: {<property>: {map: {spelling: level}}},
+# e.g. on the command line +data.properties.weight.map='{"light glass": 1, "heavy glass": 2}'.
+properties: {}
 reader:
   _target_: kinegen.data.readers.LastricoReader
   root: ${data.root}
@@ -19,7 +20,7 @@ reader:
   hand_markers: [1, 2, 3]
   time_column: timestamp_yarp
   units: mm
-  label_maps: {weight: "${data.properties.weight.map}", careful: "${data.properties.careful.map}"}
+  properties: ${data.properties}
 on_bad_trial: drop
 outliers: keep
 outlier_std: 3.0

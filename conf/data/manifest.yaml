@@ -1,4 +1,4 @@
-# Any recordings listed in a manifest CSV (path, subject, weight, carefulness, extras...).
+# Any recordings listed in a manifest CSV (path, subject, one column per property of the scheme, extras...).
 # python run.py data=manifest data.manifest=/path/manifest.csv data.reader.units=m
 defaults:
   - preprocessing: default
@@ -7,23 +7,23 @@ name: manifest
 manifest: ???
 processed: ${paths.outputs}/data/${data.name}/processed.npz
 surrogate: null
-properties:            # how the labels are written, on top of the built-in spellings (kinegen.data.labels)
-  weight: {map: {}}    # e.g. {"light glass": 1, "heavy glass": 2}; levels 1 and 2
-  careful: {map: {}}   # e.g. {empty: 0, "full of water": 1}; levels 0 and 1
+scheme: ${scheme}      # the property scheme the labels are read with (conf/scheme/)
+# How labels are written, on top of the scheme's spellings: {<property>: {map: {spelling: level}}},
+# e.g. on the command line +data.properties.weight.map='{"light glass": 1, "heavy glass": 2}'.
+properties: {}
 reader:
   _target_: kinegen.data.readers.ManifestReader
   manifest: ${data.manifest}
   path_column: path
   subject_column: subject
-  weight_column: weight
-  careful_column: carefulness
+  columns: {}           # property -> manifest column where not the scheme's (e.g. {weight: mass})
   direction_column: null
   header: true          # false: columns below are 0-based indices
   time: time
   position: [x, y, z]   # or null and set velocity: [vx, vy, vz]
   velocity: null
   units: mm             # m | cm | mm (velocities: unit per second)
-  label_maps: {weight: "${data.properties.weight.map}", careful: "${data.properties.careful.map}"}
+  properties: ${data.properties}
   time_units: s         # s | ms | us | frames (a frame index; needs rate_hz)
   rate_hz: null         # frame rate; also reads a seconds column that turns out to be frame indices
 on_bad_trial: drop

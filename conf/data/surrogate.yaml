@@ -6,6 +6,7 @@ defaults:
 name: surrogate
 root: ${paths.outputs}/data/surrogate/raw
 processed: ${paths.outputs}/data/surrogate/processed.npz
+scheme: ${scheme}     # the study's scheme (garello2021): the surrogate simulates its 2 x 2
 surrogate:
   _target_: kinegen.data.surrogate.SurrogateRecordings
   seed: 0

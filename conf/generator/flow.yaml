@@ -1,9 +1,8 @@
 # Conditional flow matching: ONE model for all classes, conditioned on the object's properties
-# (weight in [1, 2], careful in [0, 1]; values between the classes allowed) and on the movement
+# (every property of the scheme on [0, 1]; values between the levels allowed) and on the movement
 # duration, drawn from a duration model given the properties. A 1-D convolutional U-Net with
 # FiLM conditioning, classifier-free guidance, Euler or Heun ODE sampler.
 name: flow
-family: joint
 model:
   _target_: kinegen.generators.flow.generator.FlowGenerator
   grid: 64            # normalised time grid of the shapes

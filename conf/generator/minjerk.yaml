@@ -2,7 +2,6 @@
 # (log duration, log travelled distance, logit of the peak's position); asymmetric: the peak sits
 # where the fitted split puts it (false: always mid-movement, the symmetric textbook profile).
 name: minjerk
-family: baseline
 model:
   _target_: kinegen.generators.minjerk.MinimumJerk
   asymmetric: true

@@ -1,4 +1,12 @@
-# The paper's model, faithful: one TimeGAN per class from the `model` group (masked_losses=false,
-# lengths copied from the real set, the paper's threshold restores each profile's length).
+# The paper's model, faithful: one TimeGAN per class (kinegen.generators.timegan), its network from
+# the `model` group, its training length from `train`, Lightning from `trainer`; lengths copied
+# from the real set and the paper's threshold restores each profile's length.
 name: timegan
-family: timegan
+model:
+  _target_: kinegen.generators.timegan.generator.TimeGANGenerator
+  _recursive_: false
+  network: ${model}
+  schedule: ${train}
+  trainer: ${trainer}
+  lengths: ${generation.lengths}
+  threshold: ${generation.threshold}

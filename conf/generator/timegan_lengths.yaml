@@ -4,7 +4,14 @@
 # (generation.lengths=empirical). Everything else as `timegan`.
 generator:
   name: timegan_lengths
-  family: timegan
+  model:
+    _target_: kinegen.generators.timegan.generator.TimeGANGenerator
+    _recursive_: false
+    network: ${model}
+    schedule: ${train}
+    trainer: ${trainer}
+    lengths: ${generation.lengths}
+    threshold: ${generation.threshold}
 model:
   masked_losses: true
 generation:

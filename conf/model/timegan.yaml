@@ -1,5 +1,5 @@
 # TimeGAN as in the reference (Yoon et al. 2019) with the paper's sizes.
-_target_: kinegen.models.timegan.TimeGAN
+_target_: kinegen.generators.timegan.module.TimeGAN
 input_size: 1
 hidden_size: 28              # paper: 28 units in every network
 num_layers: 3                # paper: 3-layer GRU; the supervisor has one layer fewer

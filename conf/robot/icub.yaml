@@ -13,6 +13,11 @@ max_plausible_velocity: 20.0
 default_velocity: 3.0          # rad/s (about 170 deg/s)
 control_rate: 100              # Hz of the exported joint trajectory
 
+# What the scene shows for a class: the glass is full of water when the class's property levels
+# match all of these (a property the scheme lacks never matches; {} = never filled).
+glass:
+  filled_when: {careful: true}
+
 setup:
   reach_scale: 0.5             # robot / human distances (forward, up) about the right shoulder: iCub's arm is shorter
   lateral_scale: 0.3           # robot / human sideways: a person turns and steps to the far shelf, iCub stands

@@ -1,7 +1,7 @@
 """Checks made before Hydra starts, so the commonest mistakes get a one-line error.
 
-Hydra would report an unknown `class=` value as a multi-line composition error, and an
-unwritable outputs folder as a traceback from creating its run folder.
+Hydra would report an unwritable outputs folder as a traceback from creating its run folder.
+(`class=` is checked against the property scheme once the config is composed: stages.dispatch.)
 """
 
 from __future__ import annotations
@@ -27,10 +27,6 @@ def _values(args: list[str], key: str) -> list[str]:
 
 def precheck(args: list[str], conf_dir: Path, root: Path) -> None:
     try:
-        known = sorted(p.stem for p in (conf_dir / "class").glob("*.yaml"))
-        for value in _values(args, "class"):
-            if value not in known:
-                raise KinegenError(f"field 'class': unknown class {value!r} (known: {', '.join(known)})")
         outputs = _values(args, "paths.outputs")
         roots = _values(args, "paths.root")
         folder = Path(outputs[0]) if outputs else Path(roots[0] if roots else root) / "outputs"

@@ -5,6 +5,9 @@ The one place the code takes the paper's numbers from: calibration targets and r
 
 from __future__ import annotations
 
+# The study's classes (the `garello2021` scheme) with their property levels, in the paper's order.
+CLASSES = {"W1-NC": {"weight": 1, "careful": False}, "W2-NC": {"weight": 2, "careful": False},
+           "W1-C": {"weight": 1, "careful": True}, "W2-C": {"weight": 2, "careful": True}}
 TRIALS = {"W1-NC": 248, "W2-NC": 251, "W1-C": 254, "W2-C": 248}
 DURATION_S = {"W1-NC": (1.44, 0.17), "W2-NC": (1.61, 0.19), "W1-C": (2.62, 0.63), "W2-C": (3.04, 0.69)}
 PADDED_LENGTH = {"W1-NC": 55, "W2-NC": 50, "W1-C": 127, "W2-C": 131}
@@ -20,6 +23,6 @@ TABLES = {
 }
 
 
-def real_validation() -> dict[str, float]:
+def real_validation(task_names=None) -> dict[str, float]:
     """Validation accuracy on real data per task: the TRTS column (5-fold CV on the real set)."""
-    return {task: row[0] for task, row in TABLES["TRTS"].items()}
+    return {task: row[0] for task, row in TABLES["TRTS"].items() if task_names is None or task in task_names}

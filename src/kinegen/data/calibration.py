@@ -12,10 +12,10 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from kinegen.classes import BINARY_TASKS, CLASS_NAMES
 from kinegen.data.profiles import ProfileSet
 from kinegen.kinematics import features
 from kinegen.paper import real_validation
+from kinegen.scheme import scheme_of
 
 
 def feature_table(dataset: ProfileSet) -> np.ndarray:
@@ -23,27 +23,28 @@ def feature_table(dataset: ProfileSet) -> np.ndarray:
 
 
 def proxy_accuracies(dataset: ProfileSet, seed: int = 0, folds: int = 5) -> dict[str, float | str]:
-    """Per task, the proxy's CV accuracy (%), or why it was not computed (too few trials of a label)."""
+    """Per property task of the scheme, the proxy's CV accuracy (%), or why it was not computed."""
     x = feature_table(dataset)
-    w, c = dataset.meta["weight"].astype(int), dataset.meta["careful"].astype(bool)
+    scheme = scheme_of(dataset)
     out: dict[str, float | str] = {}
-    for task, (subset, label) in BINARY_TASKS.items():
-        mask = subset(w, c).astype(bool)
-        y = label(w, c)[mask]
-        smallest = int(np.bincount(y, minlength=2).min())
+    for task in scheme.property_tasks():
+        labels = scheme.task_labels(task, dataset.meta, dataset.meta["class_name"])
+        mask = labels >= 0
+        y = labels[mask]
+        smallest = int(np.bincount(y, minlength=task.n_labels).min())
         if smallest < folds:
-            out[task] = f"not computed: {smallest} trials of one label, fewer than {folds} folds"
+            out[task.name] = f"not computed: {smallest} trials of one label, fewer than {folds} folds"
             continue
         clf = make_pipeline(StandardScaler(), SVC())
         cv = StratifiedKFold(folds, shuffle=True, random_state=seed)
-        out[task] = float(100 * cross_val_score(clf, x[mask], y, cv=cv).mean())
+        out[task.name] = float(100 * cross_val_score(clf, x[mask], y, cv=cv).mean())
     return out
 
 
 def calibration_figures(dataset: ProfileSet) -> dict:
     per_class = {}
     x = feature_table(dataset)
-    for name in CLASS_NAMES:
+    for name in scheme_of(dataset).classes:
         m = dataset.meta["class_name"] == name
         if not m.any():
             continue
@@ -53,4 +54,5 @@ def calibration_figures(dataset: ProfileSet) -> dict:
                            "padded_length": int(dataset.lengths[m].max()),
                            "AD/MD_mean": float(x[m, 1].mean()), "PA_mean": float(x[m, 2].mean())}
     return {"classes": per_class, "outlier_fraction": float(dataset.meta["outlier"].mean()),
-            "proxy_accuracy": proxy_accuracies(dataset), "paper_validation": real_validation()}
+            "proxy_accuracy": proxy_accuracies(dataset),
+            "paper_validation": real_validation([t.name for t in scheme_of(dataset).tasks])}

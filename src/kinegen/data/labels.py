@@ -1,51 +1,61 @@
-"""Trial labels as written in trial sheets and manifests, mapped onto weight 1/2 and careful."""
+"""Trial labels as written in trial sheets and manifests, read through the property scheme.
+
+The spellings of each level are the scheme's (`conf/scheme/*.yaml`); `data.properties.<name>.map`
+adds a user's own on top. Every unknown label is one located error naming the file, line and column.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Mapping
 
-from kinegen.errors import located
+from kinegen.errors import KinegenError, located
+from kinegen.scheme import Scheme, spelling_key
 
-_WEIGHTS = {"1": 1, "2": 2, "w1": 1, "w2": 2, "light": 1, "heavy": 2, "167": 1, "667": 2}
-_CAREFUL = {"0": False, "1": True, "nc": False, "c": True, "false": False, "true": True,
-            "not careful": False, "careful": True, "no": False, "yes": True}
 _DIRECTION = {"0": "to_shelf", "1": "to_scale", "shelf": "to_shelf", "scale": "to_scale",
               "to_shelf": "to_shelf", "to_scale": "to_scale"}
 
 
-def _key(value) -> str:
-    text = str(value).strip().lower()
-    return text[:-2] if text.endswith(".0") else text
+def user_maps(properties: Mapping | None) -> dict[str, dict]:
+    """{property: {spelling: level}} from data.properties (each entry {map: {...}})."""
+    out = {}
+    for name, entry in (properties or {}).items():
+        mapping = entry.get("map") if isinstance(entry, Mapping) else None
+        out[str(name)] = dict(mapping or {})
+    return out
 
 
-def _lookup(table: dict, extra: dict | None, value, what: str, expected: str, path: Path, row: int, field: str,
-            shown: str | None = None):
-    """The level of a label: the user's map (data.properties.<name>.map) first, then the built-in spellings."""
-    mine = {_key(k): v for k, v in (extra or {}).items()}
-    key = _key(value)
-    if key in mine:
-        return mine[key]
-    if key in table:
-        return table[key]
-    listed = f"; data.properties.{what}.map has: {', '.join(map(str, extra))}" if extra else ""
-    raise located(f"unknown {shown or what} label {value!r} (expected {expected}{listed}; map other spellings with "
-                  f"data.properties.{what}.map)", path, row=row, field=field)
+def check_maps(scheme: Scheme, maps: Mapping[str, dict]) -> None:
+    """A data.properties entry for a property the scheme does not have is a typo: say so."""
+    for name in maps:
+        if name not in scheme.names:
+            raise located(f"the scheme {scheme.name} has no property {name!r} "
+                          f"(properties: {', '.join(scheme.names) or 'none'})", field=f"data.properties.{name}")
 
 
-def parse_weight(value, path: Path, row: int, field: str, extra: dict | None = None) -> int:
-    level = _lookup(_WEIGHTS, extra, value, "weight", "1/2, W1/W2 or light/heavy", path, row, field)
-    if level not in (1, 2):
-        raise located(f"data.properties.weight.map maps {value!r} to {level!r}; weight levels are 1 and 2",
-                      field="data.properties.weight.map")
-    return int(level)
+def parse_levels(scheme: Scheme, row: Mapping, columns: Mapping[str, str], maps: Mapping[str, dict],
+                 path: Path, line: int) -> dict[str, Any]:
+    """The level of every property of one trial row: {property: value}."""
+    levels = {}
+    for prop in scheme.properties:
+        column = columns[prop.name]
+        try:
+            levels[prop.name] = prop.parse(row[column], maps.get(prop.name))
+        except KinegenError as exc:
+            message = str(exc)
+            if message.startswith("field 'data.properties"):
+                raise
+            raise located(message, path, row=line, field=column) from None
+    return levels
 
 
-def parse_careful(value, path: Path, row: int, field: str, extra: dict | None = None) -> bool:
-    level = _lookup(_CAREFUL, extra, value, "careful", "0/1, NC/C", path, row, field, "carefulness")
-    if level not in (0, 1, True, False):
-        raise located(f"data.properties.careful.map maps {value!r} to {level!r}; careful levels are 0 and 1",
-                      field="data.properties.careful.map")
-    return bool(level)
+def property_columns(scheme: Scheme, overrides: Mapping | None = None) -> dict[str, str]:
+    """The table column of each property: the scheme's, or the reader's override (columns: {name: column})."""
+    overrides = dict(overrides or {})
+    for name in overrides:
+        if name not in scheme.names:
+            raise located(f"the scheme {scheme.name} has no property {name!r}", field=f"data.reader.columns.{name}")
+    return {p.name: str(overrides.get(p.name, p.source_column)) for p in scheme.properties}
 
 
 def parse_direction(value, path: Path, row: int, field: str) -> str:
@@ -53,7 +63,7 @@ def parse_direction(value, path: Path, row: int, field: str) -> str:
     if value is None or (isinstance(value, float) and value != value) or str(value).strip() == "":
         return ""
     try:
-        return _DIRECTION[_key(value)]
+        return _DIRECTION[spelling_key(value)]
     except KeyError:
         raise located(f"unknown direction label {value!r} (expected 0 = shelf, 1 = scale)",
                       path, row=row, field=field) from None

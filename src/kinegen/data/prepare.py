@@ -20,13 +20,16 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from kinegen.classes import CLASS_NAMES
 from kinegen.data.preprocessing import flag_duration_outliers
 from kinegen.data.profiles import ProfileSet
 from kinegen.data.trial import Rejected, TrialRejected
 from kinegen.errors import KinegenError, located
 from kinegen.files import atomic_write
 from kinegen.kinematics import movement_duration
+from kinegen.scheme import Scheme, scheme_of
+
+# Metadata columns every processed dataset has; a property cannot take one of these names.
+RESERVED_COLUMNS = {"trial_id", "subject", "class_name", "direction", "source", "duration", "outlier", "seed"}
 
 log = logging.getLogger(__name__)
 
@@ -58,11 +61,17 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
     """
     if data_cfg.on_bad_trial not in ("error", "drop"):
         raise located(f"must be 'error' or 'drop', got {data_cfg.on_bad_trial!r}", field="data.on_bad_trial")
-    reader = instantiate(data_cfg.reader)
+    scheme = Scheme.from_config(data_cfg.scheme)
+    clash = set(scheme.names) & RESERVED_COLUMNS
+    if clash:
+        raise located(f"property name {sorted(clash)[0]!r} is taken by a metadata column of every dataset "
+                      f"({', '.join(sorted(RESERVED_COLUMNS))}); rename the property", field="scheme.properties")
+    reader = instantiate(data_cfg.reader, _partial_=True)(scheme=scheme)  # a Scheme is no config value
     pre = instantiate(data_cfg.preprocessing)
-    profiles, rows, dropped, trials = [], [], [], []
+    profiles, rows, dropped, trials, levels = [], [], [], [], []
     for trial in tqdm(reader, desc="preprocessing trials", unit="trial", leave=False):
-        entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": trial.class_name}
+        entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": ""}  # named once the scheme is bound
+        levels.append(trial.levels)
         try:
             if isinstance(trial, Rejected):
                 raise trial.error
@@ -71,28 +80,37 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
             if data_cfg.on_bad_trial == "error":
                 raise
             dropped.append({**entry, "reason": str(exc), "category": exc.reason})
-            trials.append({**entry, "status": "dropped", "reason": exc.reason})
+            trials.append({**entry, "status": "dropped", "reason": exc.reason, "_levels": trial.levels})
             continue
         profiles.append(profile)
         duration = movement_duration(profile, pre.fs)
-        rows.append({"trial_id": trial.trial_id, "subject": trial.subject, "class_name": trial.class_name,
-                     "weight": trial.weight, "careful": trial.careful, "direction": trial.direction,
+        rows.append({"trial_id": trial.trial_id, "subject": trial.subject, "class_name": "",
+                     **{name: trial.levels[name] for name in scheme.names}, "direction": trial.direction,
                      "source": trial.source, "duration": duration})
-        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration})
+        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration,
+                       "_levels": trial.levels})
     if not profiles:
         reasons = Counter(d["category"] for d in dropped)
         raise located("no usable trials" + (f" (dropped: {dict(reasons)}; first: {dropped[0]['reason']})"
                                             if dropped else ""),
                       data_cfg.get("root") or data_cfg.reader.get("manifest"))
+    scheme = scheme.bind({name: [lv[name] for lv in levels] for name in scheme.names})
+    for row in trials:
+        row["class_name"] = scheme.class_name(row.pop("_levels"))
+    for row, d in zip((t for t in trials if t["status"] == "dropped"), dropped):
+        d["class_name"] = row["class_name"]
+    for row in rows:
+        row["class_name"] = scheme.class_name(row)
     meta = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     outlier = np.zeros(len(rows), dtype=bool)
-    for name in CLASS_NAMES:
+    for name in scheme.classes:
         idx = np.flatnonzero(meta["class_name"] == name)
         outlier[idx] = flag_duration_outliers(meta["duration"][idx], data_cfg.outlier_std)
     meta["outlier"] = outlier
-    counts = {name: int(np.sum(meta["class_name"] == name)) for name in CLASS_NAMES}
+    counts = {name: int(np.sum(meta["class_name"] == name)) for name in scheme.classes}
     info = {"counts": counts, "dropped": dropped, "n_dropped": len(dropped),
-            "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std), "trials": trials}
+            "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std), "trials": trials,
+            "scheme": scheme.to_dict()}
     if dropped:
         log.warning("dropped %d trials (%s); first: %s", len(dropped),
                     ", ".join(f"{n} {r}" for r, n in Counter(d["category"] for d in dropped).most_common()),
@@ -106,7 +124,7 @@ def dataset_summary(dataset: ProfileSet) -> dict:
     """Per class: trials kept, dropped by reason, duration mean ± std (ddof 1), padded length, repairs."""
     out = {}
     lengths = dataset.lengths
-    for name in CLASS_NAMES:
+    for name in scheme_of(dataset).classes:
         idx = np.flatnonzero(dataset.meta["class_name"] == name)
         durations = dataset.meta["duration"][idx]
         mine = [t for t in dataset.info["trials"] if t["class_name"] == name]

@@ -1,6 +1,7 @@
 """Readers of real recordings: the group's public layout and a generic manifest of CSV trials.
 
-Each reader yields Trial objects in metres (or m/s) and seconds. Problems of the list of trials
+Each reader yields Trial objects in metres (or m/s) and seconds, with every property of the scheme
+(kinegen.scheme) read from its column into `Trial.levels`. Problems of the list of trials
 (the manifest or trial sheet: missing columns, unknown labels) raise a located KinegenError; problems
 of one trial's file (missing, empty, unreadable, another layout, non-numeric cells, frame-index time
 with no rate) yield a `Rejected` item instead, which `data.on_bad_trial` turns into an error or a
@@ -11,14 +12,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 import numpy as np
 
-from kinegen.data.labels import parse_careful, parse_direction, parse_weight
+from kinegen.data.labels import check_maps, parse_direction, parse_levels, property_columns, user_maps
 from kinegen.data.tables import line_of, numeric_column, read_table, require_columns
 from kinegen.data.trial import Rejected, Trial, TrialRejected
 from kinegen.errors import KinegenError, located
+from kinegen.scheme import Scheme
 
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6, "frames": None}
@@ -55,12 +57,19 @@ def _unit(table: dict, name: str, what: str) -> float:
     return table[name]
 
 
+def as_scheme(scheme: Any) -> Scheme:
+    if scheme is None:
+        raise located("no property scheme given to the reader (the data stage passes scheme=...)", field="scheme")
+    return scheme if isinstance(scheme, Scheme) else Scheme.from_config(scheme)
+
+
 @dataclass
 class LastricoReader:
     """Per-participant folders, one CSV per trial with ID, timestamp_yarp, mkrK_{x,y,z,visibility}.
 
     Each folder holds a trial sheet (`trials.csv` or `trials.xlsx`) with one row per trial:
-    trial (file stem), weight (1/2), carefulness (NC = 0, C = 1), direction (shelf = 0, scale = 1).
+    trial (file stem), one column per property of the scheme (the study's: weight 1/2,
+    carefulness NC = 0 / C = 1), direction (shelf = 0, scale = 1).
     The hand point is the mean of the visible hand markers (visibility 1 = not visible).
     """
 
@@ -69,7 +78,8 @@ class LastricoReader:
     hand_markers: list[int] = field(default_factory=lambda: [1, 2, 3])
     time_column: str = "timestamp_yarp"
     units: str = "mm"
-    label_maps: dict = field(default_factory=dict)  # {weight: {text: 1|2}, careful: {text: 0|1}}
+    scheme: Any = None  # the property scheme (kinegen.scheme.Scheme or its config), given by the data stage
+    properties: dict = field(default_factory=dict)  # data.properties: {name: {map: {spelling: level}}}
 
     def _sheet_path(self, folder: Path) -> Path:
         for suffix in (".csv", ".xlsx"):
@@ -89,17 +99,17 @@ class LastricoReader:
 
     def __iter__(self) -> Iterator[Trial]:
         scale = _unit(LENGTH_UNITS, self.units, "length")
+        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
+        check_maps(scheme, maps)
+        columns = property_columns(scheme)
         for folder in self.participants():
             sheet_path = self._sheet_path(folder)
             sheet = read_table(sheet_path)
-            require_columns(sheet, ["trial", "weight", "carefulness"], sheet_path)
+            require_columns(sheet, ["trial", *columns.values()], sheet_path)
             for i, row in sheet.iterrows():
                 line = line_of(int(i))
                 labels = dict(trial_id=f"{folder.name}/{row['trial']}", subject=folder.name,
-                              weight=parse_weight(row["weight"], sheet_path, line, "weight",
-                                                  self.label_maps.get("weight")),
-                              careful=parse_careful(row["carefulness"], sheet_path, line, "carefulness",
-                                                    self.label_maps.get("careful")))
+                              levels=parse_levels(scheme, row, columns, maps, sheet_path, line))
                 try:
                     samples = self._samples(folder / f"{row['trial']}.csv", scale)
                 except KinegenError as exc:
@@ -132,7 +142,7 @@ class LastricoReader:
 
 @dataclass
 class ManifestReader:
-    """A manifest CSV (path, subject, weight, carefulness, extras) of per-trial CSV files.
+    """A manifest CSV (path, subject, one column per property of the scheme, extras) of per-trial CSV files.
 
     Trial files hold time plus x, y, z positions (or vx, vy, vz velocities); column names, header
     or no header (then columns are 0-based indices) and units are configurable. Relative paths are
@@ -142,8 +152,7 @@ class ManifestReader:
     manifest: str
     path_column: str = "path"
     subject_column: str = "subject"
-    weight_column: str = "weight"
-    careful_column: str = "carefulness"
+    columns: dict = field(default_factory=dict)  # property -> manifest column, where not the scheme's
     direction_column: str | None = None
     header: bool = True
     time: str | int = "time"
@@ -152,7 +161,8 @@ class ManifestReader:
     units: str = "mm"
     time_units: str = "s"  # s | ms | us | frames (then rate_hz)
     rate_hz: float | None = None  # frame rate: for time_units=frames, and for frame indices found in a seconds column
-    label_maps: dict = field(default_factory=dict)  # {weight: {text: 1|2}, careful: {text: 0|1}}
+    scheme: Any = None  # the property scheme (kinegen.scheme.Scheme or its config), given by the data stage
+    properties: dict = field(default_factory=dict)  # data.properties: {name: {map: {spelling: level}}}
 
     def __iter__(self) -> Iterator[Trial | Rejected]:
         if (self.position is None) == (self.velocity is None):
@@ -161,9 +171,12 @@ class ManifestReader:
         _unit(TIME_UNITS, self.time_units, "time")
         if self.time_units == "frames" and not self.rate_hz:
             raise located("time_units=frames needs the recording's frame rate", field="data.reader.rate_hz")
+        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
+        check_maps(scheme, maps)
+        columns = property_columns(scheme, self.columns)
         manifest = Path(self.manifest)
         table = read_table(manifest)
-        base = [self.path_column, self.subject_column, self.weight_column, self.careful_column]
+        base = [self.path_column, self.subject_column, *columns.values()]
         require_columns(table, base + ([self.direction_column] if self.direction_column else []), manifest)
         extras = [c for c in table.columns if c not in base]
         seen: dict[str, int] = {}
@@ -171,10 +184,7 @@ class ManifestReader:
             line = line_of(int(i))
             name = str(row[self.path_column]).strip()
             labels = dict(trial_id=name, subject=str(row[self.subject_column]).strip(),
-                          weight=parse_weight(row[self.weight_column], manifest, line, self.weight_column,
-                                              self.label_maps.get("weight")),
-                          careful=parse_careful(row[self.careful_column], manifest, line, self.careful_column,
-                                                self.label_maps.get("careful")))
+                          levels=parse_levels(scheme, row, columns, maps, manifest, line))
             path = Path(name)
             path = path if path.is_absolute() else manifest.parent / path
             if name in seen:

@@ -29,7 +29,6 @@ import numpy as np
 import pandas as pd
 
 from kinegen import paper
-from kinegen.classes import CLASS_NAMES, class_properties
 
 # Lab frame in metres: x forward, y left, z up. Two shelves (left/right of the subject), each
 # with a lower and an upper level and two places per level; the scale stands on the table.
@@ -89,7 +88,7 @@ class SurrogateRecordings:
             rng = np.random.default_rng(self.seed)
             subjects = self._subjects(rng)
             sheets: dict[int, list[dict]] = {s: [] for s in range(self.n_subjects)}
-            for name in CLASS_NAMES:
+            for name in paper.CLASSES:
                 for trial in self._class_trials(name, subjects, rng):
                     sheets[trial["subject"]].append(trial)
             for s, trials in sheets.items():
@@ -150,7 +149,7 @@ class SurrogateRecordings:
         } for _ in range(self.n_subjects)]
 
     def _class_trials(self, name: str, subjects: list[dict], rng: np.random.Generator) -> list[dict]:
-        weight, careful = class_properties(name)
+        weight, careful = paper.CLASSES[name]["weight"], paper.CLASSES[name]["careful"]
         t = self.targets[name]
         cells = [(s, pos, to_scale) for s in range(self.n_subjects) for pos in range(len(SHELF_POSITIONS))
                  for to_scale in (True, False)]

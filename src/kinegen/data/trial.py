@@ -3,33 +3,32 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from kinegen.classes import class_name
 from kinegen.errors import KinegenError
 
 
 @dataclass
 class Trial:
-    """Raw samples of one trial: positions in metres or velocities in m/s, NaN where missing."""
+    """Raw samples of one trial: positions in metres or velocities in m/s, NaN where missing.
+
+    `levels` holds the trial's value of every property of the scheme ({"weight": 2, ...}); the
+    class name is the scheme's business (kinegen.scheme), given once the scheme is bound.
+    """
 
     trial_id: str
     subject: str
-    weight: int
-    careful: bool
     time: np.ndarray  # (N,) seconds
     values: np.ndarray  # (N, 3)
+    levels: dict[str, Any] = field(default_factory=dict)
     kind: str = "position"  # "position" or "velocity"
     direction: str = ""  # "to_scale", "to_shelf" or "" when unknown
     source: str = ""
     extra: dict = field(default_factory=dict)
     first_line: int = 2  # file line of sample 0 (2 with a header row, 1 without)
     notes: dict = field(default_factory=dict)  # what the reader repaired (e.g. frame-index time)
-
-    @property
-    def class_name(self) -> str:
-        return class_name(self.weight, self.careful)
 
 
 class TrialRejected(KinegenError):
@@ -48,10 +47,5 @@ class Rejected:
 
     trial_id: str
     subject: str
-    weight: int
-    careful: bool
+    levels: dict[str, Any]
     error: TrialRejected
-
-    @property
-    def class_name(self) -> str:
-        return class_name(self.weight, self.careful)

@@ -18,7 +18,7 @@ import torch
 from torch import nn
 from torch.func import functional_call
 
-from kinegen.models.fused_rnn import gru_layer, last_states, lstm_layer, use_fused
+from kinegen.nn.fused_rnn import gru_layer, last_states, lstm_layer, use_fused
 
 GATES = {"lstm": 4, "gru": 3}
 

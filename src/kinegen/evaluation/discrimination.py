@@ -1,4 +1,7 @@
-"""B. Discriminating power: TSTR, TRTS and TRTR accuracies for the six tasks and the 4-class task.
+"""B. Discriminating power: TSTR, TRTS and TRTR accuracies for every task of the scheme.
+
+The tasks come from the property scheme (kinegen.scheme): for the study the paper's six binary
+tasks and the 4-class task; a scheme with one class has none (fidelity only).
 
 Every accuracy stands beside two references measured on the same jobs: the majority-class rate
 (what a classifier that learnt nothing scores) and a logistic regression on (MD, AD/MD, PA), a
@@ -15,9 +18,8 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from kinegen.classes import BINARY_TASKS, CLASS_NAMES
 from kinegen.evaluation.classifier import BankBatches, BankClassifier, fit_bank
-from kinegen.evaluation.protocol import FOUR_CLASS, SCHEMES, Job, Pool, cv_jobs
+from kinegen.evaluation.protocol import SCHEMES, Job, Pool, cv_jobs
 from kinegen.kinematics import features
 
 MAJORITY_MARGIN = 2.0  # points
@@ -115,8 +117,8 @@ def cell(rs: list[dict], split: str) -> dict:
 
 
 def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
-                         real_banks: dict | None = None) -> dict:
-    """Tables I/II, TRTR and the 4-class task for one generator's synthetic sets.
+                         real_banks: dict | None = None) -> dict | None:
+    """Tables I/II, TRTR and the all-classes task for one generator's synthetic sets (None: no task).
 
     The TRTS classifiers train on the real training part only, so they are the same for every
     generator: `real_banks` (a dict kept across generators of one evaluation) holds them once
@@ -125,10 +127,14 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
     folds_by = cfg.get("folds_by", "trial")
     results, feats = [], pool_features(pool)
     real_banks = {} if real_banks is None else real_banks
-    tasks = list(BINARY_TASKS) + [FOUR_CLASS]
+    all_classes = pool.scheme.class_task
+    if all_classes is None:
+        return None
+    tasks = [t.name for t in pool.scheme.tasks]
+    n_labels = {t.name: t.n_labels for t in pool.scheme.tasks}
     trained_here = 0
     for t, task in enumerate(tasks):
-        classes = 4 if task == FOUR_CLASS else 2
+        classes = n_labels[task]
         for scheme in SCHEMES:
             jobs = cv_jobs(pool, task, scheme, cfg.folds, seed, folds_by)
             reuse = real_banks.get(task) if scheme == "TRTS" else None
@@ -149,9 +155,9 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
         trts = [r for r in results if r["task"] == task and r["scheme"] == "TRTS"]
         row["TRTR"] = cell(trts, "real_test") if held else row["TRTS"]["val"]
         table[task] = row
-    four = table.pop(FOUR_CLASS)
-    tstr = [r for r in results if r["task"] == FOUR_CLASS and r["scheme"] == "TSTR"]
-    trts = [r for r in results if r["task"] == FOUR_CLASS and r["scheme"] == "TRTS"]
+    four = table.pop(all_classes.name)
+    tstr = [r for r in results if r["task"] == all_classes.name and r["scheme"] == "TSTR"]
+    trts = [r for r in results if r["task"] == all_classes.name and r["scheme"] == "TRTS"]
     trtr_key = "real_test" if held else "val"
     return {
         "tables": table,
@@ -159,13 +165,14 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
         "folds_by": folds_by,
         "steps": {task: next(r["steps"] for r in results if r["task"] == task) for task in tasks},
         "folds": [{k: v for k, v in r.items() if not isinstance(v, np.ndarray)} for r in results],
-        "four_class": {
-            "labels": list(CLASS_NAMES),
+        "all_classes": {
+            "task": all_classes.name,
+            "labels": list(pool.scheme.classes),
             "TSTR": four["TSTR"]["test"], "TRTR": four["TRTR"],
             "TSTR_confusion": confusion(np.concatenate([r["test_true"] for r in tstr]),
-                                        np.concatenate([r["test_pred"] for r in tstr]), 4).tolist(),
+                                        np.concatenate([r["test_pred"] for r in tstr]), all_classes.n_labels).tolist(),
             "TRTR_confusion": confusion(np.concatenate([r[f"{trtr_key}_true"] for r in trts]),
-                                        np.concatenate([r[f"{trtr_key}_pred"] for r in trts]), 4).tolist(),
+                                        np.concatenate([r[f"{trtr_key}_pred"] for r in trts]), all_classes.n_labels).tolist(),
         },
         "n_classifiers": len(results),
         "n_trained": trained_here,  # the rest are the real-trained TRTS banks of an earlier generator

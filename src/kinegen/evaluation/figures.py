@@ -8,7 +8,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from kinegen.classes import CLASS_COLORS  # noqa: E402
 from kinegen.data.preprocessing import pad_to_longest  # noqa: E402
 from kinegen.evaluation.features import FEATURES  # noqa: E402
 
@@ -17,7 +16,11 @@ REAL, SYNTH = "tab:gray", "tab:purple"
 
 def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
     """The paper's Figure 2: mean +- std per class, zero padded to the class's longest profile."""
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharey=True)
+    cols = min(len(real), 2 if len(real) == 4 else 3)
+    rows = int(np.ceil(len(real) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 3 * rows), sharey=True, squeeze=False)
+    for ax in axes.flat[len(real):]:
+        ax.set_visible(False)
     for ax, name in zip(axes.flat, real):
         x, _ = pad_to_longest(list(real[name]) + list(synthetic[name]))
         for label, data, color in (("real", x[: len(real[name])], REAL), ("synthetic", x[len(real[name]):], SYNTH)):
@@ -28,8 +31,8 @@ def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
         ax.set_title(name)
         ax.set_xlabel("time (s)")
         ax.grid(alpha=0.3)
-    axes[0, 0].set_ylabel("speed (m/s)")
-    axes[1, 0].set_ylabel("speed (m/s)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("speed (m/s)")
     axes[0, 0].legend()
     fig.tight_layout()
     return fig
@@ -53,26 +56,29 @@ def duration_cdfs(real: dict, synthetic: dict, fs: float, n_empty: dict[str, int
 
 
 def interpolation(result: dict) -> plt.Figure:
-    """Mean profile (normalised time) and mean duration as the weight moves from 1 to 2."""
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4))
-    weights = result["weights"]
+    """Mean profile (normalised time) per level of the other properties, and mean duration, as one
+    property moves from its lowest level to its highest (kinegen.evaluation.interpolation)."""
+    curves = result["curves"]
+    fig, axes = plt.subplots(1, len(curves) + 1, figsize=(4.4 * (len(curves) + 1), 3.4))
+    values, prop = result["values"], result["property"]
+    unit = f" {result['unit']}" if result.get("unit") else ""
     cmap = plt.get_cmap("viridis")
-    for ax, key in zip(axes[:2], ("not careful", "careful")):
-        for i, (w, prof) in enumerate(zip(weights, result[key]["mean_profile"])):
-            ax.plot((np.arange(len(prof)) + 0.5) / len(prof), prof, color=cmap(i / max(1, len(weights) - 1)),
-                    label=f"weight {w:.2f}")
+    for ax, (key, curve) in zip(axes[:-1], curves.items()):
+        for i, (v, prof) in enumerate(zip(values, curve["mean_profile"])):
+            ax.plot((np.arange(len(prof)) + 0.5) / len(prof), prof, color=cmap(i / max(1, len(values) - 1)),
+                    label=f"{prop} {v:.3g}{unit}")
         ax.set_title(f"{key}: mean profile")
         ax.set_xlabel("normalised time")
         ax.set_ylabel("speed (m/s)")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-    for key, style in (("not careful", "o-"), ("careful", "s-")):
-        axes[2].plot(weights, result[key]["mean_duration_s"], style,
-                     label=f"{key} ({'monotone' if result[key]['monotone'] else 'NOT monotone'})")
-    axes[2].set_xlabel("weight (1 = W1, 2 = W2)")
-    axes[2].set_ylabel("mean duration (s)")
-    axes[2].legend(fontsize=8)
-    axes[2].grid(alpha=0.3)
+    for key, curve in curves.items():
+        axes[-1].plot(values, curve["mean_duration_s"], "o-",
+                      label=f"{key} ({'monotone' if curve['monotone'] else 'NOT monotone'})")
+    axes[-1].set_xlabel(f"{prop} ({result['labels'][0]} to {result['labels'][-1]}){unit}")
+    axes[-1].set_ylabel("mean duration (s)")
+    axes[-1].legend(fontsize=8)
+    axes[-1].grid(alpha=0.3)
     fig.tight_layout()
     return fig
 
@@ -80,7 +86,8 @@ def interpolation(result: dict) -> plt.Figure:
 def embeddings(per_class: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]) -> plt.Figure:
     """Per class (rows) and method (columns): real and synthetic in one 2-D embedding."""
     methods = list(next(iter(per_class.values())))
-    fig, axes = plt.subplots(len(per_class), len(methods), figsize=(4 * len(methods), 3.4 * len(per_class)))
+    fig, axes = plt.subplots(len(per_class), len(methods), figsize=(4 * len(methods), 3.4 * len(per_class)),
+                             squeeze=False)
     for r, (name, by_method) in enumerate(per_class.items()):
         for c, method in enumerate(methods):
             ax = axes[r, c]
@@ -95,11 +102,11 @@ def embeddings(per_class: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]) -
     return fig
 
 
-def all_classes_tsne(emb: dict[str, tuple[np.ndarray, np.ndarray]]) -> plt.Figure:
+def all_classes_tsne(emb: dict[str, tuple[np.ndarray, np.ndarray]], colors: dict[str, str]) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     for name, (real, synth) in emb.items():
-        ax.scatter(*real.T, s=8, c=CLASS_COLORS[name], marker="o", alpha=0.5, label=f"{name} real")
-        ax.scatter(*synth.T, s=10, c=CLASS_COLORS[name], marker="x", alpha=0.7, label=f"{name} synthetic")
+        ax.scatter(*real.T, s=8, c=colors[name], marker="o", alpha=0.5, label=f"{name} real")
+        ax.scatter(*synth.T, s=10, c=colors[name], marker="x", alpha=0.7, label=f"{name} synthetic")
     ax.set_title("t-SNE of all classes (o real, x synthetic)")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -110,7 +117,7 @@ def all_classes_tsne(emb: dict[str, tuple[np.ndarray, np.ndarray]]) -> plt.Figur
 
 def feature_histograms(real: dict[str, dict], synthetic: dict[str, dict]) -> plt.Figure:
     """The paper's Figure 4: MD, AD/MD and PA histograms, real vs synthetic, per class."""
-    fig, axes = plt.subplots(len(real), len(FEATURES), figsize=(12, 2.6 * len(real)))
+    fig, axes = plt.subplots(len(real), len(FEATURES), figsize=(12, 2.6 * len(real)), squeeze=False)
     for r, name in enumerate(real):
         for c, f in enumerate(FEATURES):
             ax = axes[r, c]

@@ -3,7 +3,7 @@
 Per-class metrics enter as the worst class (the targets hold "on every class"): the largest
 two-sample AUC or accuracy (below 0.5 is cross-validation noise, not a better generator), the
 largest KS, the std ratio farthest from 1, the smallest memorisation ratio; the TSTR gap is
-TRTR minus TSTR on the held-out set, averaged over the six binary tasks; the discriminative score
+TRTR minus TSTR on the held-out set, averaged over the scheme's property tasks; the discriminative score
 (post-hoc GRU, |accuracy - 0.5|) averaged over classes. Best per column: closest to its ideal.
 """
 
@@ -25,7 +25,7 @@ COLUMNS = (("auc_shape", "AUC shape+duration", 0.5, "worst"),
            ("LDLJ.ks", "KS LDLJ", 0.0, "worst"),
            ("memorisation", "memorisation (min)", 1.0, "min"),
            ("tstr_gap", "TRTR − TSTR (pts)", 0.0, None),
-           ("four_class_tstr", "4-class TSTR %", None, None),
+           ("classes_tstr", "all-classes TSTR %", None, None),
            ("discriminative", "disc. score", 0.0, None))
 
 
@@ -35,7 +35,7 @@ def _off(value: float, ideal: float, key: str) -> float:
     return abs(value - ideal)
 
 
-def row(per_class: dict[str, dict[str, float]], tables: dict | None, four_class: float | None,
+def row(per_class: dict[str, dict[str, float]], tables: dict | None, all_classes: float | None,
         discriminative: dict | None) -> dict[str, float]:
     """One leaderboard row from per-class fidelity metrics (the 'pooled' entry is ignored here)."""
     classes = [c for c in per_class if c != "pooled"]
@@ -47,8 +47,8 @@ def row(per_class: dict[str, dict[str, float]], tables: dict | None, four_class:
         elif how == "min":
             out[key] = min(per_class[c][key] for c in classes)
     out["tstr_gap"] = (float(np.mean([t["TRTR"]["acc"][0] - t["TSTR"]["test"]["acc"][0] for t in tables.values()]))
-                       if tables else 0.0)
-    out["four_class_tstr"] = four_class if four_class is not None else float("nan")
+                       if tables else float("nan"))
+    out["classes_tstr"] = all_classes if all_classes is not None else float("nan")
     out["discriminative"] = float(np.mean([v[0] for v in discriminative.values()])) if discriminative else float("nan")
     return out
 
@@ -60,11 +60,13 @@ def best(rows: dict[str, dict[str, float]]) -> dict[str, str]:
     for key, _, ideal, _ in COLUMNS:
         if not gens:
             break
+        if all(math.isnan(rows[g][key]) for g in gens):
+            continue  # not measured here (e.g. no classification task in the scheme)
         if key == "memorisation":  # at or above 1 is fine, below is copying: a star only where one stands out
             fine = [g for g in gens if rows[g][key] >= 1.0]
             if len(fine) <= 1:
                 out[key] = max(gens, key=lambda g: rows[g][key])
-        elif key == "four_class_tstr":
+        elif key == "classes_tstr":
             out[key] = max(gens, key=lambda g: rows[g][key])
         elif ideal == 0.5:  # two-sample scores: lowest wins (under 0.5 is noise, not better)
             out[key] = min(gens, key=lambda g: max(rows[g][key], 0.5))
@@ -87,7 +89,9 @@ def verdicts(rows: dict[str, dict[str, float]]) -> list[str]:
         else:
             what = "hard to tell from real profiles"
         out.append(f"{g}: {what} (worst-class two-sample AUC {auc:.2f}; two real sets of different people: {fauc:.2f}); "
-                   f"duration std ratio {r['duration_std_ratio']:.2f} (ideal 1); TSTR is {r['tstr_gap']:.1f} points "
-                   f"below TRTR on average over the six tasks; memorisation ratio {r['memorisation']:.2f}"
+                   f"duration std ratio {r['duration_std_ratio']:.2f} (ideal 1); "
+                   + (f"TSTR is {r['tstr_gap']:.1f} points below TRTR on average over the property tasks; "
+                      if not math.isnan(r["classes_tstr"]) else "")
+                   + f"memorisation ratio {r['memorisation']:.2f}"
                    f"{' (copies its training trials)' if r['memorisation'] < 1 else ''}.")
     return out

@@ -1,8 +1,8 @@
-"""The classification protocol: tasks, TSTR / TRTS / TRTR with 5-fold CV, tested on held-out subjects.
+"""The classification protocol: the scheme's tasks, TSTR / TRTS / TRTR with 5-fold CV, tested on held-out subjects.
 
 The pool holds every real and synthetic sequence (own lengths, m/s); a job names, by pool index,
 what one classifier trains on, validates on and is tested on. Real sequences are either in the
-training part (what the generators saw) or in the held-out test part (kinegen.evaluation.holdout).
+training part (what the generators saw) or in the held-out test part (kinegen.data.split).
 - TSTR: 5-fold CV on the synthetic set gives the validation accuracy; tested on the held-out real set.
 - TRTS: 5-fold CV on the real training part gives the validation accuracy; tested on the synthetic set.
 - TRTR: the TRTS models tested on the held-out real set (no generator involved: the ceiling TSTR
@@ -20,13 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold
 
-from kinegen.classes import BINARY_TASKS, CLASS_NAMES, class_properties
 from kinegen.data.preprocessing import pad_to_longest
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import located
+from kinegen.scheme import Scheme
 
 log = logging.getLogger(__name__)
-FOUR_CLASS = "4 classes"
 SCHEMES = {"TSTR": ("synthetic", "real"), "TRTS": ("real", "synthetic")}
 FOLDS_BY = ("subject", "trial")
 
@@ -35,9 +34,9 @@ FOLDS_BY = ("subject", "trial")
 class Pool:
     x: np.ndarray  # (N, T) zero padded, m/s
     lengths: np.ndarray
-    weight: np.ndarray
-    careful: np.ndarray
-    class_index: np.ndarray
+    scheme: Scheme
+    class_names: np.ndarray
+    levels: dict[str, np.ndarray]  # property -> level of every item (from its class)
     source: np.ndarray  # "real" | "synthetic"
     subject: np.ndarray  # subject of a real sequence, "" for synthetic ones
     real_train: np.ndarray  # bool: real, training part (what the generators and TRTS models fit on)
@@ -48,15 +47,18 @@ class Pool:
         """Whether the real test part is disjoint from the training part."""
         return not np.any(self.real_train & self.real_test)
 
+    @property
+    def class_index(self) -> np.ndarray:
+        order = {c: i for i, c in enumerate(self.scheme.classes)}
+        return np.array([order[str(c)] for c in self.class_names])
+
     def labels(self, task: str) -> np.ndarray:
-        """Label of every pool item for the task, -1 where the item takes no part."""
-        if task == FOUR_CLASS:
-            return self.class_index.copy()
-        subset, label = BINARY_TASKS[task]
-        return np.where(subset(self.weight, self.careful).astype(bool), label(self.weight, self.careful), -1)
+        """Label of every pool item for the task (of the scheme), -1 where the item takes no part."""
+        return self.scheme.task_labels(self.scheme.task(task), self.levels, self.class_names)
 
 
-def build_pool(real_train: ProfileSet, real_test: ProfileSet | None, synthetic: dict[str, ProfileSet]) -> Pool:
+def build_pool(real_train: ProfileSet, real_test: ProfileSet | None, synthetic: dict[str, ProfileSet],
+               scheme: Scheme) -> Pool:
     """real_test None: the paper's protocol, the training part is also what is tested on."""
     parts = [(real_train, "train")] + ([(real_test, "test")] if real_test is not None else [])
     profiles, cls, src, subj, part = [], [], [], [], []
@@ -66,18 +68,18 @@ def build_pool(real_train: ProfileSet, real_test: ProfileSet | None, synthetic: 
         subj += [str(s) for s in ps.meta.get("subject", np.array([f"trial{i}" for i in range(len(ps))]))]
         src += ["real"] * len(ps)
         part += [which] * len(ps)
-    for name in CLASS_NAMES:
+    for name in scheme.classes:
         profiles += synthetic[name].profiles
         cls += [name] * len(synthetic[name])
         src += ["synthetic"] * len(synthetic[name])
         subj += [""] * len(synthetic[name])
         part += ["synthetic"] * len(synthetic[name])
     x, lengths = pad_to_longest(profiles)
-    props = [class_properties(c) for c in cls]
+    of_class = {c: scheme.levels_of(c) for c in scheme.classes}
+    levels = {p: np.array([of_class[str(c)][p] for c in cls]) for p in scheme.names}
     part = np.array(part)
-    return Pool(x.astype(np.float32), lengths, np.array([p[0] for p in props]), np.array([p[1] for p in props]),
-                np.array([CLASS_NAMES.index(c) for c in cls]), np.array(src), np.array(subj),
-                part == "train", (part == "test") if real_test is not None else part == "train")
+    return Pool(x.astype(np.float32), lengths, scheme, np.array(cls).astype(str), levels, np.array(src),
+                np.array(subj), part == "train", (part == "test") if real_test is not None else part == "train")
 
 
 @dataclass

@@ -29,6 +29,9 @@ def _pm(ms) -> str:
 
 
 def _paper(row) -> tuple[str, str]:
+    """The paper's validation and test cells of a task (— for a task the paper does not have)."""
+    if row is None:
+        return "—", "—"
     return f"{row[0]:.2f} ± {row[1]:.2f}", f"{row[2]:.2f} ± {row[3]:.2f}"
 
 
@@ -58,12 +61,26 @@ def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
     """(title, header, rows) of one generator's tables."""
     out = []
     d = m["discrimination"]
+    out += discrimination_tables(g, d) if d else []
+    out += fidelity_tables(g, m, floor)
+    if m.get("over_seeds"):
+        out += seed_tables(g, m["over_seeds"])
+    if m.get("seeds_left_out"):
+        out.append((f"{g}: seed files left out of the over-seeds tables (made by another config, data or evaluation)",
+                    ["file"], [[f] for f in m["seeds_left_out"]]))
+    out += robot_tables(m.get("robot", {}), g)
+    return out
+
+
+def discrimination_tables(g: str, d: dict) -> list[Table]:
+    """Tables I and II, TRTR, and the all-classes task of one generator."""
+    out = []
     t = d["tables"]
     tested = "held-out real subjects" if d["held_out"] else "all real trials (the generators trained on them)"
     for scheme, numeral, test_what in (("TSTR", "I", tested), ("TRTS", "II", "synthetic")):
         rows = []
         for task, row in t.items():
-            pv, pt = _paper(PAPER[scheme][task])
+            pv, pt = _paper(PAPER[scheme].get(task))
             c = row[scheme]
             rows.append([task, _cell(c["val"]), _cell(c["test"]), _pm(c["test"]["majority"]),
                          _pm(c["test"]["features"]), pv, pt])
@@ -77,10 +94,16 @@ def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
     out.append((f"{g}: TRTR ({trtr_what}) against TSTR and TRTS tests (%)",
                 ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR", "TRTR: majority rate",
                  "TRTR: logistic reg."], rows))
-    fc = d["four_class"]
-    out.append((f"{g}: 4-class accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
+    fc = d["all_classes"]
+    out.append((f"{g}: {fc['task']} accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
                 [["TSTR (test on real)", _cell(fc["TSTR"]), _pm(fc["TSTR"]["majority"]), _pm(fc["TSTR"]["features"])],
                  [f"TRTR ({trtr_what})", _cell(fc["TRTR"]), _pm(fc["TRTR"]["majority"]), _pm(fc["TRTR"]["features"])]]))
+    return out
+
+
+def fidelity_tables(g: str, m: dict, floor: dict) -> list[Table]:
+    """Fidelity per class beside its floor, the features and the TimeGAN post-hoc scores."""
+    out = []
     fid = m["fidelity"]
     classes = list(fid)
     rows = [[label] + [x for c in classes for x in (_num(fid[c][key]), _num(floor[c][key]))]
@@ -103,28 +126,28 @@ def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
                  "synthetic profiles dropped as empty"],
                 [[n, _pm(s["discriminative"][n]), _pm(floor["_scores"]["discriminative"][n]), _pm(s["predictive"][n]),
                   str(m["n_empty"][n])] for n in s["discriminative"]]))
-    if m.get("over_seeds"):
-        out += seed_tables(g, m["over_seeds"])
-    if m.get("seeds_left_out"):
-        out.append((f"{g}: seed files left out of the over-seeds tables (made by another config, data or evaluation)",
-                    ["file"], [[f] for f in m["seeds_left_out"]]))
-    out += robot_tables(m.get("robot", {}), g)
     return out
+
+
+def _legibility_columns(lg: dict) -> tuple[list[str], list[str]]:
+    """Keys and headers of the legibility accuracies: all classes, then one per property."""
+    keys = [k for k in lg["robot"] if k.startswith("accuracy_") and k not in ("accuracy_classes", "accuracy_per_class")]
+    return ["accuracy_classes", *keys], ["all classes", *[k[len("accuracy_"):] for k in keys]]
 
 
 def legibility_table(metrics: dict) -> list[Table]:
     """One row per generator whose legibility loop has run: can an observer read the robot's motion?"""
-    rows = []
+    rows, header = [], []
     for g, m in metrics["generators"].items():
         lg = m.get("robot", {}).get("legibility")
         if lg:
+            keys, header = _legibility_columns(lg)
             for what, key in (("robot", "robot"), ("profiles, no robot", "synthetic_profiles_without_robot")):
-                rows.append([g, what, str(lg[key]["n"]), f"{lg[key]['accuracy_4class']:.1f}",
-                             f"{lg[key]['accuracy_careful']:.1f}", f"{lg[key]['accuracy_weight']:.1f}"])
+                rows.append([g, what, str(lg[key]["n"]), *[f"{lg[key][k]:.1f}" for k in keys]])
     if not rows:
         return []
     return [("Legibility per generator: an observer trained on real people classifies the robot's motion (%)",
-             ["generator", "input", "replays", "4-class", "careful / not careful", "heavy / light"], rows)]
+             ["generator", "input", "replays", *header], rows)]
 
 
 def dataset_table(metrics: dict) -> list[Table]:
@@ -148,13 +171,16 @@ def tables(metrics: dict) -> list[Table]:
 
 def seed_tables(g: str, seeds: dict) -> list[Table]:
     n = len(seeds["seeds"])
+    out: list[Table] = []
     rows = [[task, _pm(r["TSTR"]["val"]), _pm(r["TSTR"]["test"]), _pm(r["TRTS"]["val"]), _pm(r["TRTS"]["test"]),
              _pm(r["TRTR"])] for task, r in seeds["tables"].items()]
-    out = [(f"{g}: Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the seeds' "
-            f"fold means (%)", ["task", "TSTR val", "TSTR test", "TRTS val", "TRTS test", "TRTR"], rows)]
-    fc = seeds["four_class"]
-    out.append((f"{g}: 4-class accuracy over {n} seeds (%)", ["scheme", "accuracy"],
-                [["TSTR (test on real)", _pm(fc["TSTR"])], ["TRTR", _pm(fc["TRTR"])]]))
+    if rows:
+        out.append((f"{g}: Tables I and II over {n} seeds ({', '.join(map(str, seeds['seeds']))}): mean ± std of the "
+                    f"seeds' fold means (%)", ["task", "TSTR val", "TSTR test", "TRTS val", "TRTS test", "TRTR"], rows))
+    fc = seeds["all_classes"]
+    if fc:
+        out.append((f"{g}: all-classes accuracy over {n} seeds (%)", ["scheme", "accuracy"],
+                    [["TSTR (test on real)", _pm(fc["TSTR"])], ["TRTR", _pm(fc["TRTR"])]]))
     fid = seeds["fidelity"]
     out.append((f"{g}: fidelity over {n} seeds", ["metric", *fid.keys()],
                 [[label, *[_pm(fid[c][key]) for c in fid]] for key, label, _ in HEADLINE
@@ -182,15 +208,15 @@ def robot_tables(robot: dict, g: str) -> list[Table]:
                     [[name, r.get("video", "not rendered"), r.get("rerun", "")] for name, r in robot["replay"].items()]))
     if robot.get("legibility"):
         lg = robot["legibility"]
-        rows = [[what, f"{lg[key]['n']}", f"{lg[key]['accuracy_4class']:.1f}", f"{lg[key]['accuracy_careful']:.1f}",
-                 f"{lg[key]['accuracy_weight']:.1f}"]
+        keys, header = _legibility_columns(lg)
+        rows = [[what, f"{lg[key]['n']}", *[f"{lg[key][k]:.1f}" for k in keys]]
                 for what, key in (("robot motion, re-measured", "robot"),
                                   ("the same synthetic profiles, no robot", "synthetic_profiles_without_robot"),
                                   ("the same profiles through the data chain (low-pass, 22 Hz, 5 %), no robot",
                                    "synthetic_profiles_through_the_data_chain"))
                 if key in lg]
         out.append((f"{g}: legibility, observer trained on real human data classifies the robot's motion (%)",
-                    ["input", "replays", "4-class", "careful / not careful", "heavy / light"], rows))
+                    ["input", "replays", *header], rows))
     return out
 
 
@@ -203,11 +229,15 @@ def header_lines(metrics: dict) -> list[str]:
                 f"evaluation.holdout=none (the paper's protocol): the generators saw the test set; every 'test on "
                 f"real' uses the {metrics['n_real_test']} trials they trained on.")
     gens = metrics["generators"]
-    n_cls = sum(m["discrimination"]["n_trained"] for m in gens.values())
+    n_cls = sum(m["discrimination"]["n_trained"] for m in gens.values() if m["discrimination"])
     lines = [f"Data: {metrics['data']}. {protocol} Generators: {', '.join(gens)}. {n_cls} classifiers; "
              f"wall time {metrics['wall_s']:.0f} s."]
     lines += [f"Verdict, {v}" for v in metrics["leaderboard"]["verdicts"]]
-    if any(c["at_majority"] for m in gens.values() for row in m["discrimination"]["tables"].values()
+    if not metrics.get("tasks"):
+        lines.append(f"The property scheme ({metrics.get('scheme', {}).get('name', '?')}) has one class: there is no "
+                     "classification task, so this report has fidelity only (no TSTR / TRTS tables).")
+    if any(c["at_majority"] for m in gens.values() if m["discrimination"]
+           for row in m["discrimination"]["tables"].values()
            for c in (row["TSTR"]["test"], row["TRTS"]["test"], row["TRTR"])):
         lines.append(f"Cells marked '{FLAG}' are within 2 points of the majority-class rate: that BiLSTM did not "
                      "learn, and the number is not a result (compare the logistic-regression column).")

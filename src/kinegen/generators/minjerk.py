@@ -13,12 +13,16 @@ Per class: one Gaussian over (log MD, log travelled distance, logit a) of the re
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
+from kinegen.scheme import Scheme
 from kinegen.kinematics import acceleration_fraction, movement_duration, travelled_distance
 
 
@@ -39,14 +43,18 @@ def minimum_jerk_profile(length: int, distance: float, peak_at: float, fs: float
 
 
 @dataclass
-class MinimumJerk:
+class MinimumJerk(Generator):
+    scope = "class"
+    conditions = "class"
+
     asymmetric: bool = True
     segment_fraction: float = 0.05
     fs: float = 0.0
     mean: list = field(default_factory=list)
     cov: list = field(default_factory=list)
 
-    def fit(self, real: ProfileSet) -> "MinimumJerk":
+    def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "MinimumJerk":
+        self._fitted_on(real, scheme)
         if len(real) < 3:
             raise KinegenError(f"minjerk: {len(real)} profiles are too few to fit a density (need 3)")
         self.fs = float(real.fs)
@@ -58,7 +66,8 @@ class MinimumJerk:
         self.mean, self.cov = x.mean(0).tolist(), np.atleast_2d(np.cov(x, rowvar=False)).tolist()
         return self
 
-    def sample(self, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+    def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
+        self.check_condition(condition)
         draws = rng.multivariate_normal(self.mean, self.cov, size=int(n))
         peaks = 1 / (1 + np.exp(-draws[:, 2])) if self.asymmetric else np.full(len(draws), 0.5)
         lengths = np.maximum(2, np.round(np.exp(draws[:, 0]) * self.fs)).astype(int)
@@ -68,3 +77,13 @@ class MinimumJerk:
     def state(self) -> dict:
         return {"asymmetric": self.asymmetric, "segment_fraction": self.segment_fraction, "fs": self.fs,
                 "mean": self.mean, "cov": self.cov}
+
+    def save(self, folder: Path) -> None:
+        (Path(folder) / "model.json").write_text(json.dumps({**self.state(), **save_scheme(self)}, indent=1))
+
+    @classmethod
+    def load(cls, folder: Path) -> "MinimumJerk":
+        stored = json.loads((Path(folder) / "model.json").read_text())
+        gen = cls(**{k: stored[k] for k in ("asymmetric", "segment_fraction", "fs", "mean", "cov")})
+        load_scheme(gen, stored)
+        return gen

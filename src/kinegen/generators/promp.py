@@ -9,13 +9,17 @@ scaled back to m/s and rendered at its own length.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
+from kinegen.scheme import Scheme
 from kinegen.kinematics import movement_duration, travelled_distance
 
 GRID = 64
@@ -29,7 +33,10 @@ def basis(phase: np.ndarray, n_basis: int, width: float) -> np.ndarray:
 
 
 @dataclass
-class ProMP:
+class ProMP(Generator):
+    scope = "class"
+    conditions = "class"
+
     n_basis: int = 12
     width: float = 0.06
     ridge: float = 1e-6
@@ -40,7 +47,8 @@ class ProMP:
     def _phi(self) -> np.ndarray:
         return basis((np.arange(GRID) + 0.5) / GRID, self.n_basis, self.width)
 
-    def fit(self, real: ProfileSet) -> "ProMP":
+    def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "ProMP":
+        self._fitted_on(real, scheme)
         if len(real) < self.n_basis + 3:
             raise KinegenError(f"promp: {len(real)} profiles are too few for {self.n_basis} basis weights "
                                f"(need {self.n_basis + 3}; lower generator.model.n_basis)")
@@ -56,7 +64,8 @@ class ProMP:
         self.mean, self.cov = x.mean(0).tolist(), np.cov(x, rowvar=False).tolist()
         return self
 
-    def sample(self, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+    def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
+        self.check_condition(condition)
         draws = rng.multivariate_normal(self.mean, self.cov, size=int(n))
         shapes = draws[:, : self.n_basis] @ self._phi().T
         out = []
@@ -69,3 +78,13 @@ class ProMP:
     def state(self) -> dict:
         return {"n_basis": self.n_basis, "width": self.width, "ridge": self.ridge, "fs": self.fs,
                 "mean": self.mean, "cov": self.cov}
+
+    def save(self, folder: Path) -> None:
+        (Path(folder) / "model.json").write_text(json.dumps({**self.state(), **save_scheme(self)}, indent=1))
+
+    @classmethod
+    def load(cls, folder: Path) -> "ProMP":
+        stored = json.loads((Path(folder) / "model.json").read_text())
+        gen = cls(**{k: stored[k] for k in ("n_basis", "width", "ridge", "fs", "mean", "cov")})
+        load_scheme(gen, stored)
+        return gen

@@ -72,7 +72,7 @@ def log_replay(rec: rr.RecordingStream, scene: Scene, rp: Replay, root: str, off
     glass_geom = m.geom("glass_wall").id
     rec.log(f"{root}/glass", rr.Cylinders3D(lengths=[2 * m.geom_size[glass_geom][1]], radii=[m.geom_size[glass_geom][0]],
                                             colors=[[150, 200, 255, 120]]), static=True)
-    if scene.careful:
+    if scene.filled:
         water = m.geom("water").id
         rec.log(f"{root}/glass/water", rr.Cylinders3D(lengths=[2 * m.geom_size[water][1]], radii=[m.geom_size[water][0]],
                                                       colors=[[40, 110, 240, 200]], centers=[m.geom_pos[water]]),

@@ -21,7 +21,7 @@ class Scene:
     places: dict[str, Place]
     floor_offset: float             # measured root-link height above the floor (m)
     reach_scale: float
-    careful: bool
+    filled: bool                    # the glass is full of water (robot.glass.filled_when)
     info: dict = field(default_factory=dict)
 
     @property
@@ -47,7 +47,14 @@ def velocity_limits(cfg, joints: list[str]) -> dict[str, float]:
     return out
 
 
-def build_scene(cfg, careful: bool = False) -> Scene:
+def glass_filled(cfg, levels: dict) -> bool:
+    """Whether the scene shows the glass full of water for a class with these property levels
+    (robot.glass.filled_when: every listed property at its listed level)."""
+    wanted = dict(cfg.glass.filled_when or {}) if cfg.get("glass") else {}
+    return bool(wanted) and all(k in levels and levels[k] == v for k, v in wanted.items())
+
+
+def build_scene(cfg, filled: bool = False) -> Scene:
     """Compile the scene from `conf/robot`; the robot's height comes from its own foot meshes."""
     home_overrides = {str(k): float(v) for k, v in cfg.home.items()}
     spec = icub.load_spec(cfg.model)
@@ -60,7 +67,7 @@ def build_scene(cfg, careful: bool = False) -> Scene:
     hand = spec.body(cfg.hand_body)
     if hand is None:
         raise KinegenError(f"field 'robot.hand_body': no body {cfg.hand_body!r} in {cfg.model}")
-    add_glass(hand, cfg.setup, careful)
+    add_glass(hand, cfg.setup, filled)
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.headlight.diffuse = [0.55, 0.55, 0.55]
     spec.worldbody.add_light(pos=[0.8, -0.8, 2.2], dir=[-0.35, 0.35, -1], diffuse=[0.9, 0.9, 0.9])
@@ -75,11 +82,11 @@ def build_scene(cfg, careful: bool = False) -> Scene:
     root.pos = [0.0, 0.0, floor]
     shoulder = d.body(cfg.shoulder_body).xpos + np.array([0.0, 0.0, floor])
     places = robot_places(cfg.setup, shoulder)
-    add_setup(spec, cfg.setup, places, careful)
+    add_setup(spec, cfg.setup, places, filled)
     model = spec.compile()
     joints = controlled_joints(cfg)
     for j in joints:
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) < 0:
             raise KinegenError(f"field 'robot.arm_joints': no joint named {j!r} in {cfg.model}")
     return Scene(model, home, joints, velocity_limits(cfg, joints), places, floor, float(cfg.setup.reach_scale),
-                 careful, {"shoulder": shoulder.tolist(), "model": cfg.model})
+                 filled, {"shoulder": shoulder.tolist(), "model": cfg.model})

@@ -55,7 +55,7 @@ def robot_places(cfg, shoulder: np.ndarray) -> dict[str, Place]:
     return out
 
 
-def add_setup(spec: mujoco.MjSpec, cfg, places: dict[str, Place], careful: bool) -> None:
+def add_setup(spec: mujoco.MjSpec, cfg, places: dict[str, Place], filled: bool) -> None:
     """Floor, table with scale, two shelf units, and place markers; all visual only."""
     wb = spec.worldbody
     wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05], rgba=[0.82, 0.82, 0.8, 1], **INERT)
@@ -92,14 +92,14 @@ def add_setup(spec: mujoco.MjSpec, cfg, places: dict[str, Place], careful: bool)
         wb.add_site(name=f"place_{name}", pos=p.centre, size=[0.006, 0, 0], rgba=[0.1, 0.6, 0.2, 0.6])
 
 
-def add_glass(body: mujoco.MjsBody, cfg, careful: bool) -> None:
-    """A transparent glass held in the hand (site `glass` at its centre), full of water if careful."""
+def add_glass(body: mujoco.MjsBody, cfg, filled: bool) -> None:
+    """A transparent glass held in the hand (site `glass` at its centre), full of water if `filled`."""
     g = cfg.glass
     pos, quat = list(g.offset), list(g.quat)
     glass = body.add_body(name="glass", pos=pos, quat=quat)
     glass.add_site(name="glass", size=[0.004, 0, 0], rgba=[1, 0, 0, 1])
     glass.add_geom(name="glass_wall", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[g.radius, g.height / 2, 0],
                    rgba=[0.8, 0.9, 1.0, 0.45], **INERT)
-    if careful:
+    if filled:
         glass.add_geom(name="water", type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, -0.003],
                        size=[g.radius * 0.9, g.height / 2 - 0.004, 0], rgba=[0.15, 0.45, 0.95, 0.7], **INERT)

@@ -21,25 +21,34 @@ log = logging.getLogger("kinegen")
 
 STAGES = {"prepare": "kinegen.stages.prepare:prepare", "train": "kinegen.stages.train:train",
           "evaluate": "kinegen.stages.evaluate:evaluate", "replay": "kinegen.stages.replay:replay_stage",
-          "legibility": "kinegen.stages.replay:legibility_stage"}
+          "legibility": "kinegen.stages.replay:legibility_stage", "sample": "kinegen.stages.sample:sample_stage"}
 
 
 def check_inputs(cfg: DictConfig) -> None:
-    """Build (or reuse) the processed dataset and, for training, the class's training part."""
-    from kinegen.data.prepare import class_profiles, prepare_dataset
-    from kinegen.evaluation.holdout import holdout_split
+    """Build (or reuse) the processed dataset; `class=` against its scheme; for training, the classes' parts."""
+    from kinegen.data.prepare import class_profiles
+    from kinegen.data.split import load_parts
+
+    from kinegen.scheme import Scheme
 
     ensure_writable(cfg.paths.outputs)
-    dataset = prepare_dataset(cfg.data)
+    wanted = cfg.get("class")
+    scheme = Scheme.from_config(cfg.scheme)
+    if wanted is not None and scheme.is_bound:  # a scheme that names its levels: checked before any data is built
+        scheme.check_class(str(wanted))
+    parts = load_parts(cfg.data, cfg.evaluation)
+    if wanted is not None:
+        parts.scheme.check_class(str(wanted))
     if cfg.stage == "train":
-        training_part = holdout_split(cfg.data, cfg.evaluation, dataset).training_part(dataset)
-        class_profiles(training_part, cfg["class"].name, cfg.data.outliers, cfg.data.min_trials)
+        for name in [str(wanted)] if wanted is not None else parts.scheme.classes:
+            class_profiles(parts.training, name, cfg.data.outliers, cfg.data.min_trials)
 
 
 def describe(cfg: DictConfig) -> str:
     """What a stage run was, in the words of its overrides."""
-    parts = {"train": f"{cfg.generator.name} {cfg['class'].name} seed {cfg.seed}",
-             "replay": f"{cfg['class'].name} seed {cfg.seed}",
+    which = cfg.get("class") or "every class"
+    parts = {"train": f"{cfg.generator.name} {which} seed {cfg.seed}",
+             "replay": f"{which} seed {cfg.seed}", "sample": f"{cfg.generator.name} seed {cfg.seed}",
              "legibility": f"{cfg.generator.name} seed {cfg.seed}", "evaluate": f"seed {cfg.seed}",
              "prepare": f"data {cfg.data.name}"}
     return f"stage {cfg.stage} ({parts.get(cfg.stage, '')}, profile {cfg.profile_name})"

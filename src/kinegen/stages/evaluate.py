@@ -19,62 +19,45 @@ import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from kinegen.classes import CLASS_NAMES
-from kinegen.data.prepare import class_profiles, config_hash, prepare_dataset
+from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.evaluation import distribution, figures, leaderboard
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
-from kinegen.evaluation.holdout import holdout_split
+from kinegen.data.split import load_parts
 from kinegen.evaluation.interpolation import interpolate
 from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import write_report
 from kinegen.evaluation.scores import timegan_scores
-from kinegen.evaluation.seeds import load_and_combine, seed_file
-from kinegen.models.allocator import retain_freed_memory
+from kinegen.evaluation.seeds import load_and_combine
+from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
+from kinegen.scheme import Scheme, scheme_of
 from kinegen.files import atomic_write
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
-from kinegen.stages.train import generator_name, joint_model_dir, load_joint, run_dir
-from kinegen.tracking.tracker import flatten
+from kinegen.layout import Layout
+from kinegen.tracking.tracker import flatten, numeric_metrics
 
 log = logging.getLogger(__name__)
 
 
-def load_synthetic(cfg: DictConfig, generator: str | None = None) -> dict[str, ProfileSet]:
-    out = {}
-    for name in CLASS_NAMES:
-        path = run_dir(cfg, name, generator) / "synthetic.npz"
-        if not path.is_file():
-            raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
-                               f"(python run.py -m class={','.join(CLASS_NAMES)} profile={cfg.profile_name}"
-                               f" generator={generator or generator_name(cfg)})")
-        out[name] = ProfileSet.load(path)
-        if len(out[name]) < 2 * cfg.evaluation.classifier.folds:
-            raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
-                               f"too few for {cfg.evaluation.classifier.folds}-fold cross-validation")
-    return out
-
-
-def generators_to_evaluate(cfg: DictConfig) -> list[str]:
+def generators_to_evaluate(cfg: DictConfig, scheme: Scheme) -> list[str]:
     """Every generator with a synthetic set of each class for this seed (or the listed ones)."""
     wanted = cfg.evaluation.generators
     if wanted != "all":
         return [str(g) for g in (wanted if not isinstance(wanted, str) else [wanted])]
-    root = Path(cfg.paths.outputs) / "train" / cfg.profile_name
-    found = sorted(d.name for d in root.iterdir() if d.is_dir() and all(
-        (run_dir(cfg, n, d.name) / "synthetic.npz").is_file() for n in CLASS_NAMES)) if root.is_dir() else []
-    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk", "promp", "flow"))}
-    return sorted(found, key=lambda g: (order.get(g, 99), g)) or [generator_name(cfg)]
+    found = Layout.of(cfg).trained_generators(scheme)
+    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk", "promp", "flow"))}  # the report's order
+    return sorted(found, key=lambda g: (order.get(g, 99), g)) or [str(cfg.generator.name)]
 
 
 def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -> dict[str, str]:
     """What made one generator's evaluation: its training config (seed left out), the data, the evaluation."""
     keys = []
-    for name in CLASS_NAMES:
-        summary = json.loads((run_dir(cfg, name, generator) / "summary.json").read_text())
+    for name in scheme_of(dataset).classes:
+        summary = Layout.of(cfg).train_summary(generator, name)
         keys.append(summary.get("family_key", summary.get("config_key", "")))
     ev = {k: v for k, v in OmegaConf.to_container(cfg.evaluation, resolve=True).items() if k != "generators"}
     return {"train": config_hash({"classes": keys}), "data": f"{dataset.info.get('config_hash', '')}-{holdout.key}",
@@ -86,51 +69,32 @@ def _plain(value):
     return value.tolist() if isinstance(value, np.ndarray) else float(value)
 
 
-def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
-    """Scalar leaves of the metrics for MLflow: [mean, std] pairs as .mean/.std, matrices by index."""
-    out: dict[str, float] = {}
-    safe = lambda k: str(k).replace("/", "_").replace(",", "").replace(" ", "_")
-    if isinstance(node, dict):
-        for k, v in node.items():
-            out.update(numeric_metrics(v, f"{prefix}{safe(k)}."))
-    elif isinstance(node, (list, tuple)):
-        if len(node) == 2 and all(isinstance(v, (int, float)) for v in node):
-            out.update({f"{prefix}mean": float(node[0]), f"{prefix}std": float(node[1])})
-        elif len(node) <= 16:
-            for i, v in enumerate(node):
-                out.update(numeric_metrics(v, f"{prefix}{i}."))
-    elif isinstance(node, (int, float, np.integer, np.floating)) and np.isfinite(node):
-        out[prefix.rstrip(".")[:250]] = float(node)
-    return out
-
-
 def write_dvc_summaries(metrics: dict, outputs: Path) -> None:
     """outputs/metrics.json (for `dvc metrics show`) and outputs/plots/accuracy.csv (`dvc plots show`)."""
     summary = {"wall_s": metrics["wall_s"], "leaderboard": metrics["leaderboard"]["rows"]}
     for g, m in metrics["generators"].items():
-        summary[g] = {"four_class": {k: m["discrimination"]["four_class"][k]["acc"][0] for k in ("TSTR", "TRTR")},
+        if not m["discrimination"]:
+            summary[g] = {}
+            continue
+        summary[g] = {"all_classes": {k: m["discrimination"]["all_classes"][k]["acc"][0] for k in ("TSTR", "TRTR")},
                       "tables": {t: {s: row[s]["test"]["acc"][0] for s in ("TSTR", "TRTS")} | {"TRTR": row["TRTR"]["acc"][0]}
                                  for t, row in m["discrimination"]["tables"].items()}}
     atomic_write(outputs / "metrics.json", json.dumps(summary, indent=1, default=_plain))
     rows = ["generator,task,scheme,validation,test"]
     for g, m in metrics["generators"].items():
-        for task, row in m["discrimination"]["tables"].items():
+        for task, row in (m["discrimination"] or {}).get("tables", {}).items():
             for scheme in ("TSTR", "TRTS"):
                 rows.append(f"{g},\"{task}\",{scheme},{row[scheme]['val']['acc'][0]:.2f},{row[scheme]['test']['acc'][0]:.2f}")
             rows.append(f"{g},\"{task}\",TRTR,{row['TRTR']['acc'][0]:.2f},{row['TRTR']['acc'][0]:.2f}")
     atomic_write(outputs / "plots" / "accuracy.csv", "\n".join(rows) + "\n")
 
 
-def robot_dir(cfg: DictConfig, stage: str, generator: str | None = None) -> Path:
-    """outputs/<replay|legibility>/<profile>/<generator>/seed<k>: robot outputs of one synthetic set."""
-    return Path(cfg.paths.outputs) / stage / cfg.profile_name / (generator or generator_name(cfg)) / f"seed{cfg.seed}"
-
-
-def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_file: dict[str, str]) -> dict:
+def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_file: dict[str, str],
+                          classes: tuple[str, ...]) -> dict:
     """Replay summaries, keyframes and the legibility result of this generator's synthetic sets, where run."""
     robot: dict = {}
-    for name in CLASS_NAMES:
-        folder = robot_dir(cfg, "replay", generator) / name
+    for name in classes:
+        folder = Layout.of(cfg).robot_dir("replay", generator) / name
         if not (folder / "summary.json").is_file():
             continue
         robot.setdefault("replay", {})[name] = json.loads((folder / "summary.json").read_text())
@@ -143,74 +107,80 @@ def collect_robot_results(cfg: DictConfig, generator: str, report: Path, figure_
             if (folder / file).is_file():
                 shutil.copy2(folder / file, report / f"{generator}_replay_{name}_{file}")
                 robot["replay"][name]["video" if file.endswith("mp4") else "rerun"] = f"{generator}_replay_{name}_{file}"
-    legibility = robot_dir(cfg, "legibility", generator) / "legibility.json"
+    legibility = Layout.of(cfg).robot_dir("legibility", generator) / "legibility.json"
     if legibility.is_file():
         robot["legibility"] = {k: v for k, v in json.loads(legibility.read_text()).items() if k != "trials"}
         if (legibility.parent / "confusion.png").is_file():
             shutil.copy2(legibility.parent / "confusion.png", report / f"{generator}_legibility_confusion.png")
-            figure_file[f"{generator}: legibility, 4-class confusion of the observer trained on real data (%)"] = \
+            figure_file[f"{generator}: legibility, all-classes confusion of the observer trained on real data (%)"] = \
                 f"{generator}_legibility_confusion.png"
     return robot
 
 
 def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, ProfileSet], train_p: dict, test_p: dict,
-                       fs: float, held_out: bool, figure, real_banks: dict | None = None) -> dict:
+                       fs: float, held_out: bool, figure, scheme: Scheme, real_banks: dict | None = None) -> dict:
     """Sections A-E for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
     ev = cfg.evaluation
-    synth_p = {n: synthetic[n].profiles for n in CLASS_NAMES}
+    classes = scheme.classes
+    synth_p = {n: synthetic[n].profiles for n in classes}
     tag = lambda t: f"{generator}: {t}"
     log.info("%s A. data distribution: PCA and t-SNE", generator)
     figure(tag("mean ± std velocity profile per class, held-out real vs synthetic (paper Figure 2)"),
            f"{generator}_mean_profiles.png", figures.mean_profiles(test_p, synth_p, fs))
     figure(tag("movement duration per class, held-out real vs synthetic (empty profiles dropped: n_empty)"),
            f"{generator}_durations.png", figures.duration_cdfs(test_p, synth_p, fs, {
-               n: int(synthetic[n].info.get("n_empty", 0)) for n in CLASS_NAMES}))
+               n: int(synthetic[n].info.get("n_empty", 0)) for n in classes}))
     per_class, joint_all = {}, {}
-    for n in CLASS_NAMES:
+    for n in classes:
         r, s = distribution.flatten_pair(test_p[n], synth_p[n])
         per_class[n] = {"PCA (fit on real)": distribution.pca_pair(r, s),
                         "t-SNE (joint)": distribution.tsne_joint(r, s, cfg.seed, ev.tsne.perplexity)}
     figure(tag("PCA and t-SNE per class"), f"{generator}_embeddings.png", figures.embeddings(per_class))
     r_all, s_all = distribution.flatten_pair(sum(test_p.values(), []), sum(synth_p.values(), []))
     emb_r, emb_s = distribution.tsne_joint(r_all, s_all, cfg.seed, ev.tsne.perplexity)
-    offsets = np.cumsum([0] + [len(test_p[n]) for n in CLASS_NAMES])
-    soffsets = np.cumsum([0] + [len(synth_p[n]) for n in CLASS_NAMES])
-    for i, n in enumerate(CLASS_NAMES):
+    offsets = np.cumsum([0] + [len(test_p[n]) for n in classes])
+    soffsets = np.cumsum([0] + [len(synth_p[n]) for n in classes])
+    for i, n in enumerate(classes):
         joint_all[n] = (emb_r[offsets[i]:offsets[i + 1]], emb_s[soffsets[i]:soffsets[i + 1]])
-    figure(tag("t-SNE of all four classes, held-out real and synthetic (paper colours)"), f"{generator}_tsne_all.png",
-           figures.all_classes_tsne(joint_all))
+    figure(tag("t-SNE of all classes, held-out real and synthetic (the scheme's colours)"), f"{generator}_tsne_all.png",
+           figures.all_classes_tsne(joint_all, {n: scheme.color(n) for n in classes}))
 
     log.info("%s B. discriminating power: TSTR / TRTS / TRTR", generator)
-    as_set = lambda d: ProfileSet([p for n in CLASS_NAMES for p in d[n]], fs, {
-        "class_name": np.array([n for n in CLASS_NAMES for _ in d[n]]),
-        "subject": np.concatenate([d.subjects[n] for n in CLASS_NAMES])})
-    pool = build_pool(as_set(train_p), as_set(test_p) if held_out else None, synthetic)
+    as_set = lambda d: ProfileSet([p for n in classes for p in d[n]], fs, {
+        "class_name": np.array([n for n in classes for _ in d[n]]),
+        "subject": np.concatenate([d.subjects[n] for n in classes])})
+    pool = build_pool(as_set(train_p), as_set(test_p) if held_out else None, synthetic, scheme)
     disc = discriminating_power(pool, ev.classifier, cfg.seed, cfg.trainer.enable_progress_bar, real_banks)
-    fc = disc["four_class"]
-    figure(tag("4-class confusion matrices (rows: true class, %)"), f"{generator}_confusion.png",
-           figures.confusion_matrices({"TSTR (test on held-out real)": fc["TSTR_confusion"],
-                                       "TRTR (real-trained, held-out real)": fc["TRTR_confusion"]}, fc["labels"]))
+    if disc:
+        fc = disc["all_classes"]
+        figure(tag(f"{fc['task']}: confusion matrices (rows: true class, %)"), f"{generator}_confusion.png",
+               figures.confusion_matrices({"TSTR (test on held-out real)": fc["TSTR_confusion"],
+                                           "TRTR (real-trained, held-out real)": fc["TRTR_confusion"]}, fc["labels"]))
+    else:
+        log.info("%s B. skipped: the scheme %s has one class, no classification task", generator, scheme.name)
 
     log.info("%s C. features and two-sample tests", generator)
     feats = compare_features(test_p, synth_p, fs)
     figure(tag("feature histograms: MD, AD/MD, PA, held-out real vs synthetic (paper Figure 4)"),
            f"{generator}_features.png",
-           figures.feature_histograms({n: feature_arrays(test_p[n], fs) for n in CLASS_NAMES},
-                                      {n: feature_arrays(synth_p[n], fs) for n in CLASS_NAMES}))
+           figures.feature_histograms({n: feature_arrays(test_p[n], fs) for n in classes},
+                                      {n: feature_arrays(synth_p[n], fs) for n in classes}))
     fid = fidelity(synth_p, train_p, test_p, fs, ev.two_sample, cfg.seed, held_out, test_p.subjects)
 
     log.info("%s D. TimeGAN scores", generator)
     scores = timegan_scores(test_p, synth_p, ev.scores, cfg.seed, cfg.trainer.enable_progress_bar)
     extra = {}
-    if (joint_model_dir(cfg, generator) / "fit.json").is_file():
-        log.info("%s E. interpolation between the classes", generator)
-        model = load_joint(joint_model_dir(cfg, generator))
-        extra["interpolation"] = interpolate(model, fs, np.linspace(1, 2, 6), seed=cfg.seed)
-        figure(tag("interpolation: mean profile and duration as the weight moves from W1 (1) to W2 (2)"),
-               f"{generator}_interpolation.png", figures.interpolation(extra["interpolation"]))
+    if Layout.of(cfg).train_summary(generator, classes[0]).get("conditions") == "properties" and scheme.properties:
+        model = Layout.of(cfg).load_generator(generator, classes[0])
+        log.info("%s E. interpolation between the levels of each property", generator)
+        extra["interpolation"] = interpolate(model, scheme, fs, seed=cfg.seed)
+        for result in extra["interpolation"]:
+            figure(tag(f"interpolation: mean profile and duration as {result['property']} moves from "
+                       f"{result['labels'][0]} to {result['labels'][-1]}"),
+                   f"{generator}_interpolation_{result['property']}.png", figures.interpolation(result))
     return {**extra, "discrimination": disc, "features": feats, "fidelity": fid, "scores": scores,
             "n_synthetic": int(sum(len(v) for v in synth_p.values())),
-            "n_empty": {n: int(synthetic[n].info.get("n_empty", 0)) for n in CLASS_NAMES}}
+            "n_empty": {n: int(synthetic[n].info.get("n_empty", 0)) for n in classes}}
 
 
 class _Parts(dict):
@@ -228,13 +198,15 @@ def evaluate(cfg: DictConfig) -> dict:
     retain_freed_memory()  # the classifier banks re-allocate large buffers every step
     L.seed_everything(cfg.seed, verbose=False)  # classifier and post-hoc network initialisation
     ev = cfg.evaluation
-    dataset = prepare_dataset(cfg.data)
-    holdout = holdout_split(cfg.data, ev, dataset)
-    training_part, test_part = holdout.training_part(dataset), holdout.test_part(dataset)
-    train_p = _Parts({n: class_profiles(training_part, n, cfg.data.outliers, 1) for n in CLASS_NAMES})
-    test_p = _Parts({n: class_profiles(test_part, n, cfg.data.outliers, 1) for n in CLASS_NAMES})
-    generators = generators_to_evaluate(cfg)
-    synthetic = {g: load_synthetic(cfg, g) for g in generators}  # every missing set named before any work starts
+    parts = load_parts(cfg.data, ev)
+    dataset, holdout, scheme = parts.dataset, parts.holdout, parts.scheme
+    training_part, test_part = parts.training, parts.test
+    train_p = _Parts({n: class_profiles(training_part, n, cfg.data.outliers, 1) for n in scheme.classes})
+    test_p = _Parts({n: class_profiles(test_part, n, cfg.data.outliers, 1) for n in scheme.classes})
+    generators = generators_to_evaluate(cfg, scheme)
+    layout = Layout.of(cfg)
+    synthetic = {g: layout.load_synthetic(g, scheme, 2 * ev.classifier.folds if scheme.tasks else 2)
+                 for g in generators}  # every missing set named before any work starts
     fs = dataset.fs
     outputs = Path(cfg.paths.outputs)
     tracker = instantiate(cfg.logger)
@@ -246,7 +218,7 @@ def evaluate(cfg: DictConfig) -> dict:
     with tracker.run(f"report-{cfg.profile_name}-seed{cfg.seed}", tags=tags, parent_run_id=sweep_parent()) as report_run:
         report_run.log_params(flatten({"evaluation": OmegaConf.to_container(ev, resolve=True),
                                        "profile_name": cfg.profile_name, "seed": cfg.seed}))
-        final = outputs / "report"
+        final = layout.report_dir()
         with atomic_folder(final) as out:
             figs: dict[str, str] = {}
 
@@ -266,29 +238,33 @@ def evaluate(cfg: DictConfig) -> dict:
                                  tags={"kinegen.stage": "evaluate", "kinegen.profile": cfg.profile_name,
                                        "kinegen.seed": cfg.seed, "kinegen.generator": g},
                                  parent_run_id=report_run.run_id) as run:
-                    m = evaluate_generator(cfg, g, synthetic[g], train_p, test_p, fs, holdout.enabled, figure, real_banks)
-                    m["robot"] = collect_robot_results(cfg, g, out, figs)
+                    m = evaluate_generator(cfg, g, synthetic[g], train_p, test_p, fs, holdout.enabled, figure, scheme,
+                                           real_banks)
+                    m["robot"] = collect_robot_results(cfg, g, out, figs, scheme.classes)
                     m["wall_s"] = time.perf_counter() - g_started
                     hashes = seed_hashes(cfg, g, dataset, holdout)
-                    atomic_write(seed_file(outputs, cfg.profile_name, g, cfg.seed), json.dumps(
+                    atomic_write(layout.seed_file(g), json.dumps(
                         {"profile": cfg.profile_name, "seed": int(cfg.seed), "generator": g, "hashes": hashes,
                          **{k: m[k] for k in ("discrimination", "scores", "fidelity")}}, default=_plain))
-                    combined, left_out = load_and_combine(outputs, cfg.profile_name, g, hashes)
+                    combined, left_out = load_and_combine(layout.seed_files(g), hashes)
                     if combined:
                         m["over_seeds"] = combined
                     if left_out:
                         log.warning("%s: seed files left out of the over-seeds tables: %s", g, "; ".join(left_out))
                     m["seeds_left_out"] = left_out
-                    rows[g] = leaderboard.row(m["fidelity"], m["discrimination"]["tables"],
-                                              m["discrimination"]["four_class"]["TSTR"]["acc"][0],
+                    disc = m["discrimination"]
+                    rows[g] = leaderboard.row(m["fidelity"], disc["tables"] if disc else None,
+                                              disc["all_classes"]["TSTR"]["acc"][0] if disc else None,
                                               m["scores"]["discriminative"])
                     run.log_params({"generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed})
                     run.log_metrics({**numeric_metrics({"leaderboard": rows[g]}),
-                                     **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")})})
+                                     **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")
+                                                        if m[k]})})
                     per_gen[g] = m
             board = {"rows": rows, "best": leaderboard.best(rows), "verdicts": leaderboard.verdicts(rows),
                      "columns": [[k, label] for k, label, _, _ in leaderboard.COLUMNS]}
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
+                       "scheme": scheme.to_dict(), "tasks": [t.name for t in scheme.tasks],
                        "surrogate": cfg.data.get("surrogate") is not None,
                        "holdout": {"mode": holdout.mode, "held_subjects": list(holdout.held_subjects)},
                        "dataset": {"summary": dataset.info.get("summary", {}),

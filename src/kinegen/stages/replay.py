@@ -1,4 +1,4 @@
-"""Stages `replay` (one class, real and synthetic side by side) and `legibility` (all classes).
+"""Stages `replay` (one class or every class, real and synthetic side by side) and `legibility` (all classes).
 
 replay:     outputs/replay/<profile>/<generator>/seed<k>/<class>/ trajectory_{synthetic,real}.{csv,npz},
             replay.rrd, replay.mp4, keyframes.png, speed.png, summary.json
@@ -21,26 +21,24 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from kinegen.classes import CLASS_NAMES, class_properties
-from kinegen.data.prepare import class_profiles, prepare_dataset
+from kinegen.data.prepare import class_profiles
 from kinegen.data.profiles import ProfileSet
+from kinegen.data.split import Parts, load_parts
 from kinegen.errors import KinegenError
-from kinegen.plots import save_figure
 from kinegen.files import atomic_write
+from kinegen.layout import Layout
+from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
-from kinegen.evaluation.holdout import holdout_split
-from kinegen.stages.evaluate import load_synthetic, numeric_metrics, robot_dir
-from kinegen.stages.train import generator_name, run_dir
-from kinegen.tracking.tracker import flatten
+from kinegen.tracking.tracker import flatten, numeric_metrics
 
 log = logging.getLogger(__name__)
 
 
 def _synthetic(cfg: DictConfig, name: str) -> ProfileSet:
-    path = run_dir(cfg, name) / "synthetic.npz"
+    path = Layout.of(cfg).synthetic(str(cfg.generator.name), name)
     if not path.is_file():
         raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
-                           f"(python run.py class={name} profile={cfg.profile_name})")
+                           f"(python run.py class={name} generator={cfg.generator.name} profile={cfg.profile_name})")
     return ProfileSet.load(path)
 
 
@@ -51,26 +49,33 @@ def _pick(profiles: ProfileSet, index: int, what: str) -> np.ndarray:
 
 
 def replay_stage(cfg: DictConfig) -> dict:
+    """Every class asked for (`class=`, or all of the scheme), one after another."""
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    parts = load_parts(cfg.data, cfg.evaluation)
+    wanted = cfg.get("class")
+    names = [parts.scheme.check_class(str(wanted))] if wanted is not None else list(parts.scheme.classes)
+    done = [replay_class(cfg, parts, name) for name in names]
+    return done[-1] if len(done) == 1 else {"classes": done}
+
+
+def replay_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
     from kinegen.robot import recording, render
     from kinegen.robot.export import write_csv, write_npz
     from kinegen.robot.figures import speed_figure
     from kinegen.robot.replay import replay
-    from kinegen.robot.scene import build_scene
+    from kinegen.robot.scene import build_scene, glass_filled
 
-    ensure_writable(cfg.paths.outputs)
-    apply_threads(cfg.threads)
-    name, rc = cfg["class"].name, cfg.robot
-    dataset = prepare_dataset(cfg.data)
-    real = class_profiles(holdout_split(cfg.data, cfg.evaluation, dataset).test_part(dataset), name,
-                          cfg.data.outliers, 1)
+    rc, dataset = cfg.robot, parts.dataset
+    real = class_profiles(parts.test, name, cfg.data.outliers, 1)
     synthetic = _synthetic(cfg, name)
-    scene = build_scene(rc, careful=class_properties(name)[1])
+    scene = build_scene(rc, filled=glass_filled(rc, parts.scheme.levels_of(name)))
     sources = {"synthetic": _pick(synthetic, rc.replay.index, "synthetic"), "real": _pick(real, rc.replay.index, "real")}
     tracker = instantiate(cfg.logger)
-    generator = generator_name(cfg)
+    generator = str(cfg.generator.name)
     tags = {"kinegen.stage": "replay", "kinegen.class": name, "kinegen.profile": cfg.profile_name,
             "kinegen.generator": generator, "kinegen.seed": cfg.seed}
-    final = robot_dir(cfg, "replay") / name
+    final = Layout.of(cfg).robot_dir("replay", generator) / name
     with tracker.run(f"replay-{generator}-{name}", tags=tags, parent_run_id=sweep_parent()) as run:
         run.log_params(flatten({"robot": OmegaConf.to_container(rc, resolve=True), "class": name}))
         with atomic_folder(final) as out:
@@ -116,20 +121,23 @@ def legibility_stage(cfg: DictConfig) -> dict:
     from kinegen.robot.legibility import (chain_only_profile, classify, legibility_summary, observed_profile,
                                           train_observer)
     from kinegen.robot.replay import replay
-    from kinegen.robot.scene import build_scene
+    from kinegen.robot.scene import build_scene, glass_filled
 
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
     rc, lc = cfg.robot, cfg.robot.legibility
-    dataset = prepare_dataset(cfg.data)
-    train_part = holdout_split(cfg.data, cfg.evaluation, dataset).training_part(dataset)
-    real = {n: class_profiles(train_part, n, cfg.data.outliers, 1).profiles for n in CLASS_NAMES}
-    synthetic = load_synthetic(cfg)
+    parts = load_parts(cfg.data, cfg.evaluation)
+    dataset, scheme, layout = parts.dataset, parts.scheme, Layout.of(cfg)
+    classes = scheme.classes
+    if len(classes) < 2:
+        raise KinegenError(f"field 'stage': the legibility loop classifies classes; the scheme {scheme.name} has one")
+    real = {n: class_profiles(parts.training, n, cfg.data.outliers, 1).profiles for n in classes}
+    generator = str(cfg.generator.name)
+    synthetic = layout.load_synthetic(generator, scheme)
     rng = np.random.default_rng(lc.seed)
     preprocessing = instantiate(cfg.data.preprocessing)
     tracker = instantiate(cfg.logger)
-    final = robot_dir(cfg, "legibility")
-    generator = generator_name(cfg)
+    final = layout.robot_dir("legibility", generator)
     started = time.perf_counter()
     with tracker.run(f"legibility-{generator}", tags={"kinegen.stage": "legibility", "kinegen.profile": cfg.profile_name,
                                                       "kinegen.generator": generator, "kinegen.seed": cfg.seed},
@@ -138,8 +146,8 @@ def legibility_stage(cfg: DictConfig) -> dict:
                                 "classifier": OmegaConf.to_container(cfg.evaluation.classifier, resolve=True)}))
         observer = train_observer(real, cfg.evaluation.classifier, cfg.seed, cfg.trainer.enable_progress_bar)
         observed, chained, true, source, errors, hits, walls, trials = [], [], [], [], [], [], [], []
-        for ci, name in enumerate(CLASS_NAMES):
-            scene = build_scene(rc, careful=class_properties(name)[1])
+        for ci, name in enumerate(classes):
+            scene = build_scene(rc, filled=glass_filled(rc, scheme.levels_of(name)))
             ik = GlassIK(scene, rc.ik)
             shelves = [p for p in scene.places if p != "scale"]
             pick = rng.choice(len(synthetic[name]), size=min(int(lc.per_class), len(synthetic[name])), replace=False)
@@ -159,34 +167,32 @@ def legibility_stage(cfg: DictConfig) -> dict:
                                **{k: rp.summary[k] for k in ("speed_rel_rmse", "tracking_error_max_mm",
                                                             "position_limit_hits", "speed_scale_k")}})
         true = np.array(true)
-        robot = legibility_summary(true, classify(observer, observed))
-        profile_only = legibility_summary(true, classify(observer, source))
-        chain_only = legibility_summary(true, classify(observer, chained))
+        robot = legibility_summary(true, classify(observer, observed), scheme)
+        profile_only = legibility_summary(true, classify(observer, source), scheme)
+        chain_only = legibility_summary(true, classify(observer, chained), scheme)
         errors, hits = np.array(errors), np.array(hits)
         result = {"robot": robot, "synthetic_profiles_without_robot": profile_only,
                   "synthetic_profiles_through_the_data_chain": chain_only,
                   "speed_rel_rmse": {n: [float(errors[true == i].mean()), float(errors[true == i].max())]
-                                     for i, n in enumerate(CLASS_NAMES)},
-                  "replays_with_limit_hits": {n: int((hits[true == i] > 0).sum()) for i, n in enumerate(CLASS_NAMES)},
+                                     for i, n in enumerate(classes)},
+                  "replays_with_limit_hits": {n: int((hits[true == i] > 0).sum()) for i, n in enumerate(classes)},
                   "replay_wall_s_mean": float(np.mean(walls)), "trials": trials,
                   "wall_s": time.perf_counter() - started}
         with atomic_folder(final) as out:
             save_figure(figures.confusion_matrices({"robot motion (re-measured)": robot["confusion"],
                                                     "the same synthetic profiles": profile_only["confusion"]},
-                                                   list(CLASS_NAMES)), out / "confusion.png")
+                                                   list(classes)), out / "confusion.png")
             atomic_write(out / "legibility.json", json.dumps(result, indent=1))
-            ProfileSet(observed, dataset.fs, {"class_name": np.array([CLASS_NAMES[t] for t in true])}).save(
+            ProfileSet(observed, dataset.fs, {"class_name": np.array([classes[t] for t in true])}).save(
                 out / "observed.npz")
-        atomic_write(Path(cfg.paths.outputs) / "legibility_metrics" / f"{cfg.profile_name}-{generator}-seed{cfg.seed}.json",
-                     json.dumps(
-            {"robot": {k: robot[k] for k in ("accuracy_4class", "accuracy_careful", "accuracy_weight")},
-             "profiles_without_robot": {k: profile_only[k] for k in ("accuracy_4class", "accuracy_careful",
-                                                                     "accuracy_weight")},
+        headline = ["accuracy_classes", *[f"accuracy_{p}" for p in reversed(scheme.names)]]
+        atomic_write(layout.legibility_metrics(generator), json.dumps(
+            {"robot": {k: robot[k] for k in headline},
+             "profiles_without_robot": {k: profile_only[k] for k in headline},
              "speed_rel_rmse_max": float(errors.max())}, indent=1))
         run.log_metrics(numeric_metrics({k: result[k] for k in ("robot", "synthetic_profiles_without_robot",
                                                                "speed_rel_rmse", "wall_s")}))
         for file in ("legibility.json", "confusion.png"):
             run.log_artifact(final / file, "legibility")
-    log.info("legibility: 4-class %.1f %%, careful %.1f %%, weight %.1f %% (%s)", robot["accuracy_4class"],
-             robot["accuracy_careful"], robot["accuracy_weight"], final)
+    log.info("legibility: %s (%s)", ", ".join(f"{k[len('accuracy_'):]} {robot[k]:.1f} %" for k in headline), final)
     return result

@@ -1,7 +1,11 @@
-"""Stage `train`: one class's generator (`generator=...`), its synthetic set, tracked as one MLflow run.
+"""Stage `train`: a generator (`generator=...`) for one class (`class=...`) or every class of the
+scheme, its synthetic set per class, each class tracked as one MLflow run.
 
-Fits on the training part of the held-out split only (kinegen.evaluation.holdout): the held-out
-subjects are what every later "test on real" uses.
+The generator's contract (kinegen.generators.base) says its scope: a per-class generator is fitted
+on the class's trials in the class's own run; a joint one is fitted once on every class (under a
+lock, by whichever class job comes first) and sampled for each class. Fits use the training part
+of the held-out split only (kinegen.data.split): the held-out subjects are what every later
+"test on real" uses.
 """
 
 from __future__ import annotations
@@ -13,44 +17,42 @@ from pathlib import Path
 
 import lightning as L
 import numpy as np
-import torch
 from filelock import FileLock
 from hydra.utils import get_class, instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from kinegen.data.batches import ClassDataModule, Schedule
-from kinegen.data.prepare import class_profiles, config_hash, prepare_dataset
+from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
-from kinegen.classes import class_properties
-from kinegen.errors import KinegenError, located
-from kinegen.evaluation.holdout import holdout_split
+from kinegen.data.split import Parts, load_parts
+from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, check_class_attributes
 from kinegen.kinematics import features
-from kinegen.models.checkpointing import PhaseCheckpoint, load_checkpoint
-from kinegen.models.generation import generate_profiles, sample_lengths
+from kinegen.layout import Layout
 from kinegen.plots import profile_figure, save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
-FAMILIES = ("timegan", "baseline", "joint")
 # Settings that change neither what a generator learns nor what it generates.
-NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage",
+NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "sample",
                 "budget")  # budget: already resolved into the generator's own config
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
 
 
-def generator_name(cfg: DictConfig) -> str:
-    family = cfg.generator.get("family")
-    if family not in FAMILIES:
-        raise located(f"unknown generator family {family!r} (known: {', '.join(FAMILIES)})", field="generator.family")
-    return str(cfg.generator.name)
+def generator_class(cfg: DictConfig) -> type[Generator]:
+    """The generator class a config names (its contract: scope, conditions)."""
+    cls = get_class(cfg.generator.model._target_)
+    if not (isinstance(cls, type) and issubclass(cls, Generator)):
+        raise KinegenError(f"field 'generator.model._target_': {cfg.generator.model._target_} does not implement "
+                           "kinegen.generators.base.Generator")
+    check_class_attributes(cls)
+    return cls
 
 
-def run_dir(cfg: DictConfig, name: str | None = None, generator: str | None = None) -> Path:
-    """outputs/train/<profile>/<generator>/<class>/seed<seed>: the files one training run leaves."""
-    name = name or cfg["class"].name
-    return Path(cfg.paths.outputs) / "train" / cfg.profile_name / (generator or generator_name(cfg)) / name / \
-        f"seed{cfg.seed}"
+def classes_of(cfg: DictConfig, parts: Parts) -> list[str]:
+    """`class=` (checked against the scheme) or, when null, every class of the scheme."""
+    wanted = cfg.get("class")
+    return [parts.scheme.check_class(str(wanted))] if wanted is not None else list(parts.scheme.classes)
 
 
 def training_config(cfg: DictConfig, with_seed: bool = True) -> dict:
@@ -58,6 +60,8 @@ def training_config(cfg: DictConfig, with_seed: bool = True) -> dict:
     resolved = OmegaConf.to_container(cfg, resolve=True)
     out = {k: v for k, v in resolved.items() if k not in NOT_TRAINING + ("evaluation",) and (with_seed or k != "seed")}
     out["holdout"] = {k: resolved["evaluation"][k] for k in HOLDOUT_KEYS}
+    out["generator"] = {**out["generator"], "model": {k: v for k, v in out["generator"]["model"].items()
+                                                      if k != "trainer"}}  # Lightning's display settings
     return out
 
 
@@ -81,115 +85,53 @@ def finished_summary(folder: Path, key: str) -> dict | None:
     return summary if summary.get("config_key") == key else None
 
 
-def _fit_timegan(cfg: DictConfig, real: ProfileSet, run, out: Path, key: str, ckpt_path: Path, tracker) -> dict:
-    """Lightning training of one TimeGAN (resumable from its crash-safety checkpoint), then generation."""
-    state = load_checkpoint(ckpt_path, key)
-    schedule = Schedule(**cfg.train)
-    start = state["iteration"] if state else 0
-    data = ClassDataModule(real.profiles, schedule, seed=cfg.seed, start=start)
-    model = instantiate(cfg.model)
-    if state:
-        log.info("%s: resuming from the checkpoint at iteration %d (%s)", cfg["class"].name, start, ckpt_path)
-        model.load_state_dict(state["model"])
-        tracker.mark_killed(state.get("run_id"))
-        run.set_tags({"kinegen.resumed_from_iteration": start, "kinegen.resumed_run": state.get("run_id")})
-    checkpoint = PhaseCheckpoint(ckpt_path, key, schedule.checkpoint_every, start, state, run.run_id)
-    trainer = instantiate(cfg.trainer, logger=run.lightning_logger(), default_root_dir=str(out), callbacks=[checkpoint])
-    started = time.perf_counter()
-    trainer.fit(model, datamodule=data)
-    train_s = time.perf_counter() - started
-    model.to("cpu")
-    n = int(cfg.generation.n or len(real))
-    lengths = sample_lengths(data.lengths, n, cfg.generation.lengths, np.random.default_rng(cfg.seed),
-                             data.padded_length)
-    started = time.perf_counter()
-    synthetic = generate_profiles(model, data.scaler, lengths, data.padded_length, cfg.generation.threshold)
-    generate_s = time.perf_counter() - started
-    torch.save({"state_dict": model.state_dict(), "hparams": dict(model.hparams), "scaler": vars(data.scaler),
-                "padded_length": int(data.padded_length), "real_lengths": data.lengths.tolist()}, out / "model.pt")
-    return {"synthetic": synthetic, "train_s": train_s, "generate_s": generate_s,
-            "padded_length": int(data.padded_length), "iterations": schedule.iterations(len(real))}
-
-
-def _fit_baseline(cfg: DictConfig, real: ProfileSet, out: Path) -> dict:
-    """A closed-form generator (kinegen.generators): fit, sample, state as JSON."""
-    model = instantiate(cfg.generator.model)
-    started = time.perf_counter()
-    model.fit(real)
-    train_s = time.perf_counter() - started
-    n = int(cfg.generation.n or len(real))
-    started = time.perf_counter()
-    synthetic = model.sample(n, np.random.default_rng(cfg.seed))
-    generate_s = time.perf_counter() - started
-    (out / "model.json").write_text(json.dumps(model.state(), indent=1))
-    return {"synthetic": synthetic, "train_s": train_s, "generate_s": generate_s,
-            "padded_length": int(max(len(p) for p in synthetic)), "iterations": {}}
-
-
-def joint_model_dir(cfg: DictConfig, generator: str | None = None) -> Path:
-    """outputs/train/<profile>/<generator>/_model/seed<k>: the one model a joint generator fits for all classes."""
-    return Path(cfg.paths.outputs) / "train" / cfg.profile_name / (generator or generator_name(cfg)) / "_model" / \
-        f"seed{cfg.seed}"
-
-
-def load_joint(folder: Path):
-    """The joint model saved in folder (its class is recorded in fit.json)."""
-    if not (folder / "fit.json").is_file():
-        raise KinegenError(f"{folder}: no trained joint model here; train it first (python run.py generator=flow)")
-    return get_class(json.loads((folder / "fit.json").read_text())["target"]).load(folder)
-
-
-def _fit_joint(cfg: DictConfig, training_part: ProfileSet, real: ProfileSet) -> dict:
-    """One model for every class (fitted once per config, under a lock, whichever class job comes first)."""
-    folder = joint_model_dir(cfg)
+def _fit_joint(cfg: DictConfig, layout: Layout, parts: Parts) -> tuple[Generator, float]:
+    """The one model of a joint generator, fitted on every class once per config (under a lock)."""
+    cls, name = generator_class(cfg), str(cfg.generator.name)
+    folder = layout.joint_dir(name)
     key = config_hash({k: v for k, v in training_config(cfg).items() if k != "class"})
     folder.parent.mkdir(parents=True, exist_ok=True)
-    train_s = 0.0
     with FileLock(str(folder) + ".lock"):
         stamp = folder / "fit.json"
         if stamp.is_file() and json.loads(stamp.read_text()).get("key") == key:
-            model = load_joint(folder)
-            log.info("%s: reusing the joint model fitted on all classes (%s)", generator_name(cfg), folder)
-        else:
-            model = instantiate(cfg.generator.model, progress=bool(cfg.trainer.enable_progress_bar))
-            started = time.perf_counter()
-            model.fit(training_part, seed=int(cfg.seed))
-            train_s = time.perf_counter() - started
-            with atomic_folder(folder) as out:
-                model.save(out)
-                (out / "fit.json").write_text(json.dumps({"key": key, "train_s": train_s,
-                                                         "target": cfg.generator.model._target_,
-                                                         "n_train": len(training_part)}, indent=1))
-            log.info("%s: fitted on %d profiles of every class in %.1f s -> %s", generator_name(cfg),
-                     len(training_part), train_s, folder)
-    weight, careful = class_properties(cfg["class"].name)
-    n = int(cfg.generation.n or len(real))
-    started = time.perf_counter()
-    synthetic = model.sample(n, weight, careful, np.random.default_rng(cfg.seed))
-    generate_s = time.perf_counter() - started
-    return {"synthetic": synthetic, "train_s": train_s, "generate_s": generate_s,
-            "padded_length": int(max(len(p) for p in synthetic)), "iterations": {}}
+            log.info("%s: reusing the joint model fitted on all classes (%s)", name, folder)
+            return cls.load(folder), 0.0
+        data = class_profiles(parts.training, None, cfg.data.outliers, 1)
+        model = instantiate(cfg.generator.model)
+        started = time.perf_counter()
+        model.fit(data, parts.scheme, seed=int(cfg.seed), context=FitContext(progress=bool(cfg.trainer.enable_progress_bar)))
+        train_s = time.perf_counter() - started
+        with atomic_folder(folder) as out:
+            model.save(out)
+            (out / "fit.json").write_text(json.dumps({"key": key, "train_s": train_s, "target": cfg.generator.model._target_,
+                                                     "n_train": len(data)}, indent=1))
+        log.info("%s: fitted on %d profiles of every class in %.1f s -> %s", name, len(data), train_s, folder)
+        return model, train_s
 
 
 def train(cfg: DictConfig) -> dict:
-    name, generator = cfg["class"].name, generator_name(cfg)
+    """Every class asked for (one, or all of the scheme), one after another; the last summary."""
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
-    dataset = prepare_dataset(cfg.data)
-    holdout = holdout_split(cfg.data, cfg.evaluation, dataset)
-    training_part = holdout.training_part(dataset)
-    real = class_profiles(training_part, name, cfg.data.outliers, cfg.data.min_trials)
+    parts = load_parts(cfg.data, cfg.evaluation)
+    summaries = [train_class(cfg, parts, name) for name in classes_of(cfg, parts)]
+    return summaries[-1] if len(summaries) == 1 else {"classes": summaries}
+
+
+def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
+    layout, generator, cls = Layout.of(cfg), str(cfg.generator.name), generator_class(cfg)
+    real = class_profiles(parts.training, name, cfg.data.outliers, cfg.data.min_trials)
     tracker = instantiate(cfg.logger)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     tags = {"kinegen.class": name, "kinegen.seed": cfg.seed, "kinegen.profile": cfg.profile_name,
             "kinegen.stage": "train", "kinegen.generator": generator}
     run_name = f"{generator}-{name}-seed{cfg.seed}"
-    ckpt_path = run_dir(cfg).with_name(f".seed{cfg.seed}.ckpt")
-    key = config_hash(training_config(cfg))
-    done = finished_summary(run_dir(cfg), key)
+    folder, ckpt_path = layout.train_dir(generator, name), layout.checkpoint(generator, name)
+    key = config_hash({**training_config(cfg), "class": name})
+    done = finished_summary(folder, key)
     if done and not cfg.force:
         log.info("%s %s seed %d: already trained with this config (%s); skipping it (force=true retrains)",
-                 generator, name, cfg.seed, run_dir(cfg))
+                 generator, name, cfg.seed, folder)
         with tracker.run(run_name, tags={**tags, "kinegen.skipped": "already trained"},
                          parent_run_id=sweep_parent()) as run:
             run.log_metrics({"train_s": done["train_s"], "n_synthetic": done["n_synthetic"]})
@@ -197,23 +139,38 @@ def train(cfg: DictConfig) -> dict:
     with tracker.run(run_name, tags=tags, parent_run_id=sweep_parent()) as run:
         run.log_params(flatten(resolved))
         L.seed_everything(cfg.seed, workers=True, verbose=False)
-        with atomic_folder(run_dir(cfg)) as out:
-            family = cfg.generator.family
-            if family == "timegan":
-                fitted = _fit_timegan(cfg, real, run, out, key, ckpt_path, tracker)
-            elif family == "joint":
-                fitted = _fit_joint(cfg, class_profiles(training_part, None, cfg.data.outliers, 1), real)
+        with atomic_folder(folder) as out:
+            if cls.scope == "joint":
+                model, train_s = _fit_joint(cfg, layout, parts)
             else:
-                fitted = _fit_baseline(cfg, real, out)
-            synthetic = fitted["synthetic"]
+                def resumed(state: dict) -> None:
+                    log.info("%s: resuming from the checkpoint at iteration %d (%s)", name, state["iteration"], ckpt_path)
+                    tracker.mark_killed(state.get("run_id"))
+                    run.set_tags({"kinegen.resumed_from_iteration": state["iteration"],
+                                  "kinegen.resumed_run": state.get("run_id")})
+
+                context = FitContext(progress=bool(cfg.trainer.enable_progress_bar), logger=run.lightning_logger(),
+                                     checkpoint=ckpt_path, key=key, run_id=run.run_id, on_resume=resumed)
+                model = instantiate(cfg.generator.model)
+                started = time.perf_counter()
+                model.fit(real, parts.scheme, seed=int(cfg.seed), context=context)
+                train_s = time.perf_counter() - started
+                model.save(out)
+            n = int(cfg.generation.n or len(real))
+            started = time.perf_counter()
+            synthetic = model.sample(n, Condition.of_class(parts.scheme, name), np.random.default_rng(cfg.seed))
+            generate_s = time.perf_counter() - started
+            info = getattr(model, "fit_info", {}) or {}
             kept = [p for p in synthetic if len(p) >= 2]
             summary = {"class": name, "generator": generator, "seed": int(cfg.seed), "config_key": key,
-                       "family_key": config_hash(training_config(cfg, with_seed=False)),
-                       "holdout": holdout.mode, "held_subjects": list(holdout.held_subjects),
+                       "family_key": config_hash({**training_config(cfg, with_seed=False), "class": name}),
+                       "target": cfg.generator.model._target_, "scope": cls.scope, "conditions": cls.conditions,
+                       "holdout": parts.holdout.mode, "held_subjects": list(parts.holdout.held_subjects),
                        "n_real": len(real), "n_synthetic": len(kept),
-                       "n_empty": len(synthetic) - len(kept), "padded_length": fitted["padded_length"],
-                       "iterations": fitted["iterations"], "train_s": fitted["train_s"],
-                       "generate_ms_per_profile": 1000 * fitted["generate_s"] / max(1, len(synthetic)),
+                       "n_empty": len(synthetic) - len(kept),
+                       "padded_length": int(info.get("padded_length", max(len(p) for p in synthetic))),
+                       "iterations": info.get("iterations", {}), "train_s": float(info.get("train_s", train_s)),
+                       "generate_ms_per_profile": 1000 * generate_s / max(1, len(synthetic)),
                        "real": feature_summary(real.profiles, real.fs),
                        "synthetic": feature_summary(kept, real.fs)}
             ProfileSet(kept, real.fs, {"class_name": np.array([name] * len(kept)),
@@ -223,13 +180,12 @@ def train(cfg: DictConfig) -> dict:
             save_figure(profile_figure(real.profiles, kept, real.fs, f"{generator} {name}"), out / "profiles.png")
             (out / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
             (out / "summary.json").write_text(json.dumps(summary, indent=1))
-        final = run_dir(cfg)
         ckpt_path.unlink(missing_ok=True)
         run.log_metrics({"train_s": summary["train_s"], "n_synthetic": len(kept), "n_empty": summary["n_empty"],
                          **{f"real.{k}".replace("/", "_"): v for k, v in summary["real"].items()},
                          **{f"synthetic.{k}".replace("/", "_"): v for k, v in summary["synthetic"].items()}})
         for fname in ("synthetic.npz", "profiles.png", "config.yaml", "summary.json"):
-            run.log_artifact(final / fname)
-    log.info("%s %s: %d synthetic profiles -> %s (%.1f s training)", generator, name, len(kept), final,
+            run.log_artifact(folder / fname)
+    log.info("%s %s: %d synthetic profiles -> %s (%.1f s training)", generator, name, len(kept), folder,
              summary["train_s"])
     return summary

@@ -6,6 +6,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+import numpy as np
+
 from lightning.pytorch.loggers import Logger
 
 
@@ -45,4 +47,22 @@ def flatten(config: dict, prefix: str = "") -> dict[str, str]:
             out.update(flatten(value, name + "."))
         else:
             out[name] = str(value)
+    return out
+
+
+def numeric_metrics(node, prefix: str = "") -> dict[str, float]:
+    """Scalar leaves of the metrics for MLflow: [mean, std] pairs as .mean/.std, matrices by index."""
+    out: dict[str, float] = {}
+    safe = lambda k: str(k).replace("/", "_").replace(",", "").replace(" ", "_")
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out.update(numeric_metrics(v, f"{prefix}{safe(k)}."))
+    elif isinstance(node, (list, tuple)):
+        if len(node) == 2 and all(isinstance(v, (int, float)) for v in node):
+            out.update({f"{prefix}mean": float(node[0]), f"{prefix}std": float(node[1])})
+        elif len(node) <= 16:
+            for i, v in enumerate(node):
+                out.update(numeric_metrics(v, f"{prefix}{i}."))
+    elif isinstance(node, (int, float, np.integer, np.floating)) and np.isfinite(node):
+        out[prefix.rstrip(".")[:250]] = float(node)
     return out

@@ -1,22 +1,33 @@
 """Movement duration given the object's properties: a location-scale model with empirical residuals.
 
-log MD = mu(p) + sigma(p) * z, with mu and log sigma bilinear in the properties (p = weight and
-careful, each scaled to [0, 1]: exact at the four classes, interpolated between them) and z drawn
+log MD = mu(p) + sigma(p) * z, with mu and log sigma linear in every product of the properties
+(all interaction terms: for two properties 1, p1, p2, p1 p2; each property on [0, 1]), so exact at
+the classes of a full factorial scheme and interpolated between them, and z drawn
 from the pooled standardised residuals of all classes (a Gaussian-kernel smoothed empirical
 distribution), so skew and hesitation outliers carry over without assuming a normal shape.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 
+def _rows(props) -> np.ndarray:
+    """(n, properties) as floats; one row for a 1-D input."""
+    a = np.asarray(props, dtype=float)
+    return a if a.ndim == 2 else a.reshape(1, a.size)
+
+
 def design(props: np.ndarray) -> np.ndarray:
-    """[1, w, c, w c] for rows of (w, c)."""
-    props = np.atleast_2d(props)
-    return np.column_stack([np.ones(len(props)), props[:, 0], props[:, 1], props[:, 0] * props[:, 1]])
+    """Every product of a subset of the properties, smallest subsets first: [1, p1, p2, p1 p2] for two."""
+    props = _rows(props)
+    n, k = props.shape
+    cols = [np.prod(props[:, list(subset)], axis=1) if subset else np.ones(n)
+            for size in range(k + 1) for subset in itertools.combinations(range(k), size)]
+    return np.column_stack(cols)
 
 
 @dataclass
@@ -27,13 +38,17 @@ class DurationModel:
     bandwidth: float = 0.0
 
     def fit(self, log_duration: np.ndarray, props: np.ndarray) -> "DurationModel":
-        groups = {tuple(p) for p in np.round(props, 6)}
-        keys = sorted(groups)
-        x = design(np.array(keys))
-        means = np.array([log_duration[np.all(np.round(props, 6) == k, axis=1)].mean() for k in keys])
-        stds = np.array([log_duration[np.all(np.round(props, 6) == k, axis=1)].std(ddof=1) for k in keys])
+        props = _rows(props)
+        keys = sorted({tuple(p) for p in np.round(props, 6)})
+        members = [np.all(np.round(props, 6) == k, axis=1) for k in keys]
+        x = design(np.array(keys, dtype=float).reshape(len(keys), props.shape[1]))
+        means = np.array([log_duration[m].mean() for m in members])
+        spread = [i for i, m in enumerate(members) if m.sum() > 1]  # a group of one trial has no std
+        if not spread:
+            raise ValueError("duration model: no combination of property values has two trials")
+        stds = np.array([log_duration[members[i]].std(ddof=1) for i in spread])
         self.mu = np.linalg.lstsq(x, means, rcond=None)[0].tolist()
-        self.log_sigma = np.linalg.lstsq(x, np.log(stds), rcond=None)[0].tolist()
+        self.log_sigma = np.linalg.lstsq(x[spread], np.log(np.maximum(stds, 1e-6)), rcond=None)[0].tolist()
         z = (log_duration - self.mean(props)) / self.sigma(props)
         self.residuals = z.tolist()
         self.bandwidth = float(1.06 * z.std() * len(z) ** (-1 / 5))
@@ -47,6 +62,6 @@ class DurationModel:
 
     def sample(self, props: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Durations in seconds, one per row of props."""
-        props = np.atleast_2d(props)
+        props = _rows(props)
         z = rng.choice(np.asarray(self.residuals), len(props)) + rng.normal(0, self.bandwidth, len(props))
         return np.exp(self.mean(props) + self.sigma(props) * z)

@@ -4,8 +4,9 @@ A profile becomes (shape, duration): its speed at `grid` sample-centred phases o
 (m/s over one global scale) and its movement duration. The flow models the shape given the
 properties and the log duration; the duration model (durations.py) draws the duration given the
 properties. A sample is rendered at the data's rate at its drawn length.
-Properties: weight in [1, 2] (the study's glasses W1 and W2) and careful in [0, 1]; values between
-the classes are allowed, values outside are refused with the setting named.
+Conditioning: every property of the scheme on [0, 1] (ordered levels by rank, continuous values
+over their range); values between the levels are allowed, values outside are refused with the
+property named.
 """
 
 from __future__ import annotations
@@ -18,30 +19,32 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
-from kinegen.classes import class_properties
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
-from kinegen.errors import KinegenError, located
+from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.flow.durations import DurationModel
 from kinegen.generators.flow.module import FlowMatching
 from kinegen.kinematics import movement_duration
-
-WEIGHT_RANGE = (1.0, 2.0)
-
-
-def scaled_properties(weight, careful) -> np.ndarray:
-    """(n, 2) rows of (weight - 1, careful) with a located error outside what the model knows."""
-    w, c = np.atleast_1d(np.asarray(weight, float)), np.atleast_1d(np.asarray(careful, float))
-    if np.any((w < WEIGHT_RANGE[0]) | (w > WEIGHT_RANGE[1])):
-        raise located(f"weight {w[(w < 1) | (w > 2)][0]:g} is outside [1, 2], the glasses the flow was trained on",
-                      field="weight")
-    if np.any((c < 0) | (c > 1)):
-        raise located(f"careful {c[(c < 0) | (c > 1)][0]:g} is outside [0, 1]", field="careful")
-    w, c = np.broadcast_arrays(w, c)
-    return np.column_stack([w - WEIGHT_RANGE[0], c])
+from kinegen.scheme import Scheme
 
 
-class FlowGenerator:
+def trial_properties(data: ProfileSet, scheme: Scheme) -> np.ndarray:
+    """(n, properties) of every trial on [0, 1]: an ordered level's rank over (levels - 1), a continuous
+    value over its range (kinegen.scheme.Property.scaled)."""
+    cols = []
+    for p in scheme.properties:
+        if p.name not in data.meta:
+            raise KinegenError(f"flow: the training set has no {p.name!r} column (the scheme {scheme.name}'s property)")
+        cols.append([p.scaled(v) for v in data.meta[p.name].tolist()])
+    return np.array(cols, dtype=float).reshape(len(cols), len(data)).T
+
+
+class FlowGenerator(Generator):
+    scope = "joint"
+    conditions = "properties"
+    takes_duration = True
+
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sampler: str = "euler",
                  sample_steps: int = 8, guidance: float = 1.0, progress: bool = True) -> None:
@@ -50,20 +53,26 @@ class FlowGenerator:
         self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
                              lr=lr, p_uncond=p_uncond, sampler=sampler, sample_steps=sample_steps, guidance=guidance)
         self.progress = progress
-        self.module = FlowMatching(channels, embed_dim, lr, p_uncond, steps)
+        self.module: FlowMatching | None = None  # built by fit (its input size is the scheme's)
         self.durations = DurationModel()
         self.fs, self.scale, self.logd = 0.0, 1.0, (0.0, 1.0)
 
     def _condition(self, props: np.ndarray, log_duration: np.ndarray) -> torch.Tensor:
         z = (log_duration - self.logd[0]) / self.logd[1]
-        return torch.as_tensor(np.column_stack([props, np.ones(len(props)), z]), dtype=torch.float32)
+        return torch.as_tensor(np.column_stack([props, np.ones(len(z)), z]), dtype=torch.float32)
 
-    def fit(self, data: ProfileSet, seed: int = 0) -> "FlowGenerator":
-        """Fit on a class-labelled set (meta class_name): all classes in one model."""
+    def _build(self, n_props: int) -> FlowMatching:
+        st = self.settings
+        return FlowMatching(st["channels"], st["embed_dim"], st["lr"], st["p_uncond"], st["steps"], n_props)
+
+    def fit(self, data: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "FlowGenerator":
+        """Fit on every class at once (meta: one column per property of the scheme)."""
         if len(data) < 10:
             raise KinegenError(f"flow: {len(data)} profiles are too few to train on")
+        self._fitted_on(data, scheme)
         self.fs = float(data.fs)
-        props = scaled_properties(*zip(*[class_properties(str(c)) for c in data.meta["class_name"]]))
+        self.module = self._build(len(scheme.properties))
+        props = trial_properties(data, scheme)
         log_d = np.log([movement_duration(p, data.fs) for p in data.profiles])
         self.durations.fit(log_d, props)
         shapes = np.array([to_phase_grid(p, self.settings["grid"]) for p in data.profiles])
@@ -74,17 +83,21 @@ class FlowGenerator:
                             batch_size=min(self.settings["batch_size"], len(x)),
                             generator=torch.Generator().manual_seed(seed))
         L.seed_everything(seed, verbose=False)
+        progress = self.progress if context is None else context.progress
         trainer = L.Trainer(max_steps=self.settings["steps"], max_epochs=-1, accelerator="auto", devices=1, logger=False,
-                            enable_checkpointing=False, enable_model_summary=False, enable_progress_bar=self.progress,
+                            enable_checkpointing=False, enable_model_summary=False, enable_progress_bar=progress,
                             num_sanity_val_steps=0)
         trainer.fit(self.module, loader)
         self.module.cpu().eval()
         return self
 
-    def sample(self, n: int, weight, careful, rng: np.random.Generator) -> list[np.ndarray]:
-        """n profiles in m/s for one property setting (weight in [1, 2], careful in [0, 1])."""
-        props = np.repeat(scaled_properties(weight, careful)[:1], int(n), axis=0)
-        durations = self.durations.sample(props, rng)
+    def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
+        """n profiles in m/s for one property setting (any value in each property's range)."""
+        self.check_condition(condition)
+        row = [self.scheme.prop(p).scaled_value(condition.values[p]) for p in self.scheme.names]
+        props = np.repeat(np.array(row, dtype=float).reshape(1, len(row)), int(n), axis=0)
+        durations = (self.durations.sample(props, rng) if condition.duration_s is None
+                     else np.full(len(props), float(condition.duration_s)))
         cond = self._condition(props, np.log(durations))
         g = torch.Generator().manual_seed(int(rng.integers(2 ** 31)))
         shapes = self.module.sample(cond, self.settings["grid"], self.settings["sample_steps"], self.settings["sampler"],
@@ -93,15 +106,18 @@ class FlowGenerator:
         return [np.clip(to_phase_grid(s, L_), 0, None) for s, L_ in zip(shapes, lengths)]
 
     def save(self, folder: Path) -> None:
-        torch.save(self.module.state_dict(), folder / "model.pt")
+        torch.save(self.module.state_dict(), Path(folder) / "model.pt")
         (folder / "model.json").write_text(json.dumps({"settings": self.settings, "fs": self.fs, "scale": self.scale,
-                                                       "logd": list(self.logd), "durations": vars(self.durations)}))
+                                                       "logd": list(self.logd), "durations": vars(self.durations),
+                                                       **save_scheme(self)}))
 
     @classmethod
     def load(cls, folder: Path, progress: bool = False) -> "FlowGenerator":
-        meta = json.loads((folder / "model.json").read_text())
+        meta = json.loads((Path(folder) / "model.json").read_text())
         gen = cls(**meta["settings"], progress=progress)
-        gen.module.load_state_dict(torch.load(folder / "model.pt", map_location="cpu"))
+        load_scheme(gen, meta)
+        gen.module = gen._build(len(gen.scheme.properties))
+        gen.module.load_state_dict(torch.load(Path(folder) / "model.pt", map_location="cpu"))
         gen.module.eval()
         gen.fs, gen.scale, gen.logd = meta["fs"], meta["scale"], tuple(meta["logd"])
         gen.durations = DurationModel(**meta["durations"])

@@ -16,23 +16,22 @@ import torch.nn.functional as F
 
 from kinegen.generators.flow.unet import UNet1D
 
-N_PROPS = 2  # weight and careful, each scaled to [0, 1]
-COND_DIM = N_PROPS + 2  # properties, "properties given" flag, standardised log duration
-
-
 def null_condition(cond: torch.Tensor) -> torch.Tensor:
-    """The same condition with the properties and their flag zeroed (duration kept)."""
+    """The same condition with the properties and their flag zeroed (duration kept).
+
+    A condition row is (properties on [0, 1]..., "properties given" flag, standardised log duration).
+    """
     out = cond.clone()
-    out[:, : N_PROPS + 1] = 0
+    out[:, :-1] = 0
     return out
 
 
 class FlowMatching(L.LightningModule):
     def __init__(self, channels: int = 32, embed_dim: int = 64, lr: float = 2e-3, p_uncond: float = 0.1,
-                 max_steps: int = 3000) -> None:
+                 max_steps: int = 3000, n_props: int = 2) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.net = UNet1D(COND_DIM, channels, embed_dim)
+        self.net = UNet1D(n_props + 2, channels, embed_dim)
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
         return self.net(x, t, cond)
@@ -65,7 +64,7 @@ class FlowMatching(L.LightningModule):
     @torch.no_grad()
     def sample(self, cond: torch.Tensor, grid: int, steps: int = 16, method: str = "heun", guidance: float = 1.0,
                generator: torch.Generator | None = None) -> torch.Tensor:
-        """(B, COND_DIM) -> (B, 1, grid) shapes in the model's standardised units."""
+        """(B, properties + 2) -> (B, 1, grid) shapes in the model's standardised units."""
         was_training = self.training
         self.eval()
         x = torch.randn(len(cond), 1, grid, generator=generator, device=cond.device)

@@ -24,6 +24,7 @@ from kinegen.data.prepare import config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import located
 from kinegen.files import atomic_write
+from kinegen.scheme import Scheme, scheme_of
 
 log = logging.getLogger(__name__)
 MODES = ("subject", "none")
@@ -102,3 +103,24 @@ def holdout_split(data_cfg: DictConfig, ev_cfg: DictConfig, dataset: ProfileSet)
     log.info("held-out test set: subjects %s (%d of %d trials) -> %s", ", ".join(held), int(mask.sum()),
              len(mask), path)
     return Holdout(mode, tuple(held), key)
+
+
+@dataclass(frozen=True)
+class Parts:
+    """What every stage starts from: the processed dataset, its bound scheme, the held-out split,
+    the part generators and real-trained classifiers fit on, and the part tested on."""
+
+    dataset: ProfileSet
+    scheme: Scheme
+    holdout: Holdout
+    training: ProfileSet
+    test: ProfileSet
+
+
+def load_parts(data_cfg: DictConfig, ev_cfg: DictConfig) -> Parts:
+    """The processed dataset (built if missing or stale), its scheme and its held-out split, once."""
+    from kinegen.data.prepare import prepare_dataset
+
+    dataset = prepare_dataset(data_cfg)
+    holdout = holdout_split(data_cfg, ev_cfg, dataset)
+    return Parts(dataset, scheme_of(dataset), holdout, holdout.training_part(dataset), holdout.test_part(dataset))

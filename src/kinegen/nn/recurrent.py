@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from kinegen.models.fused_rnn import LinearHead, fused_time_major, use_fused
+from kinegen.nn.fused_rnn import LinearHead, fused_time_major, use_fused
 
 CELLS = {"gru": nn.GRU, "lstm": nn.LSTM}
 IMPLS = ("auto", "fused", "stock")

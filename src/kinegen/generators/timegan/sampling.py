@@ -14,7 +14,7 @@ import torch
 
 from kinegen.data.preprocessing import MinMaxScaler, restore_length
 from kinegen.errors import located
-from kinegen.models.timegan import TimeGAN
+from kinegen.generators.timegan.module import TimeGAN
 
 
 def sample_lengths(real_lengths: np.ndarray, n: int, how: str, rng: np.random.Generator,

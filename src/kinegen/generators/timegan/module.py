@@ -14,8 +14,8 @@ from __future__ import annotations
 import lightning as L
 import torch
 
-from kinegen.models import losses
-from kinegen.models.recurrent import RecurrentNet
+from kinegen.generators.timegan import losses
+from kinegen.nn.recurrent import RecurrentNet
 
 PHASES = ("embedding", "supervised", "joint")
 

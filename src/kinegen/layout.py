@@ -1,0 +1,129 @@
+"""Every path under `outputs/`, in one place, and the loaders of what stages leave there.
+
+Stages ask a `Layout` where to write and where to read; none imports another stage for a path.
+
+    outputs/data/<data>/processed.npz, holdout.json, summary.md, trials.csv   (data.processed)
+    outputs/train/<profile>/<generator>/<class>/seed<k>/     one class's synthetic set, model, summary
+    outputs/train/<profile>/<generator>/_model/seed<k>/      the one model of a joint generator
+    outputs/replay/<profile>/<generator>/seed<k>/<class>/    robot replays
+    outputs/legibility/<profile>/<generator>/seed<k>/        the legibility loop
+    outputs/legibility_metrics/<profile>-<generator>-seed<k>.json
+    outputs/evaluations/<profile>/<generator>/seed<k>.json   one evaluation's numbers (over-seeds tables)
+    outputs/samples/<profile>/<generator>/seed<k>/<name>/    profiles asked for with stage=sample
+    outputs/report/                                          the report; outputs/metrics.json, plots/ for DVC
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from hydra.utils import get_class
+from omegaconf import DictConfig
+
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.scheme import Scheme
+
+JOINT = "_model"  # folder of a joint generator's one model, beside the class folders
+
+
+@dataclass(frozen=True)
+class Layout:
+    outputs: Path
+    profile: str
+    seed: int
+
+    @classmethod
+    def of(cls, cfg: DictConfig, seed: int | None = None) -> "Layout":
+        return cls(Path(cfg.paths.outputs), str(cfg.profile_name), int(cfg.seed if seed is None else seed))
+
+    # ---- training
+    def generators_dir(self) -> Path:
+        return self.outputs / "train" / self.profile
+
+    def train_dir(self, generator: str, class_name: str) -> Path:
+        return self.generators_dir() / generator / class_name / f"seed{self.seed}"
+
+    def joint_dir(self, generator: str) -> Path:
+        return self.generators_dir() / generator / JOINT / f"seed{self.seed}"
+
+    def checkpoint(self, generator: str, class_name: str) -> Path:
+        return self.train_dir(generator, class_name).with_name(f".seed{self.seed}.ckpt")
+
+    def synthetic(self, generator: str, class_name: str) -> Path:
+        return self.train_dir(generator, class_name) / "synthetic.npz"
+
+    def trained_generators(self, scheme: Scheme) -> list[str]:
+        """Generators with a synthetic set of every class of the scheme for this profile and seed."""
+        root = self.generators_dir()
+        if not root.is_dir():
+            return []
+        return sorted(d.name for d in root.iterdir() if d.is_dir() and
+                      all(self.synthetic(d.name, n).is_file() for n in scheme.classes))
+
+    def load_synthetic(self, generator: str, scheme: Scheme, min_profiles: int = 0) -> dict[str, ProfileSet]:
+        """Every class's synthetic set of one generator; a missing or too small one is named with the fix."""
+        out = {}
+        for name in scheme.classes:
+            path = self.synthetic(generator, name)
+            if not path.is_file():
+                raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
+                                   f"(python run.py -m class={','.join(scheme.classes)} profile={self.profile}"
+                                   f" generator={generator} seed={self.seed})")
+            out[name] = ProfileSet.load(path)
+            if len(out[name]) < min_profiles:
+                raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
+                                   f"fewer than the {min_profiles} the evaluation needs")
+        return out
+
+    def train_summary(self, generator: str, class_name: str) -> dict:
+        path = self.train_dir(generator, class_name) / "summary.json"
+        if not path.is_file():
+            raise KinegenError(f"{path}: no finished training run here")
+        return json.loads(path.read_text())
+
+    def model_dir(self, generator: str, class_name: str) -> Path:
+        """Where the fitted model that made this class's set lies: the class folder, or the joint model's."""
+        summary = self.train_summary(generator, class_name)
+        return self.joint_dir(generator) if summary.get("scope") == "joint" else self.train_dir(generator, class_name)
+
+    def load_generator(self, generator: str, class_name: str):
+        """The fitted generator (kinegen.generators.base.Generator) behind one class's synthetic set."""
+        folder = self.model_dir(generator, class_name)
+        target = self.train_summary(generator, class_name).get("target")
+        if not target:
+            raise KinegenError(f"{folder}: trained before the generator contract recorded its class; retrain "
+                               f"(python run.py generator={generator} force=true)")
+        return get_class(target).load(folder)
+
+    def load_joint(self, generator: str):
+        """The one fitted model of a joint generator (its class is recorded in fit.json)."""
+        folder = self.joint_dir(generator)
+        stamp = folder / "fit.json"
+        if not stamp.is_file():
+            raise KinegenError(f"{folder}: no fitted joint model of {generator} here; train it first "
+                               f"(python run.py generator={generator} profile={self.profile} seed={self.seed})")
+        return get_class(json.loads(stamp.read_text())["target"]).load(folder)
+
+    # ---- robot, evaluation, samples
+    def robot_dir(self, stage: str, generator: str) -> Path:
+        """outputs/<replay|legibility>/<profile>/<generator>/seed<k>: robot outputs of one synthetic set."""
+        return self.outputs / stage / self.profile / generator / f"seed{self.seed}"
+
+    def legibility_metrics(self, generator: str) -> Path:
+        return self.outputs / "legibility_metrics" / f"{self.profile}-{generator}-seed{self.seed}.json"
+
+    def seed_file(self, generator: str) -> Path:
+        return self.outputs / "evaluations" / self.profile / generator / f"seed{self.seed}.json"
+
+    def seed_files(self, generator: str) -> list[Path]:
+        return sorted((self.outputs / "evaluations" / self.profile / generator).glob("seed*.json"),
+                      key=lambda p: int(p.stem[4:]))
+
+    def samples_dir(self, generator: str, name: str) -> Path:
+        return self.outputs / "samples" / self.profile / generator / f"seed{self.seed}" / name
+
+    def report_dir(self) -> Path:
+        return self.outputs / "report"

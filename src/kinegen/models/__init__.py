@@ -1,1 +1,0 @@
-"""Models: the TimeGAN per class and its recurrent building blocks."""
