@@ -20,8 +20,8 @@ from common import machine, median_ms, table  # noqa: E402
 
 from hydra import compose, initialize_config_dir  # noqa: E402
 
-from kinegen.data.prepare import prepare_dataset  # noqa: E402
-from kinegen.data.split import holdout_split  # noqa: E402
+from kinegen.data.split import load_parts  # noqa: E402
+from kinegen.generators.base import Condition  # noqa: E402
 from kinegen.generators.flow.generator import FlowGenerator  # noqa: E402
 from kinegen.generators.minjerk import MinimumJerk  # noqa: E402
 from kinegen.generators.promp import ProMP  # noqa: E402
@@ -36,24 +36,25 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as root, initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"paths.root={root}"])
-        dataset = prepare_dataset(cfg.data)
-        train = holdout_split(cfg.data, cfg.evaluation, dataset).training_part(dataset)
+        parts = load_parts(cfg.data, cfg.evaluation)
+    train, scheme = parts.training, parts.scheme
+    last = Condition.of_class(scheme, scheme.classes[-1])
     rows = []
     for name, make in (("minjerk", MinimumJerk), ("promp", ProMP)):
-        per_class = [train.of_class(c) for c in ("W1-NC", "W2-NC", "W1-C", "W2-C")]
-        fit_ms = median_ms(lambda: [make().fit(s) for s in per_class], args.repeats, 1)
-        model = make().fit(per_class[3])
-        rows.append((name, fit_ms / 1000, median_ms(lambda: model.sample(1000, np.random.default_rng(0)),
+        per_class = [train.of_class(c) for c in scheme.classes]
+        fit_ms = median_ms(lambda: [make().fit(s, scheme) for s in per_class], args.repeats, 1)
+        model = make().fit(per_class[-1], scheme)
+        rows.append((name, fit_ms / 1000, median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)),
                                                     args.repeats, 1)))
     flow = FlowGenerator(steps=args.flow_steps, channels=24, batch_size=64, progress=False)
     started = time.perf_counter()
-    flow.fit(train)
+    flow.fit(train, scheme)
     fit_s = time.perf_counter() - started
     for sampler, steps in (("heun", 16), ("heun", 8), ("euler", 8)):
         flow.settings.update(sampler=sampler, sample_steps=steps)
-        ms = median_ms(lambda: flow.sample(1000, 2.0, 1.0, np.random.default_rng(0)), args.repeats, 1)
+        ms = median_ms(lambda: flow.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)
         rows.append((f"flow ({args.flow_steps} steps; sampler {sampler} x {steps})", fit_s, ms))
-    print(f"# {len(train)} training profiles, four classes; {machine()}; sampling: median of {args.repeats}")
+    print(f"# {len(train)} training profiles, {len(scheme.classes)} classes; {machine()}; sampling: median of {args.repeats}")
     print(table(rows, ("generator", "fit s (all classes)", "sample 1000 profiles, ms")))
 
 

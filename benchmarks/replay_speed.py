@@ -40,7 +40,7 @@ def main() -> None:
     cfg = OmegaConf.load(CONF)
     OmegaConf.update(cfg, "render.control_rate", cfg.control_rate)
     started = time.perf_counter()
-    scene = build_scene(cfg, careful=True)
+    scene = build_scene(cfg, filled=True)
     build_ms = 1000 * (time.perf_counter() - started)
     ik = GlassIK(scene, cfg.ik)
     rows = []

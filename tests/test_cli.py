@@ -202,6 +202,16 @@ def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest)
 
 
 @pytest.mark.slow  # end to end: make test-all
+def test_a_sweep_with_a_failed_job_ends_with_a_summary_not_a_traceback(tmp_path, manifest):
+    res = run_cli("-m", "class=W2-C", *SMALL, "data.min_trials=2,50", f"data.manifest={manifest}", "logger=none",
+                  root=tmp_path)
+    assert res.returncode == 1 and "Traceback" not in res.stderr, res.stderr[-3000:]
+    summary = res.stderr[res.stderr.index("1 of 2 jobs failed:"):]
+    assert "#1" in summary and "data.min_trials=50" in summary and "only 3 trials" in summary
+    assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W2-C" / "seed0" / "synthetic.npz").is_file()
+
+
+@pytest.mark.slow  # end to end: make test-all
 def test_rerunning_a_finished_sweep_skips_its_jobs_and_keeps_the_run_tree(tmp_path, manifest):
     args = ["-m", "class=W1-NC,W2-C", *SMALL, f"data.manifest={manifest}"]
     assert run_cli(*args, root=tmp_path).returncode == 0
@@ -219,3 +229,19 @@ def test_rerunning_a_finished_sweep_skips_its_jobs_and_keeps_the_run_tree(tmp_pa
         {r.data.tags["mlflow.parentRunId"] for r in skipped} == {parents[1].info.run_id}
     res = run_cli(*SMALL, f"data.manifest={manifest}", "class=W2-C", "force=true", root=tmp_path)
     assert res.returncode == 0 and out.stat().st_mtime_ns != before
+
+
+@pytest.mark.parametrize("overrides, field, allowed", [
+    (["seed=abc"], "seed", "an integer >= 0"),
+    (["threads=0"], "threads", "an integer >= 1 or null"),
+    (["generator=flow", "generator.model.grid=30"], "generator.model.grid", "a multiple of 4"),
+    (["generator=flow", "generator.model.guidance=-5"], "generator.model.guidance", "a number >= 0"),
+    (["generator=promp", "generator.model.n_basis=0"], "generator.model.n_basis", "an integer >= 1"),
+    (["model.cell=rnn"], "model.cell", "gru | lstm"),
+    (["evaluation.classifier.folds=1"], "evaluation.classifier.folds", "an integer >= 2"),
+    (["stage=sample", "class=W2-C", "sample.n=0"], "sample.n", "an integer >= 1"),
+])
+def test_every_option_is_checked_before_work_starts(tmp_path, manifest, stage_error, overrides, field, allowed):
+    line = stage_error(*SMALL, f"data.manifest={manifest}", "logger=none", *overrides)
+    assert f"field '{field}'" in line and allowed in line, line
+    assert not (tmp_path / "outputs" / "train").exists()  # nothing trained

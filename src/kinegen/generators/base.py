@@ -132,6 +132,25 @@ class Generator(ABC):
             self.fitted_class = names[0] if names else None
 
 
+def build_generator(node) -> Generator:
+    """The generator a `generator.model` config describes; a bad setting is its located error, not
+    Hydra's wrapping of it."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    try:
+        gen = instantiate(node)
+    except InstantiationException as exc:
+        cause = exc.__cause__
+        if isinstance(cause, KinegenError):
+            raise cause from None
+        raise
+    if not isinstance(gen, Generator):
+        raise located(f"{node._target_} does not implement kinegen.generators.base.Generator",
+                      field="generator.model._target_")
+    return gen
+
+
 def save_scheme(gen: Generator) -> dict:
     return {"scheme": gen.scheme.to_dict() if gen.scheme else None, "fitted_class": gen.fitted_class}
 

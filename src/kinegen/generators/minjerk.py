@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kinegen.config_checks import require
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
@@ -52,6 +53,10 @@ class MinimumJerk(Generator):
     fs: float = 0.0
     mean: list = field(default_factory=list)
     cov: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        require(0 < self.segment_fraction < 1, "generator.model.segment_fraction", self.segment_fraction,
+                "a number in (0, 1)")
 
     def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "MinimumJerk":
         self._fitted_on(real, scheme)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from kinegen.config_checks import require
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
@@ -43,6 +44,12 @@ class ProMP(Generator):
     fs: float = 0.0
     mean: list = field(default_factory=list)
     cov: list = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        require(isinstance(self.n_basis, int) and self.n_basis >= 1, "generator.model.n_basis", self.n_basis,
+                "an integer >= 1")
+        require(self.width > 0, "generator.model.width", self.width, "a number > 0")
+        require(self.ridge >= 0, "generator.model.ridge", self.ridge, "a number >= 0")
 
     def _phi(self) -> np.ndarray:
         return basis((np.arange(GRID) + 0.5) / GRID, self.n_basis, self.width)

@@ -29,8 +29,10 @@ def check_inputs(cfg: DictConfig) -> None:
     from kinegen.data.prepare import class_profiles
     from kinegen.data.split import load_parts
 
+    from kinegen.config_checks import check_config
     from kinegen.scheme import Scheme
 
+    check_config(cfg)
     ensure_writable(cfg.paths.outputs)
     wanted = cfg.get("class")
     scheme = Scheme.from_config(cfg.scheme)
@@ -42,6 +44,10 @@ def check_inputs(cfg: DictConfig) -> None:
     if cfg.stage == "train":
         for name in [str(wanted)] if wanted is not None else parts.scheme.classes:
             class_profiles(parts.training, name, cfg.data.outliers, cfg.data.min_trials)
+    if cfg.stage in ("train", "sample"):  # the generator's own settings, checked by its constructor
+        from kinegen.generators.base import build_generator
+
+        build_generator(cfg.generator.model)
 
 
 def describe(cfg: DictConfig) -> str:
@@ -64,8 +70,14 @@ def run_stage(cfg: DictConfig):
         result = getattr(importlib.import_module(module), name)(cfg)
     except KinegenError as exc:
         print(f"error: {exc}", file=sys.stderr, flush=True)
-        if in_multirun():
-            raise  # Hydra marks this job failed and goes on with the others
+        if in_multirun():  # the others go on; the sweep ends with a summary of the failed jobs
+            from hydra.core.hydra_config import HydraConfig
+
+            from kinegen.tracking.sweep import record_failure
+
+            hc = HydraConfig.get()
+            record_failure(hc.sweep.dir, int(hc.job.num), list(hc.overrides.task), str(exc))
+            return None
         sys.exit(2)
     log.info("%s done in %.1f s", describe(cfg), time.perf_counter() - started)
     return result

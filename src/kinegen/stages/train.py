@@ -25,7 +25,7 @@ from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.data.split import Parts, load_parts
 from kinegen.errors import KinegenError
-from kinegen.generators.base import Condition, FitContext, Generator, check_class_attributes
+from kinegen.generators.base import Condition, FitContext, Generator, build_generator, check_class_attributes
 from kinegen.kinematics import features
 from kinegen.layout import Layout
 from kinegen.plots import profile_figure, save_figure
@@ -97,7 +97,7 @@ def _fit_joint(cfg: DictConfig, layout: Layout, parts: Parts) -> tuple[Generator
             log.info("%s: reusing the joint model fitted on all classes (%s)", name, folder)
             return cls.load(folder), 0.0
         data = class_profiles(parts.training, None, cfg.data.outliers, 1)
-        model = instantiate(cfg.generator.model)
+        model = build_generator(cfg.generator.model)
         started = time.perf_counter()
         model.fit(data, parts.scheme, seed=int(cfg.seed), context=FitContext(progress=bool(cfg.trainer.enable_progress_bar)))
         train_s = time.perf_counter() - started
@@ -151,7 +151,7 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
 
                 context = FitContext(progress=bool(cfg.trainer.enable_progress_bar), logger=run.lightning_logger(),
                                      checkpoint=ckpt_path, key=key, run_id=run.run_id, on_resume=resumed)
-                model = instantiate(cfg.generator.model)
+                model = build_generator(cfg.generator.model)
                 started = time.perf_counter()
                 model.fit(real, parts.scheme, seed=int(cfg.seed), context=context)
                 train_s = time.perf_counter() - started

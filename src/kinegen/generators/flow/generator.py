@@ -21,7 +21,8 @@ from torch.utils.data import DataLoader, TensorDataset
 
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
-from kinegen.errors import KinegenError
+from kinegen.config_checks import require
+from kinegen.errors import KinegenError, located
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.flow.durations import DurationModel
 from kinegen.generators.flow.module import FlowMatching
@@ -50,6 +51,19 @@ class FlowGenerator(Generator):
                  sample_steps: int = 8, guidance: float = 1.0, progress: bool = True) -> None:
         if sampler not in ("euler", "heun"):
             raise located(f"must be 'euler' or 'heun', got {sampler!r}", field="generator.model.sampler")
+        f = "generator.model."
+        require(isinstance(grid, int) and grid >= 8 and grid % 4 == 0, f + "grid", grid,
+                "a multiple of 4, at least 8 (the U-Net halves the grid twice)")
+        require(isinstance(channels, int) and channels >= 1 and channels % min(8, channels) == 0, f + "channels",
+                channels, "a positive integer divisible by 8 (or below 8)")
+        require(isinstance(embed_dim, int) and embed_dim >= 2 and embed_dim % 2 == 0, f + "embed_dim", embed_dim,
+                "an even integer, at least 2")
+        for key, value in (("steps", steps), ("batch_size", batch_size), ("sample_steps", sample_steps)):
+            require(isinstance(value, int) and value >= 1, f + key, value, "an integer >= 1")
+        require(lr > 0, f + "lr", lr, "a number > 0")
+        require(0 <= p_uncond < 1, f + "p_uncond", p_uncond, "a number in [0, 1)")
+        require(guidance >= 0, f + "guidance", guidance,
+                "a number >= 0 (0: unconditional, 1: conditional, > 1: pushed towards the properties)")
         self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
                              lr=lr, p_uncond=p_uncond, sampler=sampler, sample_steps=sample_steps, guidance=guidance)
         self.progress = progress

@@ -19,6 +19,7 @@ import torch
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
+from kinegen.config_checks import require
 from kinegen.data.batches import ClassDataModule, Schedule
 from kinegen.data.preprocessing import MinMaxScaler
 from kinegen.data.profiles import ProfileSet
@@ -44,6 +45,15 @@ class TimeGANGenerator(Generator):
                                            "enable_checkpointing": False, "enable_progress_bar": False}
         self.lengths, self.threshold = lengths, float(threshold)
         sample_lengths(np.array([2]), 0, lengths, np.random.default_rng(0), 2)  # a bad setting fails here, not after training
+        net = self.network
+        require(self.threshold >= 0, "generation.threshold", threshold, "a number >= 0")
+        require(isinstance(net.get("hidden_size"), int) and net["hidden_size"] >= 1, "model.hidden_size",
+                net.get("hidden_size"), "an integer >= 1")
+        require(isinstance(net.get("num_layers"), int) and net["num_layers"] >= 2, "model.num_layers",
+                net.get("num_layers"), "an integer >= 2 (the supervisor has one layer fewer)")
+        require(net.get("cell") in ("gru", "lstm"), "model.cell", net.get("cell"), "gru | lstm")
+        require(net.get("rnn_impl") in ("auto", "fused", "stock"), "model.rnn_impl", net.get("rnn_impl"),
+                "auto | fused | stock")
         self.model: TimeGAN | None = None
         self.scaler: MinMaxScaler | None = None
         self.padded_length, self.real_lengths = 0, np.zeros(0, dtype=np.int64)
