@@ -134,3 +134,14 @@ def test_every_option_of_every_config_group_composes(compose_cfg, group):
         from omegaconf import OmegaConf
 
         OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
+
+
+def test_levels_from_the_data_are_bound_in_sorted_order_and_stored_with_the_dataset():
+    scheme = Scheme.from_config({"name": "lab", "class_name": "{cup}",
+                                 "properties": [{"name": "cup", "levels": "from_data"}]})
+    assert not scheme.is_bound and scheme.prop("cup").parse("  Blue ") == "Blue"
+    bound = scheme.bind({"cup": ["red", "blue", "red", "green"]})
+    assert bound.classes == ("blue", "green", "red") and [t.name for t in bound.tasks] == ["3 classes"]
+    assert Scheme.from_config(bound.to_dict()) == bound  # what the processed set stores reads back the same
+    with pytest.raises(KinegenError, match="not a property of the scheme"):
+        Scheme.from_config({"name": "x", "class_name": "{size}", "properties": [{"name": "cup", "levels": [1, 2]}]})

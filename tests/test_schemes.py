@@ -104,3 +104,14 @@ def test_sample_stage_gives_a_class_and_refuses_what_a_generator_cannot_take(tmp
     assert "field 'sample.duration_s'" in line and "cannot be given one" in line
     line = stage_error(*common, "stage=sample", "generator=promp", "class=huge")
     assert "field 'class'" in line and "huge" in line and "empty, half, full" in line
+
+
+def test_a_property_column_the_manifest_lacks_and_a_weight_outside_the_range_are_located(tmp_path, stage_error):
+    manifest = write_fill_export(tmp_path / "lab", weights=(300,), per_class=2)
+    line = stage_error(*COMMON, "stage=prepare", "scheme=size3", f"data.manifest={manifest}")
+    assert "manifest.csv" in line and "size" in line, line
+    table = pd.read_csv(manifest)
+    table.loc[3, "weight"] = "5000 g"
+    table.to_csv(manifest, index=False)
+    line = stage_error(*COMMON, "stage=prepare", "scheme=fill3_grams", f"data.manifest={manifest}")
+    assert "manifest.csv:5 field 'weight'" in line and "outside the scheme's range [50, 2000] g" in line, line

@@ -6,6 +6,7 @@ holdout_fraction: 0.2  # of the subjects, the same ones in every class
 holdout_min_subjects: 2
 holdout_seed: 0
 generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
+order: [timegan, timegan_lengths, minjerk, promp, flow]  # the report's row order; others after, by name
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
   units: 64
   fc_units: 64

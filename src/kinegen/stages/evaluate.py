@@ -49,8 +49,8 @@ def generators_to_evaluate(cfg: DictConfig, scheme: Scheme) -> list[str]:
     if wanted != "all":
         return [str(g) for g in (wanted if not isinstance(wanted, str) else [wanted])]
     found = Layout.of(cfg).trained_generators(scheme)
-    order = {g: i for i, g in enumerate(("timegan", "timegan_lengths", "minjerk", "promp", "flow"))}  # the report's order
-    return sorted(found, key=lambda g: (order.get(g, 99), g)) or [str(cfg.generator.name)]
+    order = {str(g): i for i, g in enumerate(cfg.evaluation.get("order") or [])}  # the report's rows, then by name
+    return sorted(found, key=lambda g: (order.get(g, len(order)), g)) or [str(cfg.generator.name)]
 
 
 def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -> dict[str, str]:
@@ -59,7 +59,7 @@ def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -
     for name in scheme_of(dataset).classes:
         summary = Layout.of(cfg).train_summary(generator, name)
         keys.append(summary.get("family_key", summary.get("config_key", "")))
-    ev = {k: v for k, v in OmegaConf.to_container(cfg.evaluation, resolve=True).items() if k != "generators"}
+    ev = {k: v for k, v in OmegaConf.to_container(cfg.evaluation, resolve=True).items() if k not in ("generators", "order")}
     return {"train": config_hash({"classes": keys}), "data": f"{dataset.info.get('config_hash', '')}-{holdout.key}",
             "evaluation": config_hash(ev)}
 
