@@ -27,11 +27,13 @@ stages:
       - src/kinegen/nn
       - src/kinegen/generators
       - src/kinegen/stages/train.py
+      - src/kinegen/scheme.py
+      - src/kinegen/layout.py
       - src/kinegen/data/split.py
       - conf/config.yaml
       - conf/scheme
       - conf/model
-      - conf/generator
+      - conf/generator/${item.generator}.yaml
       - conf/trainer
       - conf/profile/${profile}.yaml
     outs:

@@ -77,7 +77,7 @@ def discrimination_tables(g: str, d: dict) -> list[Table]:
     out = []
     t = d["tables"]
     tested = "held-out real subjects" if d["held_out"] else "all real trials (the generators trained on them)"
-    for scheme, numeral, test_what in (("TSTR", "I", tested), ("TRTS", "II", "synthetic")):
+    for scheme, numeral, test_what in (("TSTR", "I", tested), ("TRTS", "II", "synthetic")) if t else ():
         rows = []
         for task, row in t.items():
             pv, pt = _paper(PAPER[scheme].get(task))
@@ -88,12 +88,13 @@ def discrimination_tables(g: str, d: dict) -> list[Table]:
                     ["task", "validation (ours)", "test (ours)", "test: majority rate", "test: logistic reg. on MD, AD/MD, PA",
                      "validation (paper)", "test (paper)"], rows))
     trtr_what = "TRTS models on the held-out real subjects" if d["held_out"] else "5-fold CV on real"
-    rows = [[task, _cell(row["TRTR"]), _cell(row["TSTR"]["test"]), _cell(row["TRTS"]["test"]),
+    rows = [] if not t else [[task, _cell(row["TRTR"]), _cell(row["TSTR"]["test"]), _cell(row["TRTS"]["test"]),
              f"{row['TRTR']['acc'][0] - row['TSTR']['test']['acc'][0]:+.2f}", _pm(row["TRTR"]["majority"]),
              _pm(row["TRTR"]["features"])] for task, row in t.items()]
-    out.append((f"{g}: TRTR ({trtr_what}) against TSTR and TRTS tests (%)",
-                ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR", "TRTR: majority rate",
-                 "TRTR: logistic reg."], rows))
+    if rows:
+        out.append((f"{g}: TRTR ({trtr_what}) against TSTR and TRTS tests (%)",
+                    ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR", "TRTR: majority rate",
+                     "TRTR: logistic reg."], rows))
     fc = d["all_classes"]
     out.append((f"{g}: {fc['task']} accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
                 [["TSTR (test on real)", _cell(fc["TSTR"]), _pm(fc["TSTR"]["majority"]), _pm(fc["TSTR"]["features"])],
