@@ -10,7 +10,7 @@ from mlflow.tracking import MlflowClient
 from tests import browser
 from tests.conftest import run_cli, write_manifest_dataset
 
-TABLES = ["Dataset: 48 trials kept, 0 dropped", "Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: 4-class accuracy",
+TABLES = ["Dataset: 48 trials kept, 0 dropped", "Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: all-classes task (4 classes) accuracy",
           "timegan: fidelity per class", "timegan: features, held-out real vs synthetic", "timegan: TimeGAN post-hoc scores"]
 FIGURES = ["timegan_mean_profiles.png", "timegan_durations.png", "timegan_embeddings.png", "timegan_tsne_all.png",
            "timegan_confusion.png", "timegan_features.png"]

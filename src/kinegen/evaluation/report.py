@@ -96,7 +96,7 @@ def discrimination_tables(g: str, d: dict) -> list[Table]:
                     ["task", "TRTR", "TSTR test", "TRTS test", "TRTR − TSTR", "TRTR: majority rate",
                      "TRTR: logistic reg."], rows))
     fc = d["all_classes"]
-    out.append((f"{g}: {fc['task']} accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
+    out.append((f"{g}: all-classes task ({fc['task']}) accuracy (%)", ["scheme", "BiLSTM", "majority rate", "logistic reg."],
                 [["TSTR (test on real)", _cell(fc["TSTR"]), _pm(fc["TSTR"]["majority"]), _pm(fc["TSTR"]["features"])],
                  [f"TRTR ({trtr_what})", _cell(fc["TRTR"]), _pm(fc["TRTR"]["majority"]), _pm(fc["TRTR"]["features"])]]))
     return out
