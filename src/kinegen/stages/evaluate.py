@@ -21,7 +21,6 @@ from omegaconf import DictConfig, OmegaConf
 
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
-from kinegen.errors import KinegenError
 from kinegen.evaluation import distribution, figures, leaderboard
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays

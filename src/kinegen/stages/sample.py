@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.data.split import load_parts
-from kinegen.errors import KinegenError, located
+from kinegen.errors import located
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition
 from kinegen.layout import Layout
