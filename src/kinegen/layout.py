@@ -84,15 +84,12 @@ class Layout:
             raise KinegenError(f"{path}: no finished training run here")
         return json.loads(path.read_text())
 
-    def model_dir(self, generator: str, class_name: str) -> Path:
-        """Where the fitted model that made this class's set lies: the class folder, or the joint model's."""
-        summary = self.train_summary(generator, class_name)
-        return self.joint_dir(generator) if summary.get("scope") == "joint" else self.train_dir(generator, class_name)
-
     def load_generator(self, generator: str, class_name: str):
-        """The fitted generator (kinegen.generators.base.Generator) behind one class's synthetic set."""
-        folder = self.model_dir(generator, class_name)
-        target = self.train_summary(generator, class_name).get("target")
+        """The fitted generator (kinegen.generators.base.Generator) behind one class's synthetic set: from the
+        class folder, or the joint model's folder (the run's summary.json says which)."""
+        summary = self.train_summary(generator, class_name)
+        folder = self.joint_dir(generator) if summary.get("scope") == "joint" else self.train_dir(generator, class_name)
+        target = summary.get("target")
         if not target:
             raise KinegenError(f"{folder}: trained before the generator contract recorded its class; retrain "
                                f"(python run.py generator={generator} force=true)")

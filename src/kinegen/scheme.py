@@ -29,6 +29,7 @@ import numpy as np
 from kinegen.errors import KinegenError, located
 
 KINDS = ("ordered", "continuous")
+BAD_MAP = "bad label map"  # the reason of an error in data.properties.<name>.map (located at the setting, not a file)
 PALETTE = ("tab:red", "tab:green", "tab:blue", "gold", "tab:purple", "tab:orange", "tab:cyan", "tab:brown",
            "tab:pink", "tab:olive", "tab:gray")
 _NUMBER = re.compile(r"^\s*([-+]?\d+(?:[.,]\d*)?(?:[eE][-+]?\d+)?)\s*([^\d\s].*)?$")
@@ -166,7 +167,7 @@ class Property:
                 return lv.value
         raise located(f"maps {text!r} to {target!r}; {self.name} levels are "
                       f"{', '.join(f'{lv.value!r} ({lv.label})' for lv in self.levels)}",
-                      field=f"data.properties.{self.name}.map")
+                      field=f"data.properties.{self.name}.map", reason=BAD_MAP)
 
     def _number(self, text: Any) -> float:
         if isinstance(text, (int, float, np.integer, np.floating)) and not isinstance(text, bool):
@@ -325,6 +326,10 @@ class Scheme:
             if self.class_name(levels) == name:
                 return levels
         raise AssertionError(name)  # check_class saw it
+
+    def chosen(self, wanted: str | None) -> list[str]:
+        """The classes a run asks for: `class=` (checked), or every class of the scheme when it is null."""
+        return [self.check_class(str(wanted))] if wanted is not None else list(self.classes)
 
     def check_class(self, name: str, field_name: str = "class") -> str:
         if name not in self.classes:

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from kinegen.errors import KinegenError, located
-from kinegen.scheme import Scheme, spelling_key
+from kinegen.scheme import BAD_MAP, Scheme, spelling_key
 
 _DIRECTION = {"0": "to_shelf", "1": "to_scale", "shelf": "to_shelf", "scale": "to_scale",
               "to_shelf": "to_shelf", "to_scale": "to_scale"}
@@ -42,10 +42,9 @@ def parse_levels(scheme: Scheme, row: Mapping, columns: Mapping[str, str], maps:
         try:
             levels[prop.name] = prop.parse(row[column], maps.get(prop.name))
         except KinegenError as exc:
-            message = str(exc)
-            if message.startswith("field 'data.properties"):
+            if exc.reason == BAD_MAP:  # already located at the setting
                 raise
-            raise located(message, path, row=line, field=column) from None
+            raise located(str(exc), path, row=line, field=column) from None
     return levels
 
 

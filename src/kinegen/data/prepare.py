@@ -68,10 +68,10 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
                       f"({', '.join(sorted(RESERVED_COLUMNS))}); rename the property", field="scheme.properties")
     reader = instantiate(data_cfg.reader, _partial_=True)(scheme=scheme)  # a Scheme is no config value
     pre = instantiate(data_cfg.preprocessing)
-    profiles, rows, dropped, trials, levels = [], [], [], [], []
+    profiles, rows, dropped, trials = [], [], [], []
     for trial in tqdm(reader, desc="preprocessing trials", unit="trial", leave=False):
-        entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": ""}  # named once the scheme is bound
-        levels.append(trial.levels)
+        # class_name is filled in once the scheme is bound (levels may come from the data); _levels is then dropped
+        entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": "", "_levels": trial.levels}
         try:
             if isinstance(trial, Rejected):
                 raise trial.error
@@ -80,25 +80,22 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
             if data_cfg.on_bad_trial == "error":
                 raise
             dropped.append({**entry, "reason": str(exc), "category": exc.reason})
-            trials.append({**entry, "status": "dropped", "reason": exc.reason, "_levels": trial.levels})
+            trials.append({**entry, "status": "dropped", "reason": exc.reason})
             continue
         profiles.append(profile)
         duration = movement_duration(profile, pre.fs)
         rows.append({"trial_id": trial.trial_id, "subject": trial.subject, "class_name": "",
                      **{name: trial.levels[name] for name in scheme.names}, "direction": trial.direction,
                      "source": trial.source, "duration": duration})
-        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration,
-                       "_levels": trial.levels})
+        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration})
     if not profiles:
         reasons = Counter(d["category"] for d in dropped)
         raise located("no usable trials" + (f" (dropped: {dict(reasons)}; first: {dropped[0]['reason']})"
                                             if dropped else ""),
                       data_cfg.get("root") or data_cfg.reader.get("manifest"))
-    scheme = scheme.bind({name: [lv[name] for lv in levels] for name in scheme.names})
-    for row in trials:
+    scheme = scheme.bind({name: [t["_levels"][name] for t in trials] for name in scheme.names})
+    for row in trials + dropped:
         row["class_name"] = scheme.class_name(row.pop("_levels"))
-    for row, d in zip((t for t in trials if t["status"] == "dropped"), dropped):
-        d["class_name"] = row["class_name"]
     for row in rows:
         row["class_name"] = scheme.class_name(row)
     meta = {k: np.array([r[k] for r in rows]) for k in rows[0]}

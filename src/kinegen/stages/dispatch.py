@@ -36,13 +36,12 @@ def check_inputs(cfg: DictConfig) -> None:
     ensure_writable(cfg.paths.outputs)
     wanted = cfg.get("class")
     scheme = Scheme.from_config(cfg.scheme)
-    if wanted is not None and scheme.is_bound:  # a scheme that names its levels: checked before any data is built
-        scheme.check_class(str(wanted))
+    if scheme.is_bound:  # a scheme that names its levels: `class=` is checked before any data is built
+        scheme.chosen(wanted)
     parts = load_parts(cfg.data, cfg.evaluation)
-    if wanted is not None:
-        parts.scheme.check_class(str(wanted))
+    names = parts.scheme.chosen(wanted)  # levels from the data: checked now
     if cfg.stage == "train":
-        for name in [str(wanted)] if wanted is not None else parts.scheme.classes:
+        for name in names:
             class_profiles(parts.training, name, cfg.data.outliers, cfg.data.min_trials)
     if cfg.stage in ("train", "sample"):  # the generator's own settings, checked by its constructor
         from kinegen.generators.base import build_generator

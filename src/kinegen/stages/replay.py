@@ -52,9 +52,7 @@ def replay_stage(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
     parts = load_parts(cfg.data, cfg.evaluation)
-    wanted = cfg.get("class")
-    names = [parts.scheme.check_class(str(wanted))] if wanted is not None else list(parts.scheme.classes)
-    done = [replay_class(cfg, parts, name) for name in names]
+    done = [replay_class(cfg, parts, name) for name in parts.scheme.chosen(cfg.get("class"))]
     return done[-1] if len(done) == 1 else {"classes": done}
 
 

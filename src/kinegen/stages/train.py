@@ -49,12 +49,6 @@ def generator_class(cfg: DictConfig) -> type[Generator]:
     return cls
 
 
-def classes_of(cfg: DictConfig, parts: Parts) -> list[str]:
-    """`class=` (checked against the scheme) or, when null, every class of the scheme."""
-    wanted = cfg.get("class")
-    return [parts.scheme.check_class(str(wanted))] if wanted is not None else list(parts.scheme.classes)
-
-
 def training_config(cfg: DictConfig, with_seed: bool = True) -> dict:
     """The settings a training run depends on: its hash decides whether a finished run is reused."""
     resolved = OmegaConf.to_container(cfg, resolve=True)
@@ -114,7 +108,7 @@ def train(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     apply_threads(cfg.threads)
     parts = load_parts(cfg.data, cfg.evaluation)
-    summaries = [train_class(cfg, parts, name) for name in classes_of(cfg, parts)]
+    summaries = [train_class(cfg, parts, name) for name in parts.scheme.chosen(cfg.get("class"))]
     return summaries[-1] if len(summaries) == 1 else {"classes": summaries}
 
 
