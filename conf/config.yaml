@@ -48,7 +48,7 @@ sample:
 generation:
   n: null             # profiles to write; null = as many as the class has real trials
   lengths: copy       # copy (reference) | empirical; used only by models trained with masked losses
-  threshold: 0.005    # m/s; values under it are dropped to restore each profile's length (paper)
+  threshold: ${oc.select:data.restore_threshold,0.005}  # m/s (paper); in the data's unit: values under it are dropped to restore each profile's length
 
 hydra:
   run:

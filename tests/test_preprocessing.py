@@ -13,7 +13,7 @@ def test_fill_gaps_interpolates_short_runs_and_rejects_long_ones():
     x = np.column_stack([t * 2, t, -t])
     holed = x.copy()
     holed[5:8] = np.nan
-    filled, longest = fill_gaps(t, holed, max_gap_s=0.05)
+    filled, longest, _ = fill_gaps(t, holed, max_gap_s=0.05)
     np.testing.assert_allclose(filled, x, atol=1e-12)
     assert longest == pytest.approx(0.03)
     holed[5:15] = np.nan

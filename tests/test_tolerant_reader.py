@@ -184,7 +184,7 @@ def test_gap_as_long_as_the_limit_is_filled_and_one_sample_longer_is_not():
     x = np.column_stack([np.sin(t), np.cos(t), t])
     holed = x.copy()
     holed[50:62] = np.nan  # 12 samples = 0.100 s at 120 Hz
-    filled, longest = fill_gaps(t, holed, 0.1, method="cubic")
+    filled, longest, _ = fill_gaps(t, holed, 0.1, method="cubic")
     assert longest == pytest.approx(0.1, abs=2e-3)
     np.testing.assert_allclose(filled, x, atol=1e-5)  # a cubic along a smooth curve: near exact (linear: ~1e-3)
     holed[62] = np.nan
@@ -198,8 +198,8 @@ def test_cubic_fill_beats_linear_on_a_curved_path():
     x = np.column_stack([np.sin(2 * t), np.cos(2 * t), t ** 2])
     holed = x.copy()
     holed[100:115] = np.nan
-    cubic, _ = fill_gaps(t, holed, 0.2, method="cubic")
-    linear, _ = fill_gaps(t, holed, 0.2, method="linear")
+    cubic, _, _ = fill_gaps(t, holed, 0.2, method="cubic")
+    linear, _, _ = fill_gaps(t, holed, 0.2, method="linear")
     assert np.abs(cubic - x).max() < 0.2 * np.abs(linear - x).max()
 
 

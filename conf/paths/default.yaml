@@ -1,3 +1,3 @@
 # run.py sets KINEGEN_ROOT to the project root; tests point it (or these keys) elsewhere.
 root: ${oc.env:KINEGEN_ROOT,.}
-outputs: ${paths.root}/outputs
+outputs: ${paths.root}/${oc.select:data.outputs,outputs}  # each embedded real dataset has its own (data.outputs)

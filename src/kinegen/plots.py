@@ -17,7 +17,7 @@ def _nan_padded(profiles: list[np.ndarray]) -> np.ndarray:
 
 
 def profile_figure(real: list[np.ndarray], synthetic: list[np.ndarray], fs: float, title: str,
-                   examples: int = 5) -> plt.Figure:
+                   examples: int = 5, unit: str = "m/s") -> plt.Figure:
     """Mean +- std over the trials still moving at each time, real vs synthetic, and a few examples."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
     for ax, (label, profiles, color) in zip(axes, (("real", real, "tab:gray"), ("synthetic", synthetic, "tab:purple"))):
@@ -34,7 +34,7 @@ def profile_figure(real: list[np.ndarray], synthetic: list[np.ndarray], fs: floa
         ax.set_title(f"{title}: {label} (n={len(profiles)})")
         ax.set_xlabel("time (s)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("hand speed (m/s)")
+    axes[0].set_ylabel(f"hand speed ({unit})")
     fig.tight_layout()
     return fig
 

@@ -87,7 +87,8 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
         rows.append({"trial_id": trial.trial_id, "subject": trial.subject, "class_name": "",
                      **{name: trial.levels[name] for name in scheme.names}, "direction": trial.direction,
                      "source": trial.source, "duration": duration})
-        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration})
+        trials.append({**entry, "status": "kept", **repaired, **trial.notes, "duration_s": duration,
+                       "kept_s": len(profile) / pre.fs})
     if not profiles:
         reasons = Counter(d["category"] for d in dropped)
         raise located("no usable trials" + (f" (dropped: {dict(reasons)}; first: {dropped[0]['reason']})"
@@ -107,7 +108,8 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
     counts = {name: int(np.sum(meta["class_name"] == name)) for name in scheme.classes}
     info = {"counts": counts, "dropped": dropped, "n_dropped": len(dropped),
             "n_outliers": int(outlier.sum()), "outlier_std": float(data_cfg.outlier_std), "trials": trials,
-            "scheme": scheme.to_dict()}
+            "scheme": scheme.to_dict(), "peak_fraction": pre.peak_fraction, "speed_unit": str(getattr(reader, "speed_unit", "m/s")),
+            "segment": pre.segment}
     if dropped:
         log.warning("dropped %d trials (%s); first: %s", len(dropped),
                     ", ".join(f"{n} {r}" for r, n in Counter(d["category"] for d in dropped).most_common()),
@@ -133,18 +135,30 @@ def dataset_summary(dataset: ProfileSet) -> dict:
                      "padded_length": int(lengths[idx].max()) if idx.size else 0,
                      "gaps_filled": int(sum(t["longest_gap_s"] > 0 for t in kept)),
                      "longest_gap_s": float(max([t["longest_gap_s"] for t in kept], default=0.0)),
-                     "jump_samples": int(sum(t["jump_samples"] for t in kept))}
+                     "jump_samples": int(sum(t["jump_samples"] for t in kept)),
+                     "recorded_s": _mean([t.get("recorded_s") for t in kept]),
+                     "kept_s": _mean([t.get("kept_s") for t in kept]),
+                     "motion_cut_trials": int(sum(t.get("moving_cut_s", 0.0) > 0 for t in kept)),
+                     "motion_cut_s": _mean([t.get("moving_cut_s") for t in kept])}
     return out
+
+
+def _mean(values: list) -> float:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else float("nan")
 
 
 def summary_table(summary: dict) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the per-class dataset summary: one table for summary.md and the report."""
     reasons = sorted({r for row in summary.values() for r in row["dropped"]})
     header = ["class", "kept", *[f"dropped: {r}" for r in reasons], "duration s (mean ± std, ddof 1)", "padded length",
-              "trials with a gap filled", "longest gap filled s", "samples removed as jumps"]
+              "trials with a gap filled", "longest gap filled s", "samples removed as jumps",
+              "recorded s (mean)", "kept s (mean)", "trials with motion cut", "motion cut s (mean)"]
     rows = [[name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
              f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
-             str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"])]
+             str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"]),
+             *[f"{row.get(k, float('nan')):.3f}" for k in ("recorded_s", "kept_s")],
+             str(row.get("motion_cut_trials", 0)), f"{row.get('motion_cut_s', float('nan')):.3f}"]
             for name, row in summary.items()]
     return header, rows
 
@@ -155,6 +169,20 @@ def summary_markdown(dataset: ProfileSet) -> str:
     lines = [f"# Dataset {dataset.info.get('data', '')}: {len(dataset)} trials kept, "
              f"{dataset.info['n_dropped']} dropped", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
+    segment = dataset.info.get("segment", "main")
+    lines += ["", f"Speeds in {dataset.info.get('speed_unit', 'm/s')}, at {dataset.fs:g} Hz. Segment: `{segment}` "
+              + {"main": "(the movement around the largest peak, between its crossings of "
+                         f"{100 * dataset.info.get('peak_fraction', 0.05):g} % of that peak); motion cut = time above "
+                         "that threshold outside it: other movements of the recording",
+                 "whole": "(from the first to the last crossing of the threshold: every movement of the recording)",
+                 "events": "(the main movement inside each file's event window, data.reader.events); motion cut = "
+                           "time above the threshold outside it"}.get(segment, "")]
+    kept = [t for t in dataset.info["trials"] if t["status"] == "kept"]
+    extra = {"stray time rows dropped": sum(t.get("time_rows_dropped", 0) for t in kept),
+             "trials with a held tail trimmed": sum("held_tail_s" in t for t in kept),
+             "long gaps outside the movement (bridged)": sum(t.get("long_gaps_outside", 0) for t in kept)}
+    if any(extra.values()):
+        lines += ["", "Also: " + "; ".join(f"{k}: {v}" for k, v in extra.items() if v)]
     notes = Counter(t["time"] for t in dataset.info["trials"] if "time" in t)
     if notes:
         lines += ["", "Time columns read as frames: " + "; ".join(f"{n} trials, {k}" for k, n in notes.items())]
@@ -169,7 +197,8 @@ def write_summary(dataset: ProfileSet, folder: Path) -> Path:
     path = folder / "summary.md"
     atomic_write(path, summary_markdown(dataset))
     columns = ["trial", "subject", "class_name", "status", "reason", "longest_gap_s", "jump_samples", "time",
-               "duration_s"]
+               "duration_s", "recorded_s", "kept_s", "moving_cut_s", "time_rows_dropped", "held_tail_s",
+               "long_gaps_outside"]
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, extrasaction="ignore")
     writer.writeheader()

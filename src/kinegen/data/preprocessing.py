@@ -1,7 +1,10 @@
 """Preprocessing steps from hand samples to the study's velocity profile, one function each.
 
-Order (PAPER.md, Data): fill short dropouts -> uniform grid -> low-pass -> differentiate ->
-velocity norm -> resample to 22 Hz -> segment at 5 % of the peak. Class-level steps (padding,
+Order (PAPER.md, Data): stray time rows and a held tail removed (where asked) -> fill short
+dropouts -> uniform grid -> low-pass -> differentiate -> velocity norm -> resample to `fs` (22 Hz
+in the study) -> segment at 5 % of the peak (the main movement, every movement, or the one inside
+an event window). A dropout longer than the fill limit rejects the trial only where the movement
+kept overlaps it. Class-level steps (padding,
 outlier flags, min-max scaling) work on many profiles at once.
 """
 
@@ -13,6 +16,7 @@ import numpy as np
 from scipy.signal import butter, filtfilt
 
 from kinegen.data.trial import Trial, TrialRejected
+from kinegen.errors import KinegenError
 
 
 def check_time_increasing(time: np.ndarray, source: str = "", first_line: int | None = None) -> None:
@@ -74,39 +78,92 @@ def _cubic_fill(time: np.ndarray, values: np.ndarray, start: int, stop: int, val
                             for c in range(values.shape[1])])
 
 
+@dataclass(frozen=True)
+class Gap:
+    """A stretch with no usable sample: missing rows (NaN) or a hole between time stamps."""
+
+    start_s: float  # time of the last good sample before it
+    stop_s: float   # time of the first good sample after it
+    message: str
+
+    def overlaps(self, start_s: float, stop_s: float) -> bool:
+        return self.start_s < stop_s and self.stop_s > start_s
+
+
 def fill_gaps(time: np.ndarray, values: np.ndarray, max_gap_s: float, source: str = "",
-              method: str = "linear") -> tuple[np.ndarray, float]:
+              method: str = "linear", long: str = "reject") -> tuple[np.ndarray, float, list[Gap]]:
     """Interpolate missing samples (NaN rows) in runs of at most max_gap_s; the longest run filled (s).
 
     A run's length is its number of missing samples times the median sample period, compared with
     half a sample of tolerance, so a gap as long as the limit is filled. `linear` joins the good
     samples either side; `cubic` fits a cubic to the good samples within 0.05 s of each side (the
-    polynomial fill of motion-capture tools, made robust to marker noise). Runs at the start or end hold the nearest good value.
+    polynomial fill of motion-capture tools, made robust to marker noise). Runs at the start or end
+    hold the nearest good value. A longer run rejects the trial (`long="reject"`) or is bridged
+    linearly and returned (`long="bridge"`), for the caller to reject only if the movement kept
+    overlaps it.
     """
     if method not in ("linear", "cubic"):
         raise ValueError(f"unknown gap fill {method!r} (linear | cubic)")
     missing = np.isnan(values).any(axis=1)
     if not missing.any():
-        return values, 0.0
+        return values, 0.0, []
     if missing.all():
         raise TrialRejected(f"{source}: no valid samples (every position is empty)", "no valid samples")
     dt = float(np.median(np.diff(time)))
     edges = np.diff(np.concatenate([[0], missing.astype(int), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
     lengths = (stops - starts) * dt
+    too_long = []
     for start, stop, length in zip(starts, stops, lengths):
         if stop - start > max_gap_s / dt + 0.5:
-            raise TrialRejected(f"{source}: gap of {stop - start} samples ({length:.3f} s) at t={time[start]:.3f} s "
-                                f"exceeds the gap-fill limit data.preprocessing.max_gap_s = {max_gap_s} s", "gap too long")
+            message = (f"{source}: gap of {stop - start} samples ({length:.3f} s) at t={time[start]:.3f} s "
+                       f"exceeds the gap-fill limit data.preprocessing.max_gap_s = {max_gap_s} s")
+            if long == "reject":
+                raise TrialRejected(message, "gap too long")
+            too_long.append(Gap(float(time[max(start - 1, 0)]), float(time[min(stop, len(time) - 1)]), message))
     valid = np.flatnonzero(~missing)
     filled = values.copy()
     for col in range(values.shape[1]):
         filled[missing, col] = np.interp(time[missing], time[valid], values[valid, col])
     if method == "cubic":
+        long_runs = {(g.start_s, g.stop_s) for g in too_long}
         for start, stop in zip(starts, stops):
-            if start > 0 and stop < len(time):
+            bridged = (float(time[max(start - 1, 0)]), float(time[min(stop, len(time) - 1)])) in long_runs
+            if start > 0 and stop < len(time) and not bridged:
                 filled[start:stop] = _cubic_fill(time, values, start, stop, valid)
-    return filled, float(lengths.max())
+    short = [length for start, stop, length in zip(starts, stops, lengths) if stop - start <= max_gap_s / dt + 0.5]
+    return filled, float(max(short, default=0.0)), too_long
+
+
+def time_holes(time: np.ndarray, max_gap_s: float, source: str = "") -> list[Gap]:
+    """Holes between consecutive time stamps longer than the gap-fill limit (dropped frames).
+
+    A step of k median periods is k - 1 missing samples, judged like a run of empty rows.
+    """
+    dt = float(np.median(np.diff(time)))
+    steps = np.diff(time)
+    holes = np.flatnonzero(steps / dt - 1 > max_gap_s / dt + 0.5)
+    return [Gap(float(time[k]), float(time[k + 1]),
+                f"{source}: no sample for {steps[k]:.3f} s after t={time[k]:.3f} s (a hole between time stamps), "
+                f"longer than the gap-fill limit data.preprocessing.max_gap_s = {max_gap_s} s") for k in holes]
+
+
+def increasing_rows(time: np.ndarray) -> np.ndarray:
+    """Rows whose time stamp is later than every row before it (a repeated or stray stamp is not)."""
+    before = np.maximum.accumulate(np.concatenate([[-np.inf], time[:-1]]))
+    return time > before
+
+
+def held_tail(values: np.ndarray, kind: str) -> int:
+    """Rows at the end that only hold the last position (or zero velocity): padding, not motion."""
+    last = values[-1]
+    if np.isnan(last).any():
+        return 0
+    hold = np.all(values == last, axis=1) if kind == "position" else np.all(values == 0, axis=1)
+    n = 0
+    while n < len(values) - 1 and hold[len(values) - 1 - n]:
+        n += 1
+    return n - 1 if kind == "position" and n else n  # a held position keeps its first row
 
 
 def to_uniform_grid(time: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, float]:
@@ -155,6 +212,40 @@ def segment_at_peak_fraction(speed: np.ndarray, fraction: float = 0.05) -> slice
     while stop < len(speed) and above[stop]:
         stop += 1
     return slice(start, stop)
+
+
+SEGMENTS = ("main", "whole", "events")
+
+
+def segment_whole(speed: np.ndarray, fraction: float = 0.05) -> slice:
+    """From the first to the last sample at or above fraction * peak: everything that moved."""
+    above = np.flatnonzero(speed >= fraction * speed.max())
+    return slice(int(above[0]), int(above[-1]) + 1)
+
+
+def window_indices(window: tuple[float, float], t0: float, fs: float, n: int, source: str) -> slice:
+    """The samples (at fs, sample 0 at t0) inside an event window [onset, end] in seconds."""
+    onset, end = window
+    first = max(0, int(np.ceil((onset - t0) * fs - 1e-9)))
+    last = min(n - 1, int(np.floor((end - t0) * fs + 1e-9)))
+    if last - first < 2:
+        raise TrialRejected(f"{source}: the event window {onset:.3f}-{end:.3f} s is outside the recording "
+                            f"({t0:.3f}-{t0 + (n - 1) / fs:.3f} s)", "event window outside")
+    return slice(first, last + 1)
+
+
+def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None = None) -> slice:
+    """The samples kept as the movement: `main` (the run around the largest peak between its
+    threshold crossings: the study's reading), `whole` (first to last crossing), or `events` (the
+    main movement inside the event window)."""
+    if mode == "main":
+        return segment_at_peak_fraction(speed, fraction)
+    if mode == "whole":
+        return segment_whole(speed, fraction)
+    if mode == "events":
+        inner = segment_at_peak_fraction(speed[window], fraction)
+        return slice(window.start + inner.start, window.start + inner.stop)
+    raise ValueError(f"unknown segment {mode!r} ({' | '.join(SEGMENTS)})")
 
 
 def restore_length(profile: np.ndarray, threshold: float = 0.005) -> np.ndarray:
@@ -207,44 +298,88 @@ class Preprocessing:
 
     max_gap_s: float = 0.1
     fill: str = "linear"          # linear | cubic
-    max_speed: float | None = None  # m/s; faster jumps between position samples are removed (None: off)
+    max_speed: float | None = None  # per second in the data's unit; faster jumps between positions are removed (None: off)
     min_samples: int = 4          # rows a file needs at all
     lowpass_hz: float = 6.0
     filter_order: int = 4
     fs: float = 22.0
     peak_fraction: float = 0.05
     min_length: int = 8
+    segment: str = "main"         # main | whole | events (kinegen.data.preprocessing.segment)
+    hold_tail: str = "keep"       # keep | trim: rows at the end that only repeat the last position
+    time_rows: str = "reject"     # reject | drop: rows whose time stamp repeats or goes back
+    max_time_rows: float = 0.05   # time_rows=drop: more than this fraction of rows rejects the trial
+
+    def __post_init__(self) -> None:
+        for name, value, allowed in (("segment", self.segment, SEGMENTS), ("hold_tail", self.hold_tail, ("keep", "trim")),
+                                     ("time_rows", self.time_rows, ("reject", "drop"))):
+            if value not in allowed:
+                raise KinegenError(f"field 'data.preprocessing.{name}': must be one of {' | '.join(allowed)}, "
+                                   f"got {value!r}")
+
+    def _clean_rows(self, trial: Trial) -> tuple[np.ndarray, np.ndarray, dict]:
+        """Time and values with stray time rows and a held tail removed, and what was removed."""
+        time, values, notes = trial.time, np.where(np.isfinite(trial.values), trial.values, np.nan), {}
+        if self.time_rows == "drop":
+            keep = increasing_rows(time)
+            dropped = int((~keep).sum())
+            if dropped > max(1, self.max_time_rows * len(time)):
+                check_time_increasing(time, trial.source, trial.first_line)
+            time, values = time[keep], values[keep]
+            notes["time_rows_dropped"] = dropped
+        check_time_increasing(time, trial.source, trial.first_line)
+        if self.hold_tail == "trim":
+            n = held_tail(values, trial.kind)
+            if n:
+                notes["held_tail_s"] = float(time[-1] - time[-1 - n])
+                time, values = time[:-n], values[:-n]
+        return time, values, notes
 
     def process(self, trial: Trial) -> tuple[np.ndarray, dict]:
-        """The profile and what was repaired on the way (longest gap filled, samples removed as jumps)."""
+        """The profile and what was repaired or cut on the way (gaps filled, jumps removed, seconds cut)."""
         n = len(trial.time)
         if n < self.min_samples:
             raise TrialRejected(f"{trial.source}: only {n} rows (at least {self.min_samples} needed)", "too few samples")
-        check_time_increasing(trial.time, trial.source, trial.first_line)
-        values = np.where(np.isfinite(trial.values), trial.values, np.nan)
+        time, values, notes = self._clean_rows(trial)
+        if len(time) < self.min_samples:
+            raise TrialRejected(f"{trial.source}: only {len(time)} rows left of {n} once the held tail and stray "
+                                f"time rows are removed (at least {self.min_samples} needed)", "too few samples")
         jumps = 0
         if self.max_speed and trial.kind == "position":
-            values, jumps = remove_jumps(trial.time, values, self.max_speed, trial.source)
-        try:
-            filled, longest = fill_gaps(trial.time, values, self.max_gap_s, trial.source, self.fill)
-        except TrialRejected as exc:
-            if jumps and exc.reason == "gap too long":  # the gap is where the jumps were removed
-                raise TrialRejected(f"{exc} ({jumps} samples removed as marker jumps faster than "
-                                    f"{self.max_speed} m/s)", "marker jumps") from None
-            raise
-        rate = 1.0 / float(np.median(np.diff(trial.time)))
+            values, jumps = remove_jumps(time, values, self.max_speed, trial.source)
+        filled, longest, long_gaps = fill_gaps(time, values, self.max_gap_s, trial.source, self.fill, "bridge")
+        long_gaps += time_holes(time, self.max_gap_s, trial.source)
+        rate = 1.0 / float(np.median(np.diff(time)))
         if self.lowpass_hz >= rate / 2:
             raise TrialRejected(f"{trial.source}: sampled at {rate:.3g} Hz, too slow for the {self.lowpass_hz} Hz "
                                 f"low-pass (time in other units than data.reader.time_units?)", "bad time")
-        uniform, fs_in = to_uniform_grid(trial.time, filled)
+        uniform, fs_in = to_uniform_grid(time, filled)
         smooth = lowpass(uniform, fs_in, self.lowpass_hz, self.filter_order)
         velocity = differentiate(smooth, fs_in) if trial.kind == "position" else smooth
         speed = resample(velocity_norm(velocity), fs_in, self.fs)
-        profile = speed[segment_at_peak_fraction(speed, self.peak_fraction)]
+        window = None
+        if self.segment == "events":
+            if trial.window is None:
+                raise TrialRejected(f"{trial.source}: no row for this file in the events table "
+                                    "(data.reader.events), needed by data.preprocessing.segment=events", "no event window")
+            window = window_indices(trial.window, float(time[0]), self.fs, len(speed), trial.source)
+        kept = segment(speed, self.peak_fraction, self.segment, window)
+        start_s, stop_s = time[0] + kept.start / self.fs, time[0] + (kept.stop - 1) / self.fs
+        for gap in long_gaps:
+            if gap.overlaps(start_s, stop_s):
+                if jumps:  # the gap is where the jumps were removed
+                    raise TrialRejected(f"{gap.message} ({jumps} samples removed as marker jumps faster than "
+                                        f"{self.max_speed} per s)", "marker jumps")
+                raise TrialRejected(gap.message + " inside the movement", "gap too long")
+        profile = speed[kept]
         if len(profile) < self.min_length:
             raise TrialRejected(f"{trial.source}: only {len(profile)} samples after segmentation "
                                 f"(minimum {self.min_length})", "too short after segmentation")
-        return profile, {"longest_gap_s": longest, "jump_samples": jumps}
+        moving = speed >= self.peak_fraction * profile.max()
+        moving[kept] = False
+        notes.update(longest_gap_s=longest, jump_samples=jumps, recorded_s=float(time[-1] - time[0]),
+                     moving_cut_s=float(moving.sum() / self.fs), long_gaps_outside=len(long_gaps))
+        return profile, notes
 
     def velocity_profile(self, trial: Trial) -> np.ndarray:
         return self.process(trial)[0]

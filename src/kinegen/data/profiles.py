@@ -1,7 +1,7 @@
 """ProfileSet: ragged velocity profiles with per-profile metadata, one .npz format for all stages.
 
 File layout (numpy .npz, no pickles):
-- `values`  float32, all profiles concatenated (m/s)
+- `values`  float32, all profiles concatenated (m/s, or the dataset's `speed_unit`, e.g. px/s)
 - `lengths` int64, samples per profile (offsets are the cumulative sum)
 - `fs`      float, sampling rate of the profiles (Hz)
 - `meta__<column>` one array per metadata column, one entry per profile
@@ -32,6 +32,11 @@ class ProfileSet:
 
     def __len__(self) -> int:
         return len(self.profiles)
+
+    @property
+    def speed_unit(self) -> str:
+        """The profiles' unit: m/s, or px/s for image data with no scale to metres (info["speed_unit"])."""
+        return str(self.info.get("speed_unit", "m/s"))
 
     @property
     def lengths(self) -> np.ndarray:

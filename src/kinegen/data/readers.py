@@ -1,6 +1,7 @@
 """Readers of real recordings: the group's public layout and a generic manifest of CSV trials.
 
-Each reader yields Trial objects in metres (or m/s) and seconds, with every property of the scheme
+Each reader yields Trial objects in metres (or m/s), or in image pixels where no scale is known, and
+seconds, with every property of the scheme
 (kinegen.scheme) read from its column into `Trial.levels`. Problems of the list of trials
 (the manifest or trial sheet: missing columns, unknown labels) raise a located KinegenError; problems
 of one trial's file (missing, empty, unreadable, another layout, non-numeric cells, frame-index time
@@ -10,6 +11,7 @@ counted drop. Data-quality problems are left to preprocessing.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
@@ -23,6 +25,7 @@ from kinegen.errors import KinegenError, located
 from kinegen.scheme import Scheme
 
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+IMAGE_UNITS = ("px",)  # lengths with no known size: speeds stay in px/s unless data.reader.scale_m is set
 TIME_UNITS = {"s": 1.0, "ms": 0.001, "us": 1e-6, "frames": None}
 
 
@@ -80,6 +83,8 @@ class LastricoReader:
     units: str = "mm"
     scheme: Any = None  # the property scheme (kinegen.scheme.Scheme or its config), given by the data stage
     properties: dict = field(default_factory=dict)  # data.properties: {name: {map: {spelling: level}}}
+
+    speed_unit = "m/s"
 
     def _sheet_path(self, folder: Path) -> Path:
         for suffix in (".csv", ".xlsx"):
@@ -140,13 +145,147 @@ class LastricoReader:
         return {"time": time, "values": hand * scale, "kind": "position", "source": str(path)}
 
 
+
+def length_scale(units: str, scale_m: float | None) -> tuple[float, str]:
+    """The factor to the dataset's length unit and that unit: metres, or pixels with no scale given."""
+    if units in IMAGE_UNITS:
+        if scale_m is None:
+            return 1.0, units
+        if not scale_m > 0:
+            raise located(f"must be a positive number of metres per {units}, got {scale_m!r}", field="data.reader.scale_m")
+        return float(scale_m), "m"
+    if scale_m is not None:
+        raise located(f"a scale to metres is for image units ({', '.join(IMAGE_UNITS)}); the units {units!r} "
+                      "are already lengths", field="data.reader.scale_m")
+    known = [*LENGTH_UNITS, *IMAGE_UNITS]
+    if units not in LENGTH_UNITS:
+        raise located(f"unknown length unit {units!r} (known: {', '.join(known)})", field="data.reader.units")
+    return LENGTH_UNITS[units], "m"
+
+
 @dataclass
-class ManifestReader:
+class EventWindows:
+    """Per-file start and end times (s) of the movement to keep, from an events table.
+
+    `table` has one row per recording: the file's name (`file` column; with or without its
+    suffix) and the onset / end times in the recording's own time base.
+    """
+
+    table: str
+    file: str = "file"
+    onset: str = "onset"
+    end: str = "end"
+
+    def load(self, base: Path) -> dict[str, tuple[float, float]]:
+        path = Path(self.table)
+        path = path if path.is_absolute() else base / path
+        table = read_table(path)
+        require_columns(table, [self.file, self.onset, self.end], path)
+        onset, end = numeric_column(table, self.onset, path), numeric_column(table, self.end, path)
+        out: dict[str, tuple[float, float]] = {}
+        for i, name in enumerate(table[self.file].astype(str).str.strip()):
+            line = line_of(i)
+            if not (np.isfinite(onset[i]) and np.isfinite(end[i]) and end[i] > onset[i]):
+                raise located(f"onset {onset[i]!r} and end {end[i]!r} do not make a window (end after onset)",
+                              path, row=line, field=self.end)
+            if name in out:
+                raise located(f"the file {name!r} has two rows", path, row=line, field=self.file)
+            out[name] = (float(onset[i]), float(end[i]))
+        return out
+
+    @staticmethod
+    def of(windows: dict[str, tuple[float, float]] | None, path: Path) -> tuple[float, float] | None:
+        if windows is None:
+            return None
+        return windows.get(path.name, windows.get(path.stem))
+
+
+@dataclass(kw_only=True)
+class TrialFiles:
+    """How one trial's CSV file is written: shared by the readers that list trial files.
+
+    Time plus x, y(, z) positions (or velocities); column names, header or no header (then
+    columns are 0-based indices) and units are configurable. Pixel positions (units px) stay in
+    pixels unless `scale_m` (metres per pixel) is known. A `confidence` column at or below
+    `min_confidence`, and rows whose every position equals `missing_value` (a detector's "not
+    found" code), become gaps that preprocessing fills or rejects like any dropout. `events`
+    names a table of per-file movement windows (data.preprocessing.segment=events).
+    """
+
+    header: bool = True
+    time: str | int = "time"
+    position: list | None = field(default_factory=lambda: ["x", "y", "z"])
+    velocity: list | None = None
+    units: str = "mm"  # m | cm | mm | px (image pixels)
+    scale_m: float | None = None  # metres per unit, for image units (px) where a user knows it
+    time_units: str = "s"  # s | ms | us | frames (then rate_hz)
+    rate_hz: float | None = None  # frame rate: for time_units=frames, and for frame indices found in a seconds column
+    confidence: str | int | None = None  # a detector's confidence per row: at or below min_confidence is a gap
+    min_confidence: float = 0.0
+    missing_value: float | None = None  # the code written for a missing sample (e.g. 0): such rows are gaps
+    events: dict | None = None  # {table, file, onset, end}: kinegen.data.readers.EventWindows
+    scheme: Any = None  # the property scheme (kinegen.scheme.Scheme or its config), given by the data stage
+    properties: dict = field(default_factory=dict)  # data.properties: {name: {map: {spelling: level}}}
+
+    @property
+    def speed_unit(self) -> str:
+        """The unit of every processed profile: m/s, or px/s for pixels with no scale."""
+        return f"{length_scale(self.units, self.scale_m)[1]}/s"
+
+    def _check_files(self) -> float:
+        """Settings errors before any file is read; the factor to the dataset's length unit."""
+        if (self.position is None) == (self.velocity is None):
+            raise located("set exactly one of 'position' and 'velocity' columns", field="data.reader")
+        scale, _ = length_scale(self.units, self.scale_m)
+        _unit(TIME_UNITS, self.time_units, "time")
+        if self.time_units == "frames" and not self.rate_hz:
+            raise located("time_units=frames needs the recording's frame rate", field="data.reader.rate_hz")
+        return scale
+
+    def _windows(self, base: Path) -> dict[str, tuple[float, float]] | None:
+        if self.events is None:
+            return None
+        try:
+            return EventWindows(**dict(self.events)).load(base)
+        except TypeError as exc:
+            raise located(f"expected {{table, file, onset, end}} ({exc})", field="data.reader.events") from None
+
+    def _samples(self, path: Path, scale: float) -> dict:
+        table = read_table(path, header=self.header)
+        axes = list(self.position if self.position is not None else self.velocity)
+        extra = [self.confidence] if self.confidence is not None else []
+        require_columns(table, [self.time] + axes + extra, path)
+        time = numeric_column(table, self.time, path, self.header)
+        values = np.column_stack([numeric_column(table, a, path, self.header) for a in axes])
+        missing = np.zeros(len(values), dtype=bool)
+        if self.missing_value is not None:
+            missing |= np.all(values == float(self.missing_value), axis=1)
+        if self.confidence is not None:
+            with np.errstate(invalid="ignore"):
+                missing |= ~(numeric_column(table, self.confidence, path, self.header) > float(self.min_confidence))
+        values[missing] = np.nan
+        values = values * scale
+        if np.isnan(time).any():
+            raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0]), self.header),
+                          field=str(self.time), reason="bad time")
+        time, notes = to_seconds(time, self.time_units, self.rate_hz, path, str(self.time))
+        kind = "position" if self.position is not None else "velocity"
+        return {"time": time, "values": values, "kind": kind, "source": str(path),
+                "first_line": 2 if self.header else 1, "notes": notes}
+
+    def _load(self, labels: dict, path: Path, scale: float, windows, **more) -> Trial | Rejected:
+        try:
+            samples = self._samples(path, scale)
+        except KinegenError as exc:
+            return Rejected(**labels, error=as_rejected(exc))
+        return Trial(**labels, window=EventWindows.of(windows, path), **more, **samples)
+
+
+@dataclass
+class ManifestReader(TrialFiles):
     """A manifest CSV (path, subject, one column per property of the scheme, extras) of per-trial CSV files.
 
-    Trial files hold time plus x, y, z positions (or vx, vy, vz velocities); column names, header
-    or no header (then columns are 0-based indices) and units are configurable. Relative paths are
-    taken from the manifest's folder.
+    Relative paths (and the events table) are taken from the manifest's folder.
     """
 
     manifest: str
@@ -154,23 +293,9 @@ class ManifestReader:
     subject_column: str = "subject"
     columns: dict = field(default_factory=dict)  # property -> manifest column, where not the scheme's
     direction_column: str | None = None
-    header: bool = True
-    time: str | int = "time"
-    position: list | None = field(default_factory=lambda: ["x", "y", "z"])
-    velocity: list | None = None
-    units: str = "mm"
-    time_units: str = "s"  # s | ms | us | frames (then rate_hz)
-    rate_hz: float | None = None  # frame rate: for time_units=frames, and for frame indices found in a seconds column
-    scheme: Any = None  # the property scheme (kinegen.scheme.Scheme or its config), given by the data stage
-    properties: dict = field(default_factory=dict)  # data.properties: {name: {map: {spelling: level}}}
 
     def __iter__(self) -> Iterator[Trial | Rejected]:
-        if (self.position is None) == (self.velocity is None):
-            raise located("set exactly one of 'position' and 'velocity' columns", field="data.reader")
-        scale = _unit(LENGTH_UNITS, self.units, "length")
-        _unit(TIME_UNITS, self.time_units, "time")
-        if self.time_units == "frames" and not self.rate_hz:
-            raise located("time_units=frames needs the recording's frame rate", field="data.reader.rate_hz")
+        scale = self._check_files()
         scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
         check_maps(scheme, maps)
         columns = property_columns(scheme, self.columns)
@@ -178,6 +303,7 @@ class ManifestReader:
         table = read_table(manifest)
         base = [self.path_column, self.subject_column, *columns.values()]
         require_columns(table, base + ([self.direction_column] if self.direction_column else []), manifest)
+        windows = self._windows(manifest.parent)
         extras = [c for c in table.columns if c not in base]
         seen: dict[str, int] = {}
         for i, row in table.iterrows():
@@ -193,25 +319,62 @@ class ManifestReader:
                     "duplicate manifest row"))
                 continue
             seen[name] = line
-            try:
-                samples = self._samples(path, scale)
-            except KinegenError as exc:
-                yield Rejected(**labels, error=as_rejected(exc))
-                continue
-            yield Trial(**labels, direction=(parse_direction(row[self.direction_column], manifest, line,
-                                                             self.direction_column) if self.direction_column else ""),
-                        extra={c: row[c] for c in extras}, **samples)
+            direction = (parse_direction(row[self.direction_column], manifest, line, self.direction_column)
+                         if self.direction_column else "")
+            yield self._load(labels, path, scale, windows, direction=direction, extra={c: row[c] for c in extras})
 
-    def _samples(self, path: Path, scale: float) -> dict:
-        table = read_table(path, header=self.header)
-        axes = list(self.position if self.position is not None else self.velocity)
-        require_columns(table, [self.time] + axes, path)
-        time = numeric_column(table, self.time, path, self.header)
-        values = np.column_stack([numeric_column(table, a, path, self.header) for a in axes]) * scale
-        if np.isnan(time).any():
-            raise located("empty time stamp", path, row=line_of(int(np.flatnonzero(np.isnan(time))[0]), self.header),
-                          field=str(self.time), reason="bad time")
-        time, notes = to_seconds(time, self.time_units, self.rate_hz, path, str(self.time))
-        kind = "position" if self.position is not None else "velocity"
-        return {"time": time, "values": values, "kind": kind, "source": str(path),
-                "first_line": 2 if self.header else 1, "notes": notes}
+
+def name_pattern(pattern: str) -> re.Pattern:
+    """`{subject}_{size}_{trial}` as a regular expression with one named group per field."""
+    parts = re.split(r"(\{[A-Za-z_][A-Za-z0-9_]*\})", pattern)
+    regex = "".join(f"(?P<{p[1:-1]}>.+?)" if p.startswith("{") and p.endswith("}") else re.escape(p) for p in parts)
+    try:
+        return re.compile(regex + r"\Z")
+    except re.error as exc:
+        raise located(f"not a file-name pattern ({exc}): fields are written {{name}}, e.g. {{subject}}_{{size}}_{{trial}}",
+                      field="data.reader.pattern") from None
+
+
+@dataclass
+class FolderReader(TrialFiles):
+    """Trial files found under a folder, labelled by their names: `{subject}_{size}_{trial}`.
+
+    `pattern` is matched against each file's name without its suffix; its fields are `subject`
+    (required), the column of each property of the scheme, and any others (kept as extras). A
+    file whose name does not match is a located error: a labelling problem, never a silent drop.
+    The events table's relative path is taken from `root`.
+    """
+
+    root: str
+    files: str = "**/*.csv"  # glob under root
+    pattern: str = "{subject}_{trial}"
+    columns: dict = field(default_factory=dict)  # property -> pattern field, where not the scheme's column
+
+    def __iter__(self) -> Iterator[Trial | Rejected]:
+        scale = self._check_files()
+        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
+        check_maps(scheme, maps)
+        columns = property_columns(scheme, self.columns)
+        regex = name_pattern(self.pattern)
+        for needed in ["subject", *columns.values()]:
+            if needed not in regex.groupindex:
+                raise located(f"the pattern {self.pattern!r} has no field {{{needed}}}"
+                              + (" (a property of the scheme)" if needed != "subject" else ""),
+                              field="data.reader.pattern")
+        root = Path(self.root)
+        if not root.is_dir():
+            raise located("data folder not found", root)
+        paths = sorted(p for p in root.glob(self.files) if p.is_file())
+        if not paths:
+            raise located(f"no files match {self.files!r}", root, field="data.reader.files")
+        windows = self._windows(root)
+        for path in paths:
+            match = regex.match(path.stem)
+            if match is None:
+                raise located(f"the file name {path.stem!r} does not match data.reader.pattern {self.pattern!r}",
+                              path, field="data.reader.pattern")
+            fields = match.groupdict()
+            labels = dict(trial_id=str(path.relative_to(root).with_suffix("")), subject=fields["subject"],
+                          levels=parse_levels(scheme, fields, columns, maps, path, None))
+            extra = {k: v for k, v in fields.items() if k != "subject" and k not in columns.values()}
+            yield self._load(labels, path, scale, windows, extra=extra)

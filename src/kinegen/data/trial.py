@@ -12,7 +12,7 @@ from kinegen.errors import KinegenError
 
 @dataclass
 class Trial:
-    """Raw samples of one trial: positions in metres or velocities in m/s, NaN where missing.
+    """Raw samples of one trial: positions in metres (or pixels) or velocities per second, NaN where missing.
 
     `levels` holds the trial's value of every property of the scheme ({"weight": 2, ...}); the
     class name is the scheme's business (kinegen.scheme), given once the scheme is bound.
@@ -29,6 +29,7 @@ class Trial:
     extra: dict = field(default_factory=dict)
     first_line: int = 2  # file line of sample 0 (2 with a header row, 1 without)
     notes: dict = field(default_factory=dict)  # what the reader repaired (e.g. frame-index time)
+    window: tuple[float, float] | None = None  # the movement's onset and end (s) from an events table
 
 
 class TrialRejected(KinegenError):

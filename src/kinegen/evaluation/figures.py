@@ -14,7 +14,7 @@ from kinegen.evaluation.features import FEATURES  # noqa: E402
 REAL, SYNTH = "tab:gray", "tab:purple"
 
 
-def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
+def mean_profiles(real: dict, synthetic: dict, fs: float, unit: str = "m/s") -> plt.Figure:
     """The paper's Figure 2: mean +- std per class, zero padded to the class's longest profile."""
     cols = min(len(real), 2 if len(real) == 4 else 3)
     rows = int(np.ceil(len(real) / cols))
@@ -32,7 +32,7 @@ def mean_profiles(real: dict, synthetic: dict, fs: float) -> plt.Figure:
         ax.set_xlabel("time (s)")
         ax.grid(alpha=0.3)
     for ax in axes[:, 0]:
-        ax.set_ylabel("speed (m/s)")
+        ax.set_ylabel(f"speed ({unit})")
     axes[0, 0].legend()
     fig.tight_layout()
     return fig
@@ -55,7 +55,7 @@ def duration_cdfs(real: dict, synthetic: dict, fs: float, n_empty: dict[str, int
     return fig
 
 
-def interpolation(result: dict) -> plt.Figure:
+def interpolation(result: dict, speed_unit: str = "m/s") -> plt.Figure:
     """Mean profile (normalised time) per level of the other properties, and mean duration, as one
     property moves from its lowest level to its highest (kinegen.evaluation.interpolation)."""
     curves = result["curves"]
@@ -69,7 +69,7 @@ def interpolation(result: dict) -> plt.Figure:
                     label=f"{prop} {v:.3g}{unit}")
         ax.set_title(f"{key}: mean profile")
         ax.set_xlabel("normalised time")
-        ax.set_ylabel("speed (m/s)")
+        ax.set_ylabel(f"speed ({speed_unit})")
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     for key, curve in curves.items():

@@ -57,12 +57,12 @@ def leaderboard_table(board: dict) -> Table:
             "(worst class per column; ★ best generator)", ["generator"] + [label for _, label in cols], rows)
 
 
-def generator_tables(g: str, m: dict, floor: dict) -> list[Table]:
+def generator_tables(g: str, m: dict, floor: dict, unit: str = "m/s") -> list[Table]:
     """(title, header, rows) of one generator's tables."""
     out = []
     d = m["discrimination"]
     out += discrimination_tables(g, d) if d else []
-    out += fidelity_tables(g, m, floor)
+    out += fidelity_tables(g, m, floor, unit)
     if m.get("over_seeds"):
         out += seed_tables(g, m["over_seeds"])
     if m.get("seeds_left_out"):
@@ -102,7 +102,7 @@ def discrimination_tables(g: str, d: dict) -> list[Table]:
     return out
 
 
-def fidelity_tables(g: str, m: dict, floor: dict) -> list[Table]:
+def fidelity_tables(g: str, m: dict, floor: dict, unit: str = "m/s") -> list[Table]:
     """Fidelity per class beside its floor, the features and the TimeGAN post-hoc scores."""
     out = []
     fid = m["fidelity"]
@@ -117,7 +117,7 @@ def fidelity_tables(g: str, m: dict, floor: dict) -> list[Table]:
             v = feats[f]
             rows.append([name, f, _pm(v["real"]), _pm(v["synthetic"]), f"{v['ks_statistic']:.3f}",
                          f"{v['ks_pvalue']:.2g}", f"{v['wasserstein']:.4f}"])
-    out.append((f"{g}: features, held-out real vs synthetic (MD s, AD/MD, PA m/s; mean ± sample std)",
+    out.append((f"{g}: features, held-out real vs synthetic (MD s, AD/MD, PA {unit}; mean ± sample std)",
                 ["class", "feature", "real", "synthetic", "KS", "KS p", "Wasserstein"], rows))
     s = m["scores"]
     out.append((f"{g}: TimeGAN post-hoc scores, mean ± std over {s['repeats']} repeats (lower is better); the "
@@ -166,7 +166,7 @@ def tables(metrics: dict) -> list[Table]:
     floor = {**metrics["floor"]["fidelity"], "_scores": metrics["floor"]["scores"]}
     out = [*dataset_table(metrics), leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
     for g, m in metrics["generators"].items():
-        out += generator_tables(g, m, floor)
+        out += generator_tables(g, m, floor, metrics.get("speed_unit", "m/s"))
     return out
 
 

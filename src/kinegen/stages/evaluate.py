@@ -121,11 +121,12 @@ def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, Pro
     """Sections A-E for one generator's synthetic sets; figures through `figure(title, file, fig)`."""
     ev = cfg.evaluation
     classes = scheme.classes
+    unit = train_p.unit
     synth_p = {n: synthetic[n].profiles for n in classes}
     tag = lambda t: f"{generator}: {t}"
     log.info("%s A. data distribution: PCA and t-SNE", generator)
     figure(tag("mean ± std velocity profile per class, held-out real vs synthetic (paper Figure 2)"),
-           f"{generator}_mean_profiles.png", figures.mean_profiles(test_p, synth_p, fs))
+           f"{generator}_mean_profiles.png", figures.mean_profiles(test_p, synth_p, fs, unit))
     figure(tag("movement duration per class, held-out real vs synthetic (empty profiles dropped: n_empty)"),
            f"{generator}_durations.png", figures.duration_cdfs(test_p, synth_p, fs, {
                n: int(synthetic[n].info.get("n_empty", 0)) for n in classes}))
@@ -176,7 +177,7 @@ def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, Pro
         for result in extra["interpolation"]:
             figure(tag(f"interpolation: mean profile and duration as {result['property']} moves from "
                        f"{result['labels'][0]} to {result['labels'][-1]}"),
-                   f"{generator}_interpolation_{result['property']}.png", figures.interpolation(result))
+                   f"{generator}_interpolation_{result['property']}.png", figures.interpolation(result, unit))
     return {**extra, "discrimination": disc, "features": feats, "fidelity": fid, "scores": scores,
             "n_synthetic": int(sum(len(v) for v in synth_p.values())),
             "n_empty": {n: int(synthetic[n].info.get("n_empty", 0)) for n in classes}}
@@ -187,6 +188,7 @@ class _Parts(dict):
 
     def __init__(self, sets: dict[str, ProfileSet]) -> None:
         super().__init__({n: s.profiles for n, s in sets.items()})
+        self.unit = next(iter(sets.values())).speed_unit if sets else "m/s"
         self.subjects = {n: s.meta["subject"].astype(str) if "subject" in s.meta else
                          np.array([f"trial{i}" for i in range(len(s))]) for n, s in sets.items()}
 
@@ -263,6 +265,7 @@ def evaluate(cfg: DictConfig) -> dict:
             board = {"rows": rows, "best": leaderboard.best(rows), "verdicts": leaderboard.verdicts(rows),
                      "columns": [[k, label] for k, label, _, _ in leaderboard.COLUMNS]}
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
+                       "speed_unit": dataset.speed_unit, "fs": float(fs),
                        "scheme": scheme.to_dict(), "tasks": [t.name for t in scheme.tasks],
                        "surrogate": cfg.data.get("surrogate") is not None,
                        "holdout": {"mode": holdout.mode, "held_subjects": list(holdout.held_subjects)},

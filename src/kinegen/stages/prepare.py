@@ -18,9 +18,11 @@ log = logging.getLogger(__name__)
 def prepare(cfg: DictConfig) -> dict:
     ensure_writable(cfg.paths.outputs)
     dataset = prepare_dataset(cfg.data)
-    report = {**dataset.info, "calibration": calibration_figures(dataset)}
+    report = dict(dataset.info)
     folder = Path(cfg.data.processed).parent
     log.info("dataset summary (%s, per trial: %s):\n%s", folder / "summary.md", folder / "trials.csv",
              summary_markdown(dataset))
-    log.info("calibration (vs the paper): %s", json.dumps(report["calibration"]))
+    if cfg.data.get("surrogate") is not None:  # the surrogate is calibrated to the paper's figures; real data is not
+        report["calibration"] = calibration_figures(dataset)
+        log.info("calibration (vs the paper): %s", json.dumps(report["calibration"]))
     return report

@@ -170,8 +170,10 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
             ProfileSet(kept, real.fs, {"class_name": np.array([name] * len(kept)),
                                        "seed": np.full(len(kept), int(cfg.seed))},
                        {"class": name, "seed": int(cfg.seed), "profile": cfg.profile_name, "generator": generator,
+                        "speed_unit": real.speed_unit,
                         "n_empty": summary["n_empty"]}).save(out / "synthetic.npz")
-            save_figure(profile_figure(real.profiles, kept, real.fs, f"{generator} {name}"), out / "profiles.png")
+            save_figure(profile_figure(real.profiles, kept, real.fs, f"{generator} {name}",
+                                                   unit=real.speed_unit), out / "profiles.png")
             (out / "config.yaml").write_text(OmegaConf.to_yaml(resolved))
             (out / "summary.json").write_text(json.dumps(summary, indent=1))
         ckpt_path.unlink(missing_ok=True)
