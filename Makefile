@@ -9,7 +9,7 @@ COMMA  := ,
 EXTRA_SEEDS ?= $(if $(filter paper,$(PROFILE)),1$(COMMA)2,)
 SEEDS  := 0$(if $(EXTRA_SEEDS),$(COMMA)$(EXTRA_SEEDS))
 
-.PHONY: setup run ui test test-slow test-all clean
+.PHONY: setup run benchmark ui test test-slow test-all clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -45,6 +45,16 @@ run: $(STAMP)
 	@$(call TIMED,legibility loop,$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(if $(EXTRA_SEEDS),$(call TIMED,evaluation of seeds $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS)))
 	@$(call TIMED,evaluation and report - outputs/report/report.html,$(PY) run.py stage=evaluate profile=$(PROFILE))
+
+# The cross-dataset leaderboard (outputs/benchmark/report.html): every generator trained on every
+# embedded dataset (the surrogate and the two real sets) with the held-out protocol, scored against
+# each dataset's held-out people beside its floor, the best generator of each replayed on iCub.
+# Training jobs run TimeGAN first (its surrogate job is the longest), two at a time, one thread each.
+BENCH_DATA ?= $(call param,benchmark_datasets)
+BENCH_GENERATORS ?= $(call param,benchmark_generators)
+benchmark: $(STAMP)
+	@$(call TIMED,benchmark training $(BENCH_GENERATORS) x $(BENCH_DATA),$(PY) run.py -m generator=$(BENCH_GENERATORS) data=$(BENCH_DATA) seed=$(FIRST_SEED) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,benchmark scores and robot clips - outputs/benchmark/report.html,$(PY) run.py -m stage=benchmark data=$(BENCH_DATA) seed=$(FIRST_SEED) profile=$(PROFILE) 'benchmark.generators=[$(BENCH_GENERATORS)]' hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 
 # MLflow's UI on mlflow.db; prints the address of the kinegen runs table (PORT=5000).
 PORT ?= 5000

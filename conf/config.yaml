@@ -15,7 +15,7 @@ defaults:
   - robot: icub
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility | sample
+stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark
 class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config
@@ -44,6 +44,13 @@ sample:
   duration_s: null    # a fixed movement duration (generators that take one, e.g. flow)
   seed: 0             # of the draw (the generator's training seed is `seed`)
   name: null          # folder under outputs/samples/...; default: the class or the values
+
+# stage=benchmark (make benchmark): this dataset's generators against its held-out people, added to
+# the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
+benchmark:
+  generators: [timegan, minjerk, promp, flow]
+  datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order
+  robot: true         # replay one profile of each dataset's best generator on iCub (robot.replay.index)
 
 generation:
   n: null             # profiles to write; null = as many as the class has real trials

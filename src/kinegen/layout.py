@@ -1,6 +1,9 @@
 """Every path under `outputs/`, in one place, and the loaders of what stages leave there.
 
 Stages ask a `Layout` where to write and where to read; none imports another stage for a path.
+`outputs` is `paths.outputs`: `outputs/` for the study, `outputs/<data.outputs>` for each embedded
+real dataset (outputs/handovers/, outputs/reach_size/), the same tree below each. The
+cross-dataset board is apart, in `paths.benchmark` (outputs/benchmark/<data>/, report.html).
 
     outputs/data/<data>/processed.npz, holdout.json, summary.md, trials.csv   (data.processed)
     outputs/train/<profile>/<generator>/<class>/seed<k>/     one class's synthetic set, model, summary

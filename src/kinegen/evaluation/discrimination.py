@@ -117,12 +117,13 @@ def cell(rs: list[dict], split: str) -> dict:
 
 
 def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
-                         real_banks: dict | None = None) -> dict | None:
+                         real_banks: dict | None = None, tasks: str = "all") -> dict | None:
     """Tables I/II, TRTR and the all-classes task for one generator's synthetic sets (None: no task).
 
     The TRTS classifiers train on the real training part only, so they are the same for every
     generator: `real_banks` (a dict kept across generators of one evaluation) holds them once
-    trained, and each later generator only tests them on its own synthetic set.
+    trained, and each later generator only tests them on its own synthetic set. `tasks="classes"`:
+    the all-classes task alone (the benchmark's), no property tables.
     """
     folds_by = cfg.get("folds_by", "trial")
     results, feats = [], pool_features(pool)
@@ -130,7 +131,9 @@ def discriminating_power(pool: Pool, cfg, seed: int = 0, progress: bool = True,
     all_classes = pool.scheme.class_task
     if all_classes is None:
         return None
-    tasks = [t.name for t in pool.scheme.tasks]
+    if tasks not in ("all", "classes"):
+        raise ValueError(f"tasks must be 'all' or 'classes', got {tasks!r}")
+    tasks = [t.name for t in pool.scheme.tasks] if tasks == "all" else [all_classes.name]
     n_labels = {t.name: t.n_labels for t in pool.scheme.tasks}
     trained_here = 0
     for t, task in enumerate(tasks):

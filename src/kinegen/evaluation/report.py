@@ -21,7 +21,10 @@ FLAG = "⚠ at majority rate"
 ENGINEERED = ("The embedded data is a surrogate, tuned to the paper: its trial counts, duration mean and std "
               "per class and its real-data separability were set to match the paper's, so TRTR, the TRTS "
               "validation column and the real feature statistics agree with the paper by construction. That "
-              "agreement is engineered, not evidence; the comparison of generators against the floor is not.")
+              "agreement is engineered, not evidence. So is the ranking of generators on it: its speed profiles "
+              "are drawn from the baselines' own shape family (a skewed bell tau^a (1 - tau)^b scaled by "
+              "distance / duration; a = b = 2 is minimum jerk, and promp's unit shape x distance / duration is its "
+              "very factorisation). The real sets are the evidence: see the cross-dataset benchmark.")
 
 
 def _pm(ms) -> str:
@@ -244,6 +247,8 @@ def header_lines(metrics: dict) -> list[str]:
                      "learn, and the number is not a result (compare the logistic-regression column).")
     if metrics.get("surrogate"):
         lines.append(ENGINEERED)
+    if metrics.get("benchmark"):
+        lines.append(metrics["benchmark"])
     return lines
 
 

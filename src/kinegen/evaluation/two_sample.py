@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from dtaidistance import dtw
+from threadpoolctl import threadpool_limits
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.metrics import roc_auc_score
 from sklearn.model_selection import StratifiedKFold, cross_val_predict
@@ -44,8 +45,12 @@ def classifier_auc(a: np.ndarray, b: np.ndarray, seed: int = 0, folds: int = 5) 
     x, y = np.vstack([a, b]), np.r_[np.zeros(len(a)), np.ones(len(b))]
     folds = max(2, min(folds, len(a)))
     model = HistGradientBoostingClassifier(max_iter=100, max_depth=3, learning_rate=0.1, random_state=seed)
-    prob = cross_val_predict(model, x.reshape(len(x), -1), y, method="predict_proba",
-                             cv=StratifiedKFold(folds, shuffle=True, random_state=seed))[:, 1]
+    # One OpenMP thread: on these few hundred rows threads only wait on each other, and beside
+    # torch's own OpenMP runtime (whose threads spin after each parallel region) two threads made
+    # each fit ~15x slower (5 s instead of 0.3 s per test, measured under pytest). Same AUC.
+    with threadpool_limits(1, user_api="openmp"):
+        prob = cross_val_predict(model, x.reshape(len(x), -1), y, method="predict_proba",
+                                 cv=StratifiedKFold(folds, shuffle=True, random_state=seed))[:, 1]
     return float(roc_auc_score(y, prob))
 
 

@@ -21,7 +21,8 @@ log = logging.getLogger("kinegen")
 
 STAGES = {"prepare": "kinegen.stages.prepare:prepare", "train": "kinegen.stages.train:train",
           "evaluate": "kinegen.stages.evaluate:evaluate", "replay": "kinegen.stages.replay:replay_stage",
-          "legibility": "kinegen.stages.replay:legibility_stage", "sample": "kinegen.stages.sample:sample_stage"}
+          "legibility": "kinegen.stages.replay:legibility_stage", "sample": "kinegen.stages.sample:sample_stage",
+          "benchmark": "kinegen.stages.benchmark:benchmark_stage"}
 
 
 def check_inputs(cfg: DictConfig) -> None:
@@ -55,7 +56,7 @@ def describe(cfg: DictConfig) -> str:
     parts = {"train": f"{cfg.generator.name} {which} seed {cfg.seed}",
              "replay": f"{which} seed {cfg.seed}", "sample": f"{cfg.generator.name} seed {cfg.seed}",
              "legibility": f"{cfg.generator.name} seed {cfg.seed}", "evaluate": f"seed {cfg.seed}",
-             "prepare": f"data {cfg.data.name}"}
+             "prepare": f"data {cfg.data.name}", "benchmark": f"data {cfg.data.name} seed {cfg.seed}"}
     return f"stage {cfg.stage} ({parts.get(cfg.stage, '')}, profile {cfg.profile_name})"
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import shutil
 import time
 from pathlib import Path
@@ -61,6 +62,19 @@ def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -
     ev = {k: v for k, v in OmegaConf.to_container(cfg.evaluation, resolve=True).items() if k not in ("generators", "order")}
     return {"train": config_hash({"classes": keys}), "data": f"{dataset.info.get('config_hash', '')}-{holdout.key}",
             "evaluation": config_hash(ev)}
+
+
+def benchmark_pointer(folder: Path, report: Path) -> str:
+    """One sentence pointing at the cross-dataset benchmark: its best generators where it ran, else how to run it."""
+    board = folder / "metrics.json"
+    where = os.path.relpath(folder / "report.html", report)
+    if not board.is_file():
+        return (f"Across datasets (the surrogate and two sets of real people): `make benchmark` writes {where}, "
+                "every generator against each dataset's held-out people.")
+    datasets = json.loads(board.read_text()).get("datasets", {})
+    best = "; ".join(f"{n}: {d['best']} (worst-class AUC {d['rows'][d['best']]['auc_shape']:.2f}, floor "
+                     f"{d['rows']['floor']['auc_shape']:.2f})" for n, d in datasets.items() if d.get("best"))
+    return f"Across datasets ({where}, `make benchmark`), the best generator per dataset: {best}."
 
 
 def _plain(value):
@@ -274,6 +288,7 @@ def evaluate(cfg: DictConfig) -> dict:
                        "n_real_train": int(sum(len(v) for v in train_p.values())),
                        "n_real_test": int(sum(len(v) for v in test_p.values())),
                        "leaderboard": board, "floor": {"fidelity": floor, "scores": floor_scores},
+                       "benchmark": benchmark_pointer(Path(cfg.paths.benchmark), final),
                        "generators": per_gen, "wall_s": time.perf_counter() - started}
             write_report(metrics, figs, out)
         write_dvc_summaries(metrics, outputs)

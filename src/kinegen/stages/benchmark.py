@@ -1,0 +1,118 @@
+"""Stage `benchmark`: one dataset's generators against its held-out people, added to the cross-dataset board.
+
+    python run.py stage=benchmark data=handovers     (after training every generator on it)
+
+Writes outputs/benchmark/<data>/ (scores.json, profiles.png, robot/ with the best generator's
+replay on iCub) and rebuilds outputs/benchmark/report.html, report.md and metrics.json from every
+dataset scored so far. MLflow: one `benchmark-<data>-<generator>` run per generator. `make
+benchmark` trains and scores every embedded dataset.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import lightning as L
+from filelock import FileLock
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from kinegen.data.prepare import class_profiles
+from kinegen.data.split import load_parts
+from kinegen.errors import KinegenError
+from kinegen.evaluation import figures
+from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
+from kinegen.files import atomic_write
+from kinegen.layout import Layout
+from kinegen.nn.allocator import retain_freed_memory
+from kinegen.plots import save_figure
+from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
+from kinegen.tracking.tracker import numeric_metrics
+
+log = logging.getLogger(__name__)
+SCORES = "scores.json"
+
+
+def benchmark_stage(cfg: DictConfig) -> dict:
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    retain_freed_memory()
+    L.seed_everything(cfg.seed, verbose=False)
+    started = time.perf_counter()
+    parts = load_parts(cfg.data, cfg.evaluation)
+    if not parts.holdout.enabled:
+        raise KinegenError("field 'evaluation.holdout': the benchmark scores generators against people they never "
+                           "saw; set evaluation.holdout=subject")
+    scheme, name = parts.scheme, str(cfg.data.name)
+    training = class_profiles(parts.training, None, cfg.data.outliers, 1)
+    test = class_profiles(parts.test, None, cfg.data.outliers, 1)
+    layout = Layout.of(cfg)
+    generators = [str(g) for g in cfg.benchmark.generators]
+    synthetic = {g: layout.load_synthetic(g, scheme, 2 * cfg.evaluation.classifier.folds if scheme.tasks else 2)
+                 for g in generators}  # every missing set named before any work
+    log.info("benchmark %s: %s against %d held-out trials of %s", name, ", ".join(generators), len(test),
+             ", ".join(parts.holdout.held_subjects))
+    scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed))
+    dataset = parts.dataset
+    root = Path(cfg.paths.benchmark)
+    entry = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real", "profile": cfg.profile_name,
+             "seed": int(cfg.seed), "scheme": scheme.name, "classes": list(scheme.classes), "task": scores["task"],
+             "rows": scores["rows"], "best": scores["best"], "n_train": len(training), "n_test": len(test),
+             "held_subjects": list(parts.holdout.held_subjects), "speed_unit": dataset.speed_unit, "fs": dataset.fs,
+             "segment": dataset.info.get("segment", "main"),
+             "summary": {c: {k: s[k] for k in ("kept", "dropped", "duration_mean_s", "duration_std_s")}
+                         for c, s in dataset.info.get("summary", {}).items()},
+             "summary_file": _relative(Path(cfg.data.processed).parent / "summary.md", Path(cfg.paths.root)),
+             "n_dropped": int(dataset.info.get("n_dropped", 0))}
+    with atomic_folder(root / name) as out:
+        best = scores["best"]
+        first = scheme.classes[0]
+        fig = figures.mean_profiles(per_class(test, scheme), {n: synthetic[best][n].profiles for n in scheme.classes},
+                                    dataset.fs, dataset.speed_unit)
+        fig.suptitle(f"{name}: held-out people (real) vs {best} (synthetic)")
+        fig.tight_layout(rect=(0, 0, 1, 0.93))
+        save_figure(fig, out / "profiles.png")
+        entry["figure"] = f"{name}/profiles.png"
+        if cfg.benchmark.robot:
+            from kinegen.robot.clip import replay_clip
+
+            profile = synthetic[best][first].profiles[int(cfg.robot.replay.index)]
+            clip = replay_clip(cfg.robot, profile, dataset.fs, scheme.levels_of(first), out / "robot",
+                               f"{name} {best} {first}")
+            entry["robot"] = {"class": first, "generator": best, "duration_s": clip["duration_s"],
+                              "speed_rel_rmse": clip["speed_rel_rmse"],
+                              **({"video": f"{name}/robot/replay.mp4"} if (out / "robot" / "replay.mp4").is_file() else {})}
+        entry["wall_s"] = time.perf_counter() - started
+        atomic_write(out / SCORES, json.dumps(entry, indent=1, default=float))
+    _track(cfg, name, entry)
+    with FileLock(str(root / ".board.lock")):
+        board = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
+        order = [str(d) for d in cfg.benchmark.datasets]
+        board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
+        write_board(board, root)
+    log.info("benchmark: %s (%s best: %s, %.0f s)", root / "report.html", name, entry["best"], entry["wall_s"])
+    return entry
+
+
+def _relative(path: Path, root: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(root.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _track(cfg: DictConfig, name: str, entry: dict) -> None:
+    """One MLflow run per dataset × generator: its leaderboard row beside the dataset's floor."""
+    tracker = instantiate(cfg.logger)
+    for g, row in entry["rows"].items():
+        if g == "floor":
+            continue
+        tags = {"kinegen.stage": "benchmark", "kinegen.data": name, "kinegen.generator": g,
+                "kinegen.profile": cfg.profile_name, "kinegen.seed": cfg.seed}
+        with tracker.run(f"benchmark-{name}-{g}", tags=tags, parent_run_id=sweep_parent()) as run:
+            run.log_params({"data": name, "generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed,
+                            "best": entry["best"] == g})
+            run.log_metrics({**numeric_metrics({"benchmark": row}), **numeric_metrics({"floor": entry["rows"]["floor"]})})

@@ -1,0 +1,100 @@
+"""The cross-dataset benchmark on tiny subsets of the embedded real sets: train, score, one board.
+
+reach_size: trials 01-03 of each person and size (69 files, 8 people); handovers: five trials per
+pair (60 trials, 12 pairs). The closed-form baselines train in seconds; the board must show both
+datasets, each generator beside the dataset's floor, TRTR − TSTR where the scheme has a task, and
+one MLflow run per dataset × generator.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+from mlflow.tracking import MlflowClient
+
+from kinegen.evaluation.benchmark import best_generator
+from tests.conftest import ROOT
+
+GENERATORS = ("minjerk", "promp")
+SMALL = ["profile=smoke", "evaluation.classifier.folds=2", "evaluation.two_sample.folds=2", "benchmark.robot=false",
+         f"benchmark.generators=[{','.join(GENERATORS)}]"]
+
+
+def _run(compose_cfg, *overrides):
+    from kinegen.stages.dispatch import run_stage
+
+    return run_stage(compose_cfg(*overrides))
+
+
+def subsets(tmp_path) -> dict[str, list[str]]:
+    hand = pd.read_csv(ROOT / "data/public/handovers/manifest.csv").groupby("pair").head(5).copy()
+    hand["path"] = [str(ROOT / "data/public/handovers" / p) for p in hand["path"]]
+    hand.to_csv(tmp_path / "handovers.csv", index=False)
+    return {"reach_size": ["data=reach_size", f"data.reader.root={ROOT}/data/public/reach_size/trials",
+                           "data.reader.files='P*/*_0[1-3].csv'"],
+            "handovers": ["data=handovers", f"data.reader.manifest={tmp_path / 'handovers.csv'}"]}
+
+
+def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
+    data = subsets(tmp_path)
+    for name, overrides in data.items():
+        for g in GENERATORS:
+            _run(compose_cfg, *overrides, *SMALL, "logger=none", f"generator={g}")
+        entry = _run(compose_cfg, *overrides, *SMALL, "stage=benchmark")
+        assert set(entry["rows"]) == {"floor", *GENERATORS} and entry["best"] in GENERATORS
+    board = json.loads((tmp_path / "outputs/benchmark/metrics.json").read_text())["datasets"]
+    assert list(board) == ["handovers", "reach_size"]  # conf's benchmark.datasets order
+    reach, hand = board["reach_size"], board["handovers"]
+    assert reach["speed_unit"] == "px/s" and hand["speed_unit"] == "m/s"
+    assert len(reach["held_subjects"]) >= 2 and set(reach["held_subjects"]) <= {f"P{k}" for k in range(1, 9)}
+    n_dropped = lambda d: sum(sum(s["dropped"].values()) for s in d["summary"].values())
+    files = len(list((ROOT / "data/public/reach_size/trials").glob("P*/*_0[1-3].csv")))  # 69: 3 excluded by the authors
+    assert reach["n_train"] + reach["n_test"] + n_dropped(reach) == files
+    assert hand["n_train"] + hand["n_test"] + n_dropped(hand) == 60
+    for entry in (reach, hand):
+        floor = entry["rows"]["floor"]["auc_shape"]
+        assert 0.0 <= floor <= 1.0
+        assert entry["best"] == best_generator(entry["rows"])
+    assert "tstr_gap" in reach["rows"]["promp"] and reach["task"] == "3 classes"
+    assert hand["task"] is None and hand["rows"]["promp"]["tstr_gap"] != hand["rows"]["promp"]["tstr_gap"]  # NaN
+    page = (tmp_path / "outputs/benchmark/report.html").read_text()
+    first = page.split("</table>")[0]  # the first screen: one table, generator x dataset
+    assert "handovers (real)" in first and "reach_size (real)" in first
+    assert first.count("(floor ") == 2 * len(GENERATORS) and "TRTR − TSTR" in first
+    assert (tmp_path / "outputs/reach_size/data/reach_size/summary.md").is_file()  # each dataset's own outputs
+    client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
+    runs = client.search_runs([client.get_experiment_by_name("kinegen").experiment_id],
+                              "tags.`kinegen.stage` = 'benchmark'")
+    assert sorted(r.info.run_name for r in runs) == sorted(f"benchmark-{d}-{g}" for d in data for g in GENERATORS)
+    assert all("benchmark.auc_shape" in r.data.metrics and "floor.auc_shape" in r.data.metrics for r in runs)
+
+
+def test_the_benchmark_names_what_to_train_first(tmp_path, stage_error):
+    line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "logger=none", "stage=benchmark")
+    assert "no synthetic set" in line and "generator=minjerk" in line
+
+
+def test_the_best_generator_is_the_lowest_worst_class_auc_and_ties_go_to_the_smaller_gap():
+    nan = float("nan")
+    rows = {"floor": {"auc_shape": 0.6, "tstr_gap": nan}, "a": {"auc_shape": 0.7, "tstr_gap": 5.0},
+            "b": {"auc_shape": 0.7, "tstr_gap": 1.0}, "c": {"auc_shape": 0.9, "tstr_gap": 0.0}}
+    assert best_generator(rows) == "b"
+    rows["c"]["auc_shape"] = 0.42  # under 0.5 is cross-validation noise: counts as 0.5, still best here
+    assert best_generator(rows) == "c"
+    assert best_generator({"floor": rows["floor"]}) is None
+
+
+@pytest.mark.slow  # the robot clip renders on iCub: make test-slow
+def test_the_benchmark_replays_the_best_generator_on_icub(tmp_path, compose_cfg):
+    overrides = subsets(tmp_path)["handovers"]
+    for g in GENERATORS:
+        _run(compose_cfg, *overrides, *SMALL, "logger=none", f"generator={g}")
+    entry = _run(compose_cfg, *overrides, *[o for o in SMALL if o != "benchmark.robot=false"], "logger=none",
+                 "stage=benchmark", "robot.render.width=160", "robot.render.height=120", "robot.render.fps=5")
+    clip = entry["robot"]
+    assert clip["generator"] == entry["best"] and clip["class"] == "all" and clip["duration_s"] > 0.3
+    assert (tmp_path / "outputs/benchmark" / clip["video"]).stat().st_size > 1000
+    assert clip["speed_rel_rmse"] < 0.2
+    assert f"<video controls muted src='{clip['video']}'" in (tmp_path / "outputs/benchmark/report.html").read_text()
