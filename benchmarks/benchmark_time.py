@@ -1,6 +1,6 @@
 """Time `make benchmark` from a fresh clone and project it to the 58 GFLOP/s reference machine.
 
-    python benchmarks/benchmark_time.py            # clones HEAD to a temporary folder, reuses this .venv
+    python benchmarks/benchmark_time.py            # clones HEAD to a temporary folder, borrows this .venv
     python benchmarks/benchmark_time.py --keep     # leave the clone (its outputs/benchmark/) behind
 
 Target (issue 21): <= 20 min on a 2-core machine whose single-core sgemm is 58 GFLOP/s. The
@@ -50,9 +50,11 @@ def main() -> None:
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
     venv = clone / ".venv"
     venv.symlink_to(ROOT / ".venv")  # the set-up is not what is timed
-    env = {**os.environ, "KINEGEN_ROOT": str(clone)}
+    # the clone's own code first; `-o` keeps make from reinstalling into the borrowed .venv
+    env = {**os.environ, "KINEGEN_ROOT": str(clone), "PYTHONPATH": str(clone / "src")}
     began = time.perf_counter()
-    run = subprocess.run(["make", "benchmark"], cwd=clone, env=env, capture_output=True, text=True)
+    run = subprocess.run(["make", "-o", ".venv/.kinegen-installed", "benchmark"], cwd=clone, env=env,
+                         capture_output=True, text=True)
     took = time.perf_counter() - began
     after = sgemm_gflops()
     steps = [line for line in run.stdout.splitlines() if line.startswith("make run:")]

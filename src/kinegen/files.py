@@ -12,3 +12,11 @@ def atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text)
     tmp.replace(path)
+
+
+def relative_to_root(path: Path, root: Path) -> str:
+    """A path as a reader at the project root types it (absolute where it lies elsewhere)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path(root).resolve()))
+    except ValueError:
+        return str(path)

@@ -160,8 +160,9 @@ def dataset_table(metrics: dict) -> list[Table]:
     if not data:
         return []
     header, rows = summary_table(data["summary"])
+    where = data.get("summary_file", f"outputs/data/{metrics['data']}/summary.md")
     return [(f"Dataset: {sum(r['kept'] for r in data['summary'].values())} trials kept, {data['n_dropped']} dropped "
-             f"(outputs/data/{metrics['data']}/summary.md, per trial: trials.csv)", header, rows)]
+             f"({where}, per trial: trials.csv beside it)", header, rows)]
 
 
 def tables(metrics: dict) -> list[Table]:

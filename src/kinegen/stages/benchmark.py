@@ -25,7 +25,7 @@ from kinegen.data.split import load_parts
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
 from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
-from kinegen.files import atomic_write
+from kinegen.files import atomic_write, relative_to_root
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
@@ -65,7 +65,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
              "segment": dataset.info.get("segment", "main"),
              "summary": {c: {k: s[k] for k in ("kept", "dropped", "duration_mean_s", "duration_std_s")}
                          for c, s in dataset.info.get("summary", {}).items()},
-             "summary_file": _relative(Path(cfg.data.processed).parent / "summary.md", Path(cfg.paths.root)),
+             "summary_file": relative_to_root(Path(cfg.data.processed).parent / "summary.md", Path(cfg.paths.root)),
              "n_dropped": int(dataset.info.get("n_dropped", 0))}
     with atomic_folder(root / name) as out:
         best = scores["best"]
@@ -95,13 +95,6 @@ def benchmark_stage(cfg: DictConfig) -> dict:
         write_board(board, root)
     log.info("benchmark: %s (%s best: %s, %.0f s)", root / "report.html", name, entry["best"], entry["wall_s"])
     return entry
-
-
-def _relative(path: Path, root: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(root.resolve()))
-    except ValueError:
-        return str(path)
 
 
 def _track(cfg: DictConfig, name: str, entry: dict) -> None:

@@ -35,7 +35,7 @@ from kinegen.evaluation.seeds import load_and_combine
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.scheme import Scheme, scheme_of
-from kinegen.files import atomic_write
+from kinegen.files import atomic_write, relative_to_root
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.layout import Layout
 from kinegen.tracking.tracker import flatten, numeric_metrics
@@ -284,6 +284,8 @@ def evaluate(cfg: DictConfig) -> dict:
                        "surrogate": cfg.data.get("surrogate") is not None,
                        "holdout": {"mode": holdout.mode, "held_subjects": list(holdout.held_subjects)},
                        "dataset": {"summary": dataset.info.get("summary", {}),
+                                   "summary_file": relative_to_root(Path(cfg.data.processed).parent / "summary.md",
+                                                                    Path(cfg.paths.root)),
                                    "n_dropped": int(dataset.info.get("n_dropped", 0))},
                        "n_real_train": int(sum(len(v) for v in train_p.values())),
                        "n_real_test": int(sum(len(v) for v in test_p.values())),
