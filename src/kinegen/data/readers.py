@@ -242,6 +242,14 @@ class TrialFiles:
             raise located("time_units=frames needs the recording's frame rate", field="data.reader.rate_hz")
         return scale
 
+    def _prologue(self) -> tuple[float, Scheme, dict, dict]:
+        """What every listing reader checks first: the file settings, the scheme, the label maps, the
+        column (or name field) of each property (`self.columns`: the reader's overrides)."""
+        scale = self._check_files()
+        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
+        check_maps(scheme, maps)
+        return scale, scheme, maps, property_columns(scheme, getattr(self, "columns", None))
+
     def _windows(self, base: Path) -> dict[str, tuple[float, float]] | None:
         if self.events is None:
             return None
@@ -295,10 +303,7 @@ class ManifestReader(TrialFiles):
     direction_column: str | None = None
 
     def __iter__(self) -> Iterator[Trial | Rejected]:
-        scale = self._check_files()
-        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
-        check_maps(scheme, maps)
-        columns = property_columns(scheme, self.columns)
+        scale, scheme, maps, columns = self._prologue()
         manifest = Path(self.manifest)
         table = read_table(manifest)
         base = [self.path_column, self.subject_column, *columns.values()]
@@ -351,10 +356,7 @@ class FolderReader(TrialFiles):
     columns: dict = field(default_factory=dict)  # property -> pattern field, where not the scheme's column
 
     def __iter__(self) -> Iterator[Trial | Rejected]:
-        scale = self._check_files()
-        scheme, maps = as_scheme(self.scheme), user_maps(self.properties)
-        check_maps(scheme, maps)
-        columns = property_columns(scheme, self.columns)
+        scale, scheme, maps, columns = self._prologue()
         regex = name_pattern(self.pattern)
         for needed in ["subject", *columns.values()]:
             if needed not in regex.groupindex:
