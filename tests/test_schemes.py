@@ -115,3 +115,16 @@ def test_a_property_column_the_manifest_lacks_and_a_weight_outside_the_range_are
     table.to_csv(manifest, index=False)
     line = stage_error(*COMMON, "stage=prepare", "scheme=fill3_grams", f"data.manifest={manifest}")
     assert "manifest.csv:5 field 'weight'" in line and "outside the scheme's range [50, 2000] g" in line, line
+
+
+def test_a_synthetic_set_trained_on_another_split_is_refused_by_name(tmp_path, compose_cfg, stage_error):
+    """Trained with holdout=none (it saw every person), evaluated against held-out people: not a test."""
+    manifest = write_fill_export(tmp_path / "lab", weights=(300,))
+    common = [*COMMON, "scheme=fill3", "+data.properties.fill.map={half full: 1}", f"data.manifest={manifest}"]
+    _run(compose_cfg, *common, "generator=minjerk")
+    held_out = [o for o in common if o != "evaluation.holdout=none"]
+    line = stage_error(*held_out, "stage=evaluate")
+    assert "minjerk" in line and "summary.json" in line and "holdout: trained on 'none', now 'subject'" in line
+    assert "force=true" in line and "evaluation.stale=warn" in line
+    metrics = _run(compose_cfg, *held_out, "stage=evaluate", "evaluation.stale=warn")  # scored, with a warning
+    assert set(metrics["generators"]) == {"minjerk"}

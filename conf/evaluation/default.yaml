@@ -5,6 +5,7 @@ holdout: subject
 holdout_fraction: 0.2  # of the subjects, the same ones in every class
 holdout_min_subjects: 2
 holdout_seed: 0
+stale: error           # a synthetic set trained on other data or another split: error (refused) | warn (scored, with a warning)
 generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
 order: [timegan, timegan_lengths, minjerk, promp, flow]  # the report's row order; others after, by name
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax

@@ -19,6 +19,7 @@ cross-dataset board is apart, in `paths.benchmark` (outputs/benchmark/<data>/, r
 from __future__ import annotations
 
 import json
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +29,8 @@ from omegaconf import DictConfig
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.scheme import Scheme
+
+log = logging.getLogger(__name__)
 
 JOINT = "_model"  # folder of a joint generator's one model, beside the class folders
 
@@ -66,8 +69,14 @@ class Layout:
         return sorted(d.name for d in root.iterdir() if d.is_dir() and
                       all(self.synthetic(d.name, n).is_file() for n in scheme.classes))
 
-    def load_synthetic(self, generator: str, scheme: Scheme, min_profiles: int = 0) -> dict[str, ProfileSet]:
-        """Every class's synthetic set of one generator; a missing or too small one is named with the fix."""
+    def load_synthetic(self, generator: str, scheme: Scheme, min_profiles: int = 0, expect: dict | None = None,
+                       stale: str = "error") -> dict[str, ProfileSet]:
+        """Every class's synthetic set of one generator; a missing or too small one is named with the fix.
+
+        `expect` (`Parts.provenance()`): what the sets must have been trained on; a set whose
+        summary.json says another dataset or held-out split is refused (`stale="error"`) or scored
+        with a warning (`"warn"`, evaluation.stale).
+        """
         out = {}
         for name in scheme.classes:
             path = self.synthetic(generator, name)
@@ -75,6 +84,8 @@ class Layout:
                 raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
                                    f"(python run.py -m class={','.join(scheme.classes)} profile={self.profile}"
                                    f" generator={generator} seed={self.seed})")
+            if expect is not None:
+                self.check_provenance(generator, name, expect, stale)
             out[name] = ProfileSet.load(path)
             if len(out[name]) < min_profiles:
                 raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
@@ -86,6 +97,23 @@ class Layout:
         if not path.is_file():
             raise KinegenError(f"{path}: no finished training run here")
         return json.loads(path.read_text())
+
+    def check_provenance(self, generator: str, class_name: str, expect: dict, stale: str = "error") -> None:
+        """Refuse (or warn about) a trained set whose recorded data or split differs from `expect`."""
+        if stale not in ("error", "warn"):
+            raise KinegenError(f"field 'evaluation.stale': must be 'error' or 'warn', got {stale!r}")
+        path = self.train_dir(generator, class_name) / "summary.json"
+        recorded = json.loads(path.read_text()) if path.is_file() else {}
+        differs = [f"{k}: trained on {recorded.get(k, 'unrecorded')!r}, now {v!r}" for k, v in expect.items()
+                   if recorded.get(k) != v]
+        if not differs:
+            return
+        message = (f"{path}: this synthetic set was trained on other data or another held-out split "
+                   f"({'; '.join(differs)}); retrain it (python run.py class={class_name} generator={generator} "
+                   f"profile={self.profile} seed={self.seed} force=true) or set evaluation.stale=warn to score it anyway")
+        if stale == "error":
+            raise KinegenError(message)
+        log.warning("%s (scored anyway: evaluation.stale=warn)", message)
 
     def load_generator(self, generator: str, class_name: str):
         """The fitted generator (kinegen.generators.base.Generator) behind one class's synthetic set: from the

@@ -11,6 +11,7 @@ File layout (numpy .npz, no pickles):
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -32,6 +33,14 @@ class ProfileSet:
 
     def __len__(self) -> int:
         return len(self.profiles)
+
+    def fingerprint(self) -> str:
+        """A hash of the profiles, their classes and subjects: the same data wherever the project lies."""
+        digest = hashlib.sha256()
+        for array in (np.concatenate(self.profiles).astype(np.float32) if self.profiles else np.zeros(0, np.float32),
+                      self.lengths, *(self.meta[k].astype(str) for k in ("class_name", "subject") if k in self.meta)):
+            digest.update(np.ascontiguousarray(array).tobytes())
+        return digest.hexdigest()[:16]
 
     @property
     def speed_unit(self) -> str:

@@ -116,6 +116,12 @@ class Parts:
     training: ProfileSet
     test: ProfileSet
 
+    def provenance(self) -> dict:
+        """What a generator trained on: recorded in its summary.json, checked by every stage that
+        reads its synthetic set (a set from another dataset or split is not a test of this one)."""
+        return {"data": str(self.dataset.info.get("data", "")), "data_fingerprint": self.dataset.fingerprint(),
+                "holdout": self.holdout.mode, "held_subjects": list(self.holdout.held_subjects)}
+
 
 def load_parts(data_cfg: DictConfig, ev_cfg: DictConfig) -> Parts:
     """The processed dataset (built if missing or stale), its scheme and its held-out split, once."""

@@ -51,7 +51,8 @@ def benchmark_stage(cfg: DictConfig) -> dict:
     test = class_profiles(parts.test, None, cfg.data.outliers, 1)
     layout = Layout.of(cfg)
     generators = [str(g) for g in cfg.benchmark.generators]
-    synthetic = {g: layout.load_synthetic(g, scheme, 2 * cfg.evaluation.classifier.folds if scheme.tasks else 2)
+    synthetic = {g: layout.load_synthetic(g, scheme, 2 * cfg.evaluation.classifier.folds if scheme.tasks else 2,
+                                          parts.provenance(), cfg.evaluation.stale)
                  for g in generators}  # every missing set named before any work
     log.info("benchmark %s: %s against %d held-out trials of %s", name, ", ".join(generators), len(test),
              ", ".join(parts.holdout.held_subjects))

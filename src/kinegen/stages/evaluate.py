@@ -220,7 +220,8 @@ def evaluate(cfg: DictConfig) -> dict:
     test_p = _Parts({n: class_profiles(test_part, n, cfg.data.outliers, 1) for n in scheme.classes})
     generators = generators_to_evaluate(cfg, scheme)
     layout = Layout.of(cfg)
-    synthetic = {g: layout.load_synthetic(g, scheme, 2 * ev.classifier.folds if scheme.tasks else 2)
+    synthetic = {g: layout.load_synthetic(g, scheme, 2 * ev.classifier.folds if scheme.tasks else 2,
+                                          parts.provenance(), ev.stale)
                  for g in generators}  # every missing set named before any work starts
     fs = dataset.fs
     outputs = Path(cfg.paths.outputs)

@@ -33,11 +33,13 @@ from kinegen.tracking.tracker import flatten, numeric_metrics
 log = logging.getLogger(__name__)
 
 
-def _synthetic(cfg: DictConfig, name: str) -> ProfileSet:
-    path = Layout.of(cfg).synthetic(str(cfg.generator.name), name)
+def _synthetic(cfg: DictConfig, parts: Parts, name: str) -> ProfileSet:
+    layout, generator = Layout.of(cfg), str(cfg.generator.name)
+    path = layout.synthetic(generator, name)
     if not path.is_file():
         raise KinegenError(f"{path}: no synthetic set for class {name}; train it first "
-                           f"(python run.py class={name} generator={cfg.generator.name} profile={cfg.profile_name})")
+                           f"(python run.py class={name} generator={generator} profile={cfg.profile_name})")
+    layout.check_provenance(generator, name, parts.provenance(), cfg.evaluation.stale)
     return ProfileSet.load(path)
 
 
@@ -65,7 +67,7 @@ def replay_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
 
     rc, dataset = cfg.robot, parts.dataset
     real = class_profiles(parts.test, name, cfg.data.outliers, 1)
-    synthetic = _synthetic(cfg, name)
+    synthetic = _synthetic(cfg, parts, name)
     scene = build_scene(rc, filled=glass_filled(rc, parts.scheme.levels_of(name)))
     sources = {"synthetic": _pick(synthetic, rc.replay.index, "synthetic"), "real": _pick(real, rc.replay.index, "real")}
     tracker = instantiate(cfg.logger)
@@ -130,7 +132,7 @@ def legibility_stage(cfg: DictConfig) -> dict:
         raise KinegenError(f"field 'stage': the legibility loop classifies classes; the scheme {scheme.name} has one")
     real = {n: class_profiles(parts.training, n, cfg.data.outliers, 1).profiles for n in classes}
     generator = str(cfg.generator.name)
-    synthetic = layout.load_synthetic(generator, scheme)
+    synthetic = layout.load_synthetic(generator, scheme, 0, parts.provenance(), cfg.evaluation.stale)
     rng = np.random.default_rng(lc.seed)
     preprocessing = instantiate(cfg.data.preprocessing)
     tracker = instantiate(cfg.logger)

@@ -159,7 +159,7 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
             summary = {"class": name, "generator": generator, "seed": int(cfg.seed), "config_key": key,
                        "family_key": config_hash({**training_config(cfg, with_seed=False), "class": name}),
                        "target": cfg.generator.model._target_, "scope": cls.scope, "conditions": cls.conditions,
-                       "holdout": parts.holdout.mode, "held_subjects": list(parts.holdout.held_subjects),
+                       **parts.provenance(),
                        "n_real": len(real), "n_synthetic": len(kept),
                        "n_empty": len(synthetic) - len(kept),
                        "padded_length": int(info.get("padded_length", max(len(p) for p in synthetic))),
