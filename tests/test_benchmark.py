@@ -98,3 +98,12 @@ def test_the_benchmark_replays_the_best_generator_on_icub(tmp_path, compose_cfg)
     assert (tmp_path / "outputs/benchmark" / clip["video"]).stat().st_size > 1000
     assert clip["speed_rel_rmse"] < 0.2
     assert f"<video controls muted src='{clip['video']}'" in (tmp_path / "outputs/benchmark/report.html").read_text()
+
+
+def test_benchmark_settings_do_not_change_what_a_training_run_depends_on(compose_cfg):
+    from kinegen.stages.train import training_config
+
+    plain = training_config(compose_cfg("generator=promp"))
+    assert plain == training_config(compose_cfg("generator=promp", "benchmark.robot=false",
+                                                "benchmark.generators=[promp]"))
+    assert plain != training_config(compose_cfg("generator=promp", "evaluation.holdout_seed=1"))  # the split does

@@ -34,7 +34,7 @@ from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
 # Settings that change neither what a generator learns nor what it generates.
-NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "sample",
+NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "sample", "benchmark",
                 "budget")  # budget: already resolved into the generator's own config
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
 
