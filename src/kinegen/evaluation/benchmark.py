@@ -23,14 +23,13 @@ from kinegen.evaluation import leaderboard
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
+from kinegen.evaluation.report import SHAPE_FAMILY, html_document, html_table
 from kinegen.files import atomic_write
 from kinegen.scheme import Scheme
 
 WEAK_FLOOR = 0.8  # a floor this high: new people are told apart from the training people by themselves
-SURROGATE_CAVEAT = ("The surrogate's speed profiles are drawn from the baselines' own shape family (a skewed "
-                    "bell tau^a (1 - tau)^b scaled by distance / duration; a = b = 2 is minimum jerk, and promp's "
-                    "unit shape x distance / duration is its very factorisation): a ranking of generators on it "
-                    "is not evidence. The real sets (handovers, reach_size) are.")
+SURROGATE_CAVEAT = (f"On the surrogate, {SHAPE_FAMILY}: a ranking of generators on it is not evidence. The real "
+                    "sets (handovers, reach_size) are.")
 
 
 def per_class(sets: ProfileSet, scheme: Scheme) -> dict[str, list[np.ndarray]]:
@@ -53,13 +52,11 @@ def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, d
     subjects = {n: test.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
     floor = fidelity_floor(train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
     rows = {"floor": leaderboard.row(floor, None, None, None)}
-    per_gen: dict[str, dict] = {}
     real_banks: dict = {}
     for g, sets in tqdm(synthetic.items(), desc="benchmark generators", unit="generator", leave=False):
         synth_p = {n: sets[n].profiles for n in scheme.classes}
         fid = fidelity(synth_p, train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
         row = leaderboard.row(fid, None, None, None)
-        task = None
         if scheme.class_task is not None:
             pool = build_pool(training, test, sets, scheme)
             disc = discriminating_power(pool, ev_cfg.classifier, seed, progress, real_banks, tasks="classes")
@@ -69,8 +66,7 @@ def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, d
             row["classes_majority"] = task["TRTR"]["majority"][0]
             row["tstr_gap"] = task["TRTR"]["acc"][0] - task["TSTR"]["acc"][0]
         rows[g] = row
-        per_gen[g] = {"fidelity": fid, "class_task": task}
-    return {"rows": rows, "best": best_generator(rows), "floor_fidelity": floor, "generators": per_gen,
+    return {"rows": rows, "best": best_generator(rows),
             "task": scheme.class_task.name if scheme.class_task is not None else None}
 
 
@@ -91,11 +87,13 @@ def _cell(row: dict | None, floor: dict) -> str:
 Table = tuple[str, list[str], list[list[str]]]
 
 
-def board_tables(datasets: dict[str, dict]) -> list[Table]:
-    """The generator × dataset table first, then one leaderboard per dataset."""
+def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> list[Table]:
+    """The generator × dataset table first, then one leaderboard per dataset; generators in `order`
+    (evaluation.order, the study report's rows), the others after, by name."""
     names = list(datasets)
+    rank = {g: i for i, g in enumerate(order)}
     gens = sorted({g for d in datasets.values() for g in d["rows"] if g != "floor"},
-                  key=lambda g: (leaderboard_order(g), g))
+                  key=lambda g: (rank.get(g, len(rank)), g))
     head = [["generator", *[f"{n} ({datasets[n]['kind']})" for n in names]]]
     rows = []
     for g in gens:
@@ -126,11 +124,6 @@ def board_tables(datasets: dict[str, dict]) -> list[Table]:
     return out
 
 
-def leaderboard_order(g: str) -> int:
-    order = ("timegan", "timegan_lengths", "minjerk", "promp", "flow")
-    return order.index(g) if g in order else len(order)
-
-
 def board_lines(datasets: dict[str, dict]) -> list[str]:
     lines = []
     for n, d in datasets.items():
@@ -150,20 +143,14 @@ def board_lines(datasets: dict[str, dict]) -> list[str]:
     return lines
 
 
-def _html_table(title: str, header: list[str], rows: list[list[str]]) -> str:
-    return (f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
-            + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
-            + "</table>")
-
-
-def write_board(datasets: dict[str, dict], folder: Path) -> None:
+def write_board(datasets: dict[str, dict], folder: Path, order: list[str] | tuple = ()) -> None:
     """report.html (first screen: the generator × dataset table), report.md and metrics.json."""
-    tables = board_tables(datasets)
+    tables = board_tables(datasets, order)
     lines = board_lines(datasets)
     parts = ["<h1>kinegen benchmark: every generator on every dataset, held-out people</h1>",
-             _html_table(*tables[0]), "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in lines) + "</ul>"]
+             html_table(*tables[0]), "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in lines) + "</ul>"]
     for t in tables[1:]:
-        parts.append(_html_table(*t))
+        parts.append(html_table(*t))
     parts.append("<h2>Robot: one profile per dataset by its best generator</h2>")
     for n, d in datasets.items():
         clip = d.get("robot")
@@ -176,11 +163,7 @@ def write_board(datasets: dict[str, dict], folder: Path) -> None:
             parts.append(f"<figure><img alt='{html.escape(n)} profiles' src='{html.escape(d['figure'])}'>"
                          f"<figcaption>{html.escape(n)}: mean ± std speed profile, held-out people (grey) beside each "
                          f"generator</figcaption></figure>")
-    style = ("body{font-family:sans-serif;max-width:1300px;margin:auto;padding:1em}table{border-collapse:collapse;"
-             "margin-bottom:1em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:14px}img{max-width:100%}"
-             "figcaption{font-size:13px;color:#444}")
-    page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>kinegen benchmark</title><style>{style}"
-            "</style></head><body>" + "\n".join(parts) + "</body></html>\n")
+    page = html_document("kinegen benchmark", parts)
     md = ["# kinegen benchmark: every generator on every dataset, held-out people", ""]
     for i, (title, header, rows) in enumerate(tables):
         md += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

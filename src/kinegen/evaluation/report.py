@@ -18,13 +18,29 @@ from kinegen.paper import TABLES as PAPER
 
 
 FLAG = "⚠ at majority rate"
+SHAPE_FAMILY = ("its speed profiles are drawn from the baselines' own shape family (a skewed bell tau^a (1 - tau)^b "
+                "scaled by distance / duration; a = b = 2 is minimum jerk, and promp's unit shape x distance / "
+                "duration is its very factorisation)")
 ENGINEERED = ("The embedded data is a surrogate, tuned to the paper: its trial counts, duration mean and std "
               "per class and its real-data separability were set to match the paper's, so TRTR, the TRTS "
               "validation column and the real feature statistics agree with the paper by construction. That "
-              "agreement is engineered, not evidence. So is the ranking of generators on it: its speed profiles "
-              "are drawn from the baselines' own shape family (a skewed bell tau^a (1 - tau)^b scaled by "
-              "distance / duration; a = b = 2 is minimum jerk, and promp's unit shape x distance / duration is its "
-              "very factorisation). The real sets are the evidence: see the cross-dataset benchmark.")
+              f"agreement is engineered, not evidence. So is the ranking of generators on it: {SHAPE_FAMILY}. "
+              "The real sets are the evidence: see the cross-dataset benchmark.")
+STYLE = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}table{border-collapse:collapse;"
+         "margin-bottom:1em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:14px}img{max-width:100%}"
+         "figcaption{font-size:13px;color:#444}")
+
+
+def html_table(title: str, header: list[str], rows: list[list[str]]) -> str:
+    """One titled table of the HTML reports (this one and the benchmark's)."""
+    return (f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
+            + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
+            + "</table>")
+
+
+def html_document(title: str, parts: list[str]) -> str:
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title><style>{STYLE}"
+            "</style></head><body>" + "\n".join(parts) + "</body></html>\n")
 
 
 def _pm(ms) -> str:
@@ -284,10 +300,7 @@ def _videos(metrics: dict) -> list[str]:
 def html_page(metrics: dict, figures: dict[str, str], folder: Path) -> str:
     parts = [f"<h1>kinegen evaluation report ({html.escape(metrics['profile'])}, seed {metrics['seed']})</h1>",
              "<h2>Summary</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in header_lines(metrics)) + "</ul>"]
-    for title, header, rows in tables(metrics):
-        parts.append(f"<h2>{html.escape(title)}</h2><table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header)
-                     + "</tr>" + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows)
-                     + "</table>")
+    parts += [html_table(*t) for t in tables(metrics)]
     videos = _videos(metrics)
     if videos:
         parts += ["<h2>Robot videos</h2>", *videos]
@@ -296,11 +309,7 @@ def html_page(metrics: dict, figures: dict[str, str], folder: Path) -> str:
         data = base64.b64encode((folder / file).read_bytes()).decode()
         parts.append(f"<figure><img alt='{html.escape(title)}' src='data:image/png;base64,{data}'>"
                      f"<figcaption>{html.escape(title)}</figcaption></figure>")
-    style = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}table{border-collapse:collapse;"
-             "margin-bottom:1em}td,th{border:1px solid #bbb;padding:3px 8px;font-size:14px}img{max-width:100%}"
-             "figcaption{font-size:13px;color:#444}")
-    return f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>kinegen report</title><style>{style}</style></head><body>" \
-           + "\n".join(parts) + "</body></html>\n"
+    return html_document("kinegen report", parts)
 
 
 def write_report(metrics: dict, figures: dict[str, str], folder: Path) -> None:

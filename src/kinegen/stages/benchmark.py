@@ -93,7 +93,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
         board = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
         order = [str(d) for d in cfg.benchmark.datasets]
         board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
-        write_board(board, root)
+        write_board(board, root, list(cfg.evaluation.order or []))
     log.info("benchmark: %s (%s best: %s, %.0f s)", root / "report.html", name, entry["best"], entry["wall_s"])
     return entry
 
