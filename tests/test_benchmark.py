@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 from mlflow.tracking import MlflowClient
 
+from kinegen.evaluation.battery import MODES
 from kinegen.evaluation.benchmark import best_generator
 from tests.conftest import ROOT
 
@@ -56,19 +57,28 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
     for entry in (reach, hand):
         floor = entry["rows"]["floor"]["auc_shape"]
         assert 0.0 <= floor <= 1.0
-        assert entry["best"] == best_generator(entry["rows"])
+        assert entry["best"] == best_generator(entry["battery"])
+        assert set(entry["battery"]["generators"]) == set(GENERATORS) and entry["battery"]["modes"] == list(MODES)
+        for g in GENERATORS:  # every test of the battery, both ways, on every class, with intervals
+            for c, s in entry["battery"]["generators"][g]["scores"].items():
+                for mode in MODES:
+                    assert set(s[mode]) == set(entry["battery"]["tests"])
+                    assert all(v["lo"] <= v["mean"] <= v["hi"] for v in s[mode].values())
     assert "tstr_gap" in reach["rows"]["promp"] and reach["task"] == "3 classes"
     assert hand["task"] is None and hand["rows"]["promp"]["tstr_gap"] != hand["rows"]["promp"]["tstr_gap"]  # NaN
     page = (tmp_path / "outputs/benchmark/report.html").read_text()
     first = page.split("</table>")[0]  # the first screen: one table, generator x dataset
     assert "handovers (real)" in first and "reach_size (real)" in first
-    assert first.count("(floor ") == 2 * len(GENERATORS) and "TRTR − TSTR" in first
+    assert first.count("vs floor ") == 2 * 2 * len(GENERATORS) and "TRTR − TSTR" in first  # 2 datasets x 2 ways
+    assert "held-out people: " in first and "training people: " in first and "power at the held-out size" in first
     assert (tmp_path / "outputs/reach_size/data/reach_size/summary.md").is_file()  # each dataset's own outputs
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
     runs = client.search_runs([client.get_experiment_by_name("kinegen").experiment_id],
                               "tags.`kinegen.stage` = 'benchmark'")
     assert sorted(r.info.run_name for r in runs) == sorted(f"benchmark-{d}-{g}" for d in data for g in GENERATORS)
     assert all("benchmark.auc_shape" in r.data.metrics and "floor.auc_shape" in r.data.metrics for r in runs)
+    assert all("battery.new_people.worst_excess" in r.data.metrics and "battery.fitted.native" in r.data.metrics
+               for r in runs)
 
 
 def test_the_benchmark_names_what_to_train_first(tmp_path, stage_error):
@@ -76,14 +86,17 @@ def test_the_benchmark_names_what_to_train_first(tmp_path, stage_error):
     assert "no synthetic set" in line and "generator=minjerk" in line
 
 
-def test_the_best_generator_is_the_lowest_worst_class_auc_and_ties_go_to_the_smaller_gap():
-    nan = float("nan")
-    rows = {"floor": {"auc_shape": 0.6, "tstr_gap": nan}, "a": {"auc_shape": 0.7, "tstr_gap": 5.0},
-            "b": {"auc_shape": 0.7, "tstr_gap": 1.0}, "c": {"auc_shape": 0.9, "tstr_gap": 0.0}}
-    assert best_generator(rows) == "b"
-    rows["c"]["auc_shape"] = 0.42  # under 0.5 is cross-validation noise: counts as 0.5, still best here
-    assert best_generator(rows) == "c"
-    assert best_generator({"floor": rows["floor"]}) is None
+def test_the_replayed_generator_is_the_one_least_above_its_floor_in_the_worse_way():
+    def gen(new: float, fitted: float) -> dict:
+        return {"verdicts": {"new_people": {"worst_excess": new}, "fitted": {"worst_excess": fitted}}}
+
+    battery = {"generators": {"a": gen(0.05, 0.40), "b": gen(0.20, 0.10), "c": gen(0.30, 0.30)}}
+    assert best_generator(battery) == "b"  # a is best on new people but far off on the training people
+    battery["generators"]["c"] = gen(0.20, 0.05)  # a tie on the worse way goes to the name
+    assert best_generator(battery) == "b"
+    battery["generators"]["c"] = gen(0.09, 0.01)
+    assert best_generator(battery) == "c"
+    assert best_generator({"generators": {}}) is None
 
 
 @pytest.mark.slow  # the robot clip renders on iCub: make test-slow

@@ -214,9 +214,9 @@ def test_streamed_calls_and_last_state_mode_match_small_calls(layer):
 
 @pytest.mark.parametrize("layer", ["gru", "lstm"])
 def test_threads_over_one_models_blocks_match_one_thread(monkeypatch, layer):
-    """One model (a TimeGAN layer) on two threads: its blocks split over them, each thread adding
-    weight gradients in its own slot. Outputs are the same bytes; gradients differ only by the
-    order of the slots' sum; both still match stock."""
+    """One model (a TimeGAN layer) on two threads: its blocks split over them, each block adding
+    weight gradients in its own accumulator, summed in block order. Outputs and gradients are the
+    same bytes as on one thread (a seed gives one result whatever `threads` is), and match stock."""
     from kinegen.nn import fused_rnn
     if not fused_rnn.OPENMP:
         pytest.skip("block threads need PyTorch's OpenMP runtime")
@@ -239,9 +239,8 @@ def test_threads_over_one_models_blocks_match_one_thread(monkeypatch, layer):
         torch.set_num_threads(threads)
     y = module(x)[0]
     stock = [y, *torch.autograd.grad(y.square().sum(), [x, *module.parameters()])]
-    assert torch.equal(single[0], parallel[0])
     for a, b, c in zip(single, parallel, stock):
-        assert _rel(a, b) <= 1e-12 and _rel(b, c) <= 1e-5
+        assert torch.equal(a, b) and _rel(b, c) <= 1e-5
 
 
 def test_retaining_freed_memory_is_idempotent_on_glibc():

@@ -23,6 +23,20 @@ two_sample:            # real vs synthetic two-sample tests (kinegen.evaluation.
   grid: 32             # time-normalised shape: points per profile
   folds: 5
   dtw_max: 150         # profiles per side in the 1-NN DTW test (subsampled beyond)
+battery:               # the verdict (kinegen.evaluation.battery): several two-sample tests, each beside a floor drawn from real people, both ways
+  tests: [shape, native, sequence, dtw]  # 0.5: cannot be told apart; 1: separable
+  repeats: 5           # draws per generator, class and way (mean with a bootstrap 95 % interval of it)
+  floor_draws: 10      # real-vs-real draws per class and way (the floor's mean and the central 95 % of its draws)
+  max_per_side: 150    # rows per side at most; below it both sides are matched to the smaller one
+  folds: 5             # at most: folds keep each subject's trials together, as many as the side with the fewest subjects allows
+  grid: ${..two_sample.grid}
+  rounds: 100          # gradient-boosting rounds of the feature tests (leaf size set by the rows: two_sample.min_leaf)
+  kernels: 2000        # MiniRocket kernels (the raw-sequence test)
+  dtw_window: 0.1      # Sakoe-Chiba band as a fraction of the longest profile; null: unconstrained
+  power:               # known differences the battery must detect at the held-out size, else "too small to judge"
+    stretch: 0.1       # durations stretched 10 % (same distance)
+    jerk_noise: 0.02   # white noise of 2 % of the peak added to every sample
+    draws: 3
 scores:                # TimeGAN's discriminative and predictive scores, 1-D variants
   repeats: 5
   units: 8

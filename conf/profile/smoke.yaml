@@ -14,5 +14,6 @@ evaluation:
   classifier: {epochs: 1, batch_size: 16, min_steps: 5}
   scores: {repeats: 2, discriminator_steps: 3, predictor_steps: 3, batch_size: 16}
   tsne: {perplexity: 5}
+  battery: {repeats: 2, floor_draws: 3, kernels: 84, power: {draws: 1}}
 budget:
   flow_steps: 20

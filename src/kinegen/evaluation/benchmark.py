@@ -1,8 +1,9 @@
-"""The cross-dataset benchmark: each dataset's generators against its held-out people, one board.
+"""The cross-dataset benchmark: each dataset's generators against its real people, one board.
 
-Per dataset (computed by `score_dataset`): the worst-class two-sample AUC of every generator beside
-that dataset's real-vs-real floor (the training people against the held-out people), the other
-headline metrics of the leaderboard, and, where the scheme has a classification task, TRTR − TSTR
+Per dataset (computed by `score_dataset`): the two-sample battery of every generator both ways
+(against the held-out people and against the training people, each test beside floors drawn from
+that dataset's real people, with intervals; kinegen.evaluation.battery), the other headline metrics
+of the leaderboard (one draw each), and, where the scheme has a classification task, TRTR − TSTR
 on the all-classes task (TSTR: trained on synthetic, tested on the held-out people; TRTR: trained
 on the real training part, tested on the same people). The board (`board_tables`, `write_board`)
 puts every dataset side by side; the first table is generator × dataset.
@@ -20,6 +21,8 @@ from tqdm import tqdm
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
+from kinegen.evaluation.battery import evaluate_battery, samples
+from kinegen.evaluation.battery_report import battery_lines, battery_tables
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
@@ -27,7 +30,6 @@ from kinegen.evaluation.report import SHAPE_FAMILY, html_document, html_table
 from kinegen.files import atomic_write
 from kinegen.scheme import Scheme
 
-WEAK_FLOOR = 0.8  # a floor this high: new people are told apart from the training people by themselves
 SURROGATE_CAVEAT = (f"On the surrogate, {SHAPE_FAMILY}: a ranking of generators on it is not evidence. The real "
                     "sets (handovers, reach_size) are.")
 
@@ -36,20 +38,25 @@ def per_class(sets: ProfileSet, scheme: Scheme) -> dict[str, list[np.ndarray]]:
     return {n: sets.of_class(n).profiles for n in scheme.classes}
 
 
-def best_generator(rows: dict[str, dict]) -> str | None:
-    """Lowest worst-class two-sample AUC (under 0.5 counts as 0.5); ties: the smaller TRTR − TSTR."""
-    gens = [g for g in rows if g != "floor"]
+def best_generator(battery: dict) -> str | None:
+    """The generator whose worst test sits least above its floor, in the worse of the two ways
+    (ties by name): the one replayed on iCub. It is starred only where the battery separates it."""
+    gens = battery["generators"]
     if not gens:
         return None
-    gap = lambda g: rows[g]["tstr_gap"] if not math.isnan(rows[g]["tstr_gap"]) else 0.0
-    return min(gens, key=lambda g: (round(max(rows[g]["auc_shape"], 0.5), 3), gap(g), g))
+    worst = lambda g: max(v["worst_excess"] for v in gens[g]["verdicts"].values())
+    return min(gens, key=lambda g: (round(worst(g), 3), g))
 
 
 def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, dict[str, ProfileSet]],
                   scheme: Scheme, ev_cfg, seed: int, progress: bool = False) -> dict:
-    """Leaderboard rows of every generator and of the floor on one dataset (held-out people)."""
+    """The battery and the leaderboard rows of every generator and of the floor on one dataset."""
     train_p, test_p = per_class(training, scheme), per_class(test, scheme)
     subjects = {n: test.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
+    train_subjects = {n: training.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
+    battery = evaluate_battery(samples(train_p, train_subjects), samples(test_p, subjects),
+                               {g: {n: sets[n].profiles for n in scheme.classes} for g, sets in synthetic.items()},
+                               test.fs, ev_cfg.battery, seed, progress)
     floor = fidelity_floor(train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
     rows = {"floor": leaderboard.row(floor, None, None, None)}
     real_banks: dict = {}
@@ -66,7 +73,7 @@ def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, d
             row["classes_majority"] = task["TRTR"]["majority"][0]
             row["tstr_gap"] = task["TRTR"]["acc"][0] - task["TSTR"]["acc"][0]
         rows[g] = row
-    return {"rows": rows, "best": best_generator(rows),
+    return {"rows": rows, "battery": battery, "best": best_generator(battery),
             "task": scheme.class_task.name if scheme.class_task is not None else None}
 
 
@@ -74,10 +81,22 @@ def _num(v, digits: int = 2) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
 
-def _cell(row: dict | None, floor: dict) -> str:
+def _way(battery: dict, g: str, mode: str) -> str:
+    """One way of one generator: its worst test beside that test's floor, ✗ where told apart."""
+    v = battery["generators"][g]["verdicts"][mode]
+    test, c = v["worst"]
+    s, f = battery["generators"][g]["scores"][c][mode][test], battery["floor"][c][mode][test]
+    text = (f"{'held-out' if mode == 'new_people' else 'training'} people: {test} {s['mean']:.2f} "
+            f"[{s['lo']:.2f}, {s['hi']:.2f}] vs floor {f['mean']:.2f} [{f['lo']:.2f}, {f['hi']:.2f}]")
+    text += " ✗" if not v["within"] else " (within)"
+    return text + (" ★" if battery["best"].get(mode) == g else "")
+
+
+def _cell(d: dict, g: str) -> str:
+    row = d["rows"].get(g)
     if row is None:
         return "—"
-    text = f"{_num(row['auc_shape'])} (floor {_num(floor['auc_shape'])})"
+    text = "; ".join(_way(d["battery"], g, m) for m in d["battery"]["modes"])
     if not math.isnan(row.get("tstr_gap", float("nan"))):
         text += (f"; TRTR − TSTR {row['tstr_gap']:+.1f} pts (TRTR {row['classes_trtr']:.0f} %, "
                  f"majority {row['classes_majority']:.0f} %)")
@@ -98,23 +117,23 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
     rows = []
     for g in gens:
         cells = []
-        for n in names:
-            d = datasets[n]
-            cell = _cell(d["rows"].get(g), d["rows"]["floor"])
-            cells.append(cell + (" ★" if d.get("best") == g else ""))
-        rows.append([g, *cells])
-    rows.append(["floor (training people vs held-out people)",
-                 *[_num(datasets[n]["rows"]["floor"]["auc_shape"]) for n in names]])
-    out: list[Table] = [("Benchmark: worst-class two-sample AUC (shape + duration; 0.5 = cannot be told apart) of each "
-                         "generator against the held-out people, beside the dataset's floor; TRTR − TSTR on the "
-                         "all-classes task where the scheme has one. ★ the dataset's best generator (lowest AUC), "
-                         "replayed on iCub below", head[0], rows)]
+        rows.append([g, *[_cell(datasets[n], g) for n in names]])
+    rows.append(["power at the held-out size", *[("enough" if datasets[n]["battery"]["power"]["enough"] else
+                                                   "too small to judge") for n in names]])
+    out: list[Table] = [("Benchmark: each generator's worst test of the two-sample battery (0.5 = cannot be told apart; "
+                         "mean [bootstrap 95 %]) against the held-out people and against the training people, beside "
+                         "that test's floor from the dataset's real people (mean [central 95 % of its draws]); ✗ told "
+                         "apart (interval wholly above the floor's range); ★ best of that way, only where separated "
+                         "from every other generator; TRTR − TSTR on the all-classes task where the scheme has one",
+                         head[0], rows)]
     cols = [(k, label) for k, label, _, how in leaderboard.COLUMNS if how is not None or k in ("tstr_gap", "classes_tstr")]
     for n in names:
         d = datasets[n]
+        for title, header, rows_ in battery_tables(d["battery"], order):
+            out.append((f"{n}: {title}", header, rows_))
         table = [[g, *[_num(d["rows"][g].get(k, float("nan")), 3) for k, _ in cols]]
                  for g in ["floor", *[g for g in gens if g in d["rows"]]]]
-        out.append((f"{n}: every headline metric (worst class), {d['n_train']} training trials, {d['n_test']} "
+        out.append((f"{n}: every headline metric (worst class, one draw each), {d['n_train']} training trials, {d['n_test']} "
                     f"held-out trials of {', '.join(d['held_subjects'])}; speeds in {d['speed_unit']} at {d['fs']:g} Hz",
                     ["generator", *[label for _, label in cols]], table))
         out.append((f"{n}: the data (outputs: {d['summary_file']})",
@@ -127,17 +146,10 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
 def board_lines(datasets: dict[str, dict]) -> list[str]:
     lines = []
     for n, d in datasets.items():
-        best = d.get("best")
-        if best is None:
+        if d.get("best") is None:
             continue
-        r, f = d["rows"][best], d["rows"]["floor"]
-        text = (f"{n}: best {best}, worst-class AUC {r['auc_shape']:.2f} against a floor of {f['auc_shape']:.2f}"
-                + (" (within 0.05 of the floor)" if r["auc_shape"] <= f["auc_shape"] + 0.05 else
-                   f" ({r['auc_shape'] - f['auc_shape']:+.2f} above the floor: told apart from real people)"))
-        if f["auc_shape"] >= WEAK_FLOOR:
-            text += (f". But the floor itself is {f['auc_shape']:.2f}: the held-out people are told apart from the "
-                     "training people almost as easily, so this test cannot rank generators on new people here")
-        lines.append(text + ".")
+        lines += [f"{n}: {t}" for t in battery_lines(d["battery"])]
+        lines.append(f"{n}: replayed on iCub: {d['best']} (its worst test sits least above its floor).")
     if any(d["kind"] == "surrogate" for d in datasets.values()):
         lines.append(SURROGATE_CAVEAT)
     return lines

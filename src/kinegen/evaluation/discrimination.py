@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import torch
 from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -47,6 +48,7 @@ def train_jobs(pool: Pool, jobs: list[Job], classes: int, cfg, seed: int, descri
     if trained is None:
         rng = np.random.default_rng(seed)
         train = [balanced(j.train, j.labels, rng) if cfg.get("balanced", False) else j.train for j in jobs]
+        torch.manual_seed(seed)  # the bank's own initial weights: not whatever earlier banks left in the global RNG
         module = BankClassifier(len(jobs), classes, cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
         labels = np.stack([j.labels for j in jobs])
         batches = BankBatches(pool.x, pool.lengths, labels, train, cfg.batch_size, cfg.epochs, seed,

@@ -30,8 +30,13 @@ def set_metrics(candidate: list[np.ndarray], test: list[np.ndarray], train: list
     """Every headline metric of `candidate` against `test`; `train` is what the generator fitted.
 
     train None: memorisation is 1 by definition (the floor: new people against the training people).
+    The feature distances (KS, Wasserstein, std ratio) compare equal-size subsamples, as the floor's
+    do, so a larger synthetic set does not buy a smaller KS.
     """
-    fa, fb = feature_arrays(candidate, fs, ALL_FEATURES), feature_arrays(test, fs, ALL_FEATURES)
+    rng = np.random.default_rng(seed)
+    n = min(len(candidate), len(test))
+    matched = [[s[i] for i in np.sort(rng.choice(len(s), n, replace=False))] for s in (candidate, test)]
+    fa, fb = feature_arrays(matched[0], fs, ALL_FEATURES), feature_arrays(matched[1], fs, ALL_FEATURES)
     out: dict[str, float] = {}
     for f in ALL_FEATURES:
         for k, v in distances(fa[f], fb[f]).items():

@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 from kinegen.data.prepare import summary_table
+from kinegen.evaluation.battery_report import battery_lines, battery_tables
 from kinegen.evaluation.features import FEATURES
 from kinegen.evaluation.fidelity import HEADLINE
 from kinegen.paper import TABLES as PAPER
@@ -73,7 +74,8 @@ def leaderboard_table(board: dict) -> Table:
         name = "real vs real (floor)" if g == "floor" else g
         rows.append([name] + [_num(r[k]) + (" ★" if best.get(k) == g else "") for k, _ in cols])
     return ("Leaderboard: each generator against the held-out real set, the floor against the same set "
-            "(worst class per column; ★ best generator)", ["generator"] + [label for _, label in cols], rows)
+            "(worst class per column; one draw each, no intervals: the battery above is the verdict; ★ lowest point "
+            "estimate)", ["generator"] + [label for _, label in cols], rows)
 
 
 def generator_tables(g: str, m: dict, floor: dict, unit: str = "m/s") -> list[Table]:
@@ -184,7 +186,9 @@ def dataset_table(metrics: dict) -> list[Table]:
 def tables(metrics: dict) -> list[Table]:
     """Every table of the report: the dataset, then the leaderboard, then each generator's."""
     floor = {**metrics["floor"]["fidelity"], "_scores": metrics["floor"]["scores"]}
-    out = [*dataset_table(metrics), leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
+    out = [*dataset_table(metrics), *(battery_tables(metrics["battery"], list(metrics["generators"]))
+                                      if metrics.get("battery") else []),
+           leaderboard_table(metrics["leaderboard"]), *legibility_table(metrics)]
     for g, m in metrics["generators"].items():
         out += generator_tables(g, m, floor, metrics.get("speed_unit", "m/s"))
     return out
@@ -253,7 +257,9 @@ def header_lines(metrics: dict) -> list[str]:
     n_cls = sum(m["discrimination"]["n_trained"] for m in gens.values() if m["discrimination"])
     lines = [f"Data: {metrics['data']}. {protocol} Generators: {', '.join(gens)}. {n_cls} classifiers; "
              f"wall time {metrics['wall_s']:.0f} s."]
-    lines += [f"Verdict, {v}" for v in metrics["leaderboard"]["verdicts"]]
+    if metrics.get("battery"):
+        lines += [f"Battery: {v}" for v in battery_lines(metrics["battery"])]
+    lines += [f"Point estimates (one draw, the leaderboard), {v}" for v in metrics["leaderboard"]["verdicts"]]
     if not metrics.get("tasks"):
         lines.append(f"The property scheme ({metrics.get('scheme', {}).get('name', '?')}) has one class: there is no "
                      "classification task, so this report has fidelity only (no TSTR / TRTS tables).")

@@ -82,9 +82,11 @@ def timegan_scores(real: dict[str, list[np.ndarray]], synthetic: dict[str, list[
         train.append(np.setdiff1d(idx, held))
         test.append(held)
         labels[k, idx] = is_real[idx]
+    torch.manual_seed(seed)  # each bank its own initial weights: a generator's scores do not depend on what ran before
     disc = BankClassifier(len(models), 2, cfg.units, None, cfg.lr, cfg.impl, cell="gru", bidirectional=False)
     fit_bank(disc, BankBatches(x, lengths, labels, train, cfg.batch_size, 0, seed, steps=cfg.discriminator_steps),
              f"{len(models)} post-hoc discriminators ({len(names)} classes x {cfg.repeats} repeats)", progress)
+    torch.manual_seed(seed + 1)
     pred_models = BankPredictor(len(models), cfg.units, cfg.lr, cfg.impl)
     synth_train = [np.flatnonzero((owner == c) & (is_real == 0)) for c, _ in models]
     fit_bank(pred_models, BankBatches(x, lengths, np.zeros((len(models), len(x)), dtype=np.int64), synth_train,

@@ -1,12 +1,20 @@
 """Two-sample tests: can synthetic profiles be told from real ones, and are they copies?
 
-Each test takes two sets of profiles (m/s, own lengths) and returns one number; the evaluation
-runs it on (synthetic, held-out real) and, as the floor a perfect generator would reach, on
-(real training part, held-out real). Larger sets are subsampled to the smaller one so 0.5 means
-indistinguishable whatever the sizes.
+Each test takes two sets of profiles (speed, own lengths) and returns one number; the evaluation
+runs it on (synthetic, real) and, as the floor a perfect generator would reach, on two real sets
+(kinegen.evaluation.battery draws them). Larger sets are subsampled to the smaller one so 0.5
+means indistinguishable whatever the sizes. `groups` (a subject per row, "" for a synthetic one)
+keeps each person's trials in one cross-validation fold, so a classifier cannot win by
+recognising a person it saw in training.
 - classifier AUC on time-normalised shape + duration, peak, time to peak (gradient boosting,
-  cross-validated); the same on duration alone (how much the length gives away);
-- 1-NN two-sample accuracy with DTW (leave-one-out on the union; 0.5 ideal, 1 separable);
+  cross-validated, leaf size set by the number of rows); the same on duration alone (how much
+  the length gives away);
+- classifier AUC on features at the native rate (`native_features`): what a 32-point grid
+  cannot see, jerk and kinks above all;
+- a raw-sequence classifier (MiniRocket features from aeon, ridge read-out) on the zero-padded
+  profiles;
+- 1-NN two-sample accuracy with DTW (leave-one-out on the union, optionally inside a warping
+  window; 0.5 ideal, 1 separable);
 - memorisation ratio: median distance of each synthetic profile to its nearest training trial
   over the same for the held-out trials; below 1 the generator sits closer to its training data
   than new people do (copying).
@@ -19,9 +27,12 @@ from dtaidistance import dtw
 from threadpoolctl import threadpool_limits
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.metrics import roc_auc_score
-from sklearn.model_selection import StratifiedKFold, cross_val_predict
+from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold, cross_val_predict
 
 from kinegen.data.preprocessing import pad_to_longest, to_phase_grid
+from kinegen.kinematics import log_dimensionless_jerk
+
+SPECTRUM = 8  # low-order spectrum: magnitudes of the first harmonics of the distance-normalised profile
 
 
 def shape_features(profiles: list[np.ndarray], fs: float, grid: int = 32) -> np.ndarray:
@@ -31,6 +42,127 @@ def shape_features(profiles: list[np.ndarray], fs: float, grid: int = 32) -> np.
         shape = to_phase_grid(p, grid)
         rows.append(np.concatenate([shape, [len(p) / fs, p.max(), (np.argmax(p) + 0.5) / len(p)]]))
     return np.array(rows)
+
+
+def native_features(profiles: list[np.ndarray], fs: float) -> np.ndarray:
+    """Features of each profile at its own sampling rate, scaled by its peak.
+
+    LDLJ; mean and largest |first difference| (acceleration) and |second difference| (jerk); how
+    peaked the jerk is (largest over mean: a kink is one large second difference among small
+    ones); the rate of acceleration sign changes (sub-movements); the first SPECTRUM harmonics.
+    """
+    rows = []
+    for p in profiles:
+        v = np.asarray(p, float)
+        peak = max(v.max(), 1e-12)
+        acc, jerk = np.abs(np.diff(v)) * fs / peak, np.abs(np.diff(v, 2)) * fs ** 2 / peak
+        if len(jerk) == 0:
+            acc, jerk = np.zeros(1), np.zeros(1)
+        spectrum = np.abs(np.fft.rfft(v / max(v.sum(), 1e-12), 2 * SPECTRUM))[:SPECTRUM]
+        ldlj = log_dimensionless_jerk(v, fs)
+        rows.append(np.r_[ldlj if np.isfinite(ldlj) else 0.0, acc.mean(), acc.max(), jerk.mean(), jerk.max(),
+                          jerk.max() / max(jerk.mean(), 1e-12), np.mean(np.diff(np.sign(np.diff(v))) != 0)
+                          if len(v) > 2 else 0.0, spectrum])
+    return np.array(rows)
+
+
+def min_leaf(rows: int) -> int:
+    """Gradient boosting's leaf size for this many training rows: its default of 20 cannot split
+    2 x 25 rows at all (every fold predicts a constant, AUC 0.5 whatever the sets)."""
+    return int(np.clip(rows // 25, 2, 20))
+
+
+def folds_of(y: np.ndarray, groups: np.ndarray | None, folds: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Stratified folds that keep each subject's rows in one fold (rows with group "" are each their
+    own group). As many folds as the side with the fewest subjects allows, so a floor of two real
+    sets and a generator against the same people are cross-validated alike; a side of one subject
+    cannot be grouped (trial folds for everyone)."""
+    per_class = min(int(np.sum(y == 0)), int(np.sum(y == 1)))
+    named = [] if groups is None else [len(set(groups[(y == c) & (groups != "")])) for c in (0, 1)]
+    named = [n for n in named if n > 0]
+    if named and min(named) >= 2:
+        k = max(2, min(folds, min(named), per_class))
+        g = np.where(groups == "", np.array([f"#{i}" for i in range(len(y))]), groups)
+        return list(StratifiedGroupKFold(k, shuffle=True, random_state=seed).split(y, y, g))
+    return list(StratifiedKFold(max(2, min(folds, per_class)), shuffle=True, random_state=seed).split(y, y))
+
+
+def cv_auc(model, x: np.ndarray, y: np.ndarray, splits, method: str = "predict_proba") -> float:
+    """ROC AUC of `model` within each held-out fold, averaged weighted by fold size, on one OpenMP
+    thread (see classifier_auc). Per fold, not pooled: pooling ranks scores of different fold models
+    against each other, and a model that learnt only its training fold's class ratio (the opposite
+    of its test fold's when folds are grouped) then scores below 0.5 on sets that do not differ
+    (measured: 0.41 for two random halves of one set with the ridge read-out)."""
+    from sklearn.base import clone
+
+    aucs, weights = [], []
+    with threadpool_limits(1, user_api="openmp"):
+        for train, test in splits:
+            if len(set(y[test])) < 2 or len(set(y[train])) < 2:
+                continue
+            fitted = clone(model).fit(x[train], y[train])
+            score = getattr(fitted, method)(x[test])
+            aucs.append(roc_auc_score(y[test], score[:, 1] if score.ndim == 2 else score))
+            weights.append(len(test))
+    if not aucs:
+        raise ValueError("no fold holds both sets: too few rows or subjects for a cross-validated two-sample test")
+    return float(np.average(aucs, weights=weights))
+
+
+def grouped_auc(a: np.ndarray, b: np.ndarray, groups_a: np.ndarray | None = None, groups_b: np.ndarray | None = None,
+                seed: int = 0, folds: int = 5, rounds: int = 100) -> float:
+    """Cross-validated AUC of gradient boosting (leaf size by `min_leaf`) telling rows of `a` from `b`,
+    as they are (the caller matches sizes), folds grouped by subject."""
+    x, y = np.vstack([a, b]), np.r_[np.zeros(len(a)), np.ones(len(b))]
+    groups = _groups(groups_a, groups_b, len(a), len(b))
+    splits = folds_of(y, groups, folds, seed)
+    rows = min(len(tr) for tr, _ in splits)
+    model = HistGradientBoostingClassifier(max_iter=rounds, max_depth=3, learning_rate=0.1, min_samples_leaf=min_leaf(rows),
+                                           random_state=seed)
+    return cv_auc(model, x, y, splits)
+
+
+def _groups(groups_a, groups_b, na: int, nb: int) -> np.ndarray | None:
+    if groups_a is None and groups_b is None:
+        return None
+    ga = np.asarray(groups_a, str) if groups_a is not None else np.full(na, "", dtype=object).astype(str)
+    gb = np.asarray(groups_b, str) if groups_b is not None else np.full(nb, "", dtype=object).astype(str)
+    return np.r_[ga, gb]
+
+
+def sequence_auc(a: list[np.ndarray], b: list[np.ndarray], groups_a=None, groups_b=None, seed: int = 0,
+                 folds: int = 5, kernels: int = 2000) -> float:
+    """Cross-validated AUC of MiniRocket features (aeon; fit label-free on the union) with a ridge
+    read-out, on the zero-padded raw profiles (padding keeps the duration in the sequence)."""
+    from aeon.transformations.collection.convolution_based import MiniRocket
+    from sklearn.linear_model import RidgeClassifierCV
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+
+    x, _ = pad_to_longest(list(a) + list(b), max(9, max(len(p) for p in list(a) + list(b))))
+    features = MiniRocket(n_kernels=kernels, random_state=seed).fit_transform(x[:, None, :])
+    y = np.r_[np.zeros(len(a)), np.ones(len(b))]
+    splits = folds_of(y, _groups(groups_a, groups_b, len(a), len(b)), folds, seed)
+    model = make_pipeline(StandardScaler(), RidgeClassifierCV(alphas=np.logspace(-1, 5, 7)))
+    return cv_auc(model, features, y, splits, method="decision_function")
+
+
+def dtw_accuracy(a: list[np.ndarray], b: list[np.ndarray], groups_a=None, groups_b=None, window: float | None = 0.1) -> float:
+    """Leave-one-out 1-NN accuracy under DTW on the union of two (size-matched) sets.
+
+    window: the Sakoe-Chiba band as a fraction of the longest profile (None: unconstrained).
+    A real profile's neighbours exclude its own subject's trials, as the grouped folds do.
+    """
+    series = [np.asarray(p, np.double) for p in list(a) + list(b)]
+    y = np.r_[np.zeros(len(a)), np.ones(len(b))]
+    kw = {} if window is None else {"window": max(2, int(round(window * max(len(s) for s in series))))}
+    d = np.array(dtw.distance_matrix_fast(series, compact=False, **kw))
+    np.fill_diagonal(d, np.inf)
+    groups = _groups(groups_a, groups_b, len(a), len(b))
+    if groups is not None:
+        same = (groups[:, None] == groups[None, :]) & (groups[:, None] != "")
+        d[same] = np.inf
+    return float(np.mean(y[d.argmin(1)] == y))
 
 
 def _balanced(a: np.ndarray, b: np.ndarray, rng: np.random.Generator, cap: int | None = None):

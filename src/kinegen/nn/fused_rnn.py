@@ -58,6 +58,14 @@ def _cpu_signature() -> str:
     return platform.machine() + platform.processor() + flags
 
 
+def build_signature() -> dict[str, str]:
+    """What the kernels' bytes depend on besides the inputs: the CPU they were built for
+    (-march=native, -ffast-math) and the build flags. In the training key and summary.json, so a
+    run on another CPU is not taken for the same result."""
+    return {"cpu": hashlib.sha256(_cpu_signature().encode()).hexdigest()[:12], "compile": " ".join(COMPILE + OPENMP),
+            "torch": torch.__version__}
+
+
 @lru_cache(maxsize=None)
 def library(hidden: int = 28) -> ctypes.CDLL | None:
     """The kernels for one hidden size, built once per source/CPU/size; None if no compiler works.

@@ -24,6 +24,7 @@ from kinegen.data.prepare import class_profiles
 from kinegen.data.split import load_parts
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
+from kinegen.evaluation.battery import tracked
 from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
 from kinegen.files import atomic_write, relative_to_root
 from kinegen.layout import Layout
@@ -61,7 +62,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
     root = Path(cfg.paths.benchmark)
     entry = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real", "profile": cfg.profile_name,
              "seed": int(cfg.seed), "scheme": scheme.name, "classes": list(scheme.classes), "task": scores["task"],
-             "rows": scores["rows"], "best": scores["best"], "n_train": len(training), "n_test": len(test),
+             "rows": scores["rows"], "battery": scores["battery"], "best": scores["best"], "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "speed_unit": dataset.speed_unit, "fs": dataset.fs,
              "segment": dataset.info.get("segment", "main"),
              "summary": {c: {k: s[k] for k in ("kept", "dropped", "duration_mean_s", "duration_std_s")}
@@ -109,4 +110,5 @@ def _track(cfg: DictConfig, name: str, entry: dict) -> None:
         with tracker.run(f"benchmark-{name}-{g}", tags=tags, parent_run_id=sweep_parent()) as run:
             run.log_params({"data": name, "generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed,
                             "best": entry["best"] == g})
-            run.log_metrics({**numeric_metrics({"benchmark": row}), **numeric_metrics({"floor": entry["rows"]["floor"]})})
+            run.log_metrics({**numeric_metrics({"benchmark": row}), **numeric_metrics({"floor": entry["rows"]["floor"]}),
+                             **tracked(entry["battery"], g)})

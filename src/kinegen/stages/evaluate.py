@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
+from kinegen.evaluation.battery import evaluate_battery, samples, tracked
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
@@ -72,9 +73,14 @@ def benchmark_pointer(folder: Path, report: Path) -> str:
         return (f"Across datasets (the surrogate and two sets of real people): `make benchmark` writes {where}, "
                 "every generator against each dataset's held-out people.")
     datasets = json.loads(board.read_text()).get("datasets", {})
-    best = "; ".join(f"{n}: {d['best']} (worst-class AUC {d['rows'][d['best']]['auc_shape']:.2f}, floor "
-                     f"{d['rows']['floor']['auc_shape']:.2f})" for n, d in datasets.items() if d.get("best"))
-    return f"Across datasets ({where}, `make benchmark`), the best generator per dataset: {best}."
+    best = "; ".join(f"{n}: {d['best']} ({_ways(d)})" for n, d in datasets.items() if d.get("best") and d.get("battery"))
+    return f"Across datasets ({where}, `make benchmark`), the generator replayed per dataset: {best}."
+
+
+def _ways(d: dict) -> str:
+    verdicts = d["battery"]["generators"][d["best"]]["verdicts"]
+    return ", ".join(f"{'held-out' if m == 'new_people' else 'training'} people: "
+                     f"{'within the floor' if v['within'] else 'told apart'}" for m, v in verdicts.items())
 
 
 def _plain(value):
@@ -246,6 +252,10 @@ def evaluate(cfg: DictConfig) -> dict:
             floor = fidelity_floor(train_p, test_p, fs, ev.two_sample, cfg.seed, holdout.enabled, test_p.subjects)
             floor_scores = timegan_scores(test_p, train_p if holdout.enabled else test_p, ev.scores, cfg.seed,
                                           cfg.trainer.enable_progress_bar)
+            log.info("two-sample battery: floors from real people, the power check, every generator, both ways")
+            battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects),
+                                       {g: {n: synthetic[g][n].profiles for n in scheme.classes} for g in generators},
+                                       fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled)
             per_gen, rows = {}, {"floor": leaderboard.row(floor, None, None, floor_scores["discriminative"])}
             real_banks: dict = {}  # the real-trained TRTS classifiers, trained once for every generator
             for g in generators:
@@ -273,7 +283,7 @@ def evaluate(cfg: DictConfig) -> dict:
                                               disc["all_classes"]["TSTR"]["acc"][0] if disc else None,
                                               m["scores"]["discriminative"])
                     run.log_params({"generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed})
-                    run.log_metrics({**numeric_metrics({"leaderboard": rows[g]}),
+                    run.log_metrics({**numeric_metrics({"leaderboard": rows[g]}), **tracked(battery, g),
                                      **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")
                                                         if m[k]})})
                     per_gen[g] = m
@@ -290,7 +300,7 @@ def evaluate(cfg: DictConfig) -> dict:
                                    "n_dropped": int(dataset.info.get("n_dropped", 0))},
                        "n_real_train": int(sum(len(v) for v in train_p.values())),
                        "n_real_test": int(sum(len(v) for v in test_p.values())),
-                       "leaderboard": board, "floor": {"fidelity": floor, "scores": floor_scores},
+                       "battery": battery, "leaderboard": board, "floor": {"fidelity": floor, "scores": floor_scores},
                        "benchmark": benchmark_pointer(Path(cfg.paths.benchmark), final),
                        "generators": per_gen, "wall_s": time.perf_counter() - started}
             write_report(metrics, figs, out)

@@ -33,7 +33,8 @@ from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable,
 from kinegen.tracking.tracker import flatten
 
 log = logging.getLogger(__name__)
-# Settings that change neither what a generator learns nor what it generates.
+# Settings that change neither what a generator learns nor what it generates (`threads` does: it
+# enters the key as the effective thread count, see compute()).
 NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "sample", "benchmark",
                 "budget")  # budget: already resolved into the generator's own config
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
@@ -49,11 +50,23 @@ def generator_class(cfg: DictConfig) -> type[Generator]:
     return cls
 
 
+def compute(cfg: DictConfig) -> dict:
+    """The machine side of a result: torch's thread count (its CPU kernels may sum in another order
+    on another count; the fused RNN kernels do not) and the fused kernels' build signature."""
+    import torch
+
+    from kinegen.nn.fused_rnn import build_signature
+
+    return {"threads": int(cfg.threads) if cfg.get("threads") else torch.get_num_threads(), **build_signature()}
+
+
 def training_config(cfg: DictConfig, with_seed: bool = True) -> dict:
-    """The settings a training run depends on: its hash decides whether a finished run is reused."""
+    """The settings a training run depends on: its hash decides whether a finished run is reused.
+    Same key, same machine: the same bytes (tests/test_determinism.py)."""
     resolved = OmegaConf.to_container(cfg, resolve=True)
     out = {k: v for k, v in resolved.items() if k not in NOT_TRAINING + ("evaluation",) and (with_seed or k != "seed")}
     out["holdout"] = {k: resolved["evaluation"][k] for k in HOLDOUT_KEYS}
+    out["compute"] = compute(cfg)
     out["generator"] = {**out["generator"], "model": {k: v for k, v in out["generator"]["model"].items()
                                                       if k != "trainer"}}  # Lightning's display settings
     return out
@@ -159,7 +172,7 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
             summary = {"class": name, "generator": generator, "seed": int(cfg.seed), "config_key": key,
                        "family_key": config_hash({**training_config(cfg, with_seed=False), "class": name}),
                        "target": cfg.generator.model._target_, "scope": cls.scope, "conditions": cls.conditions,
-                       **parts.provenance(),
+                       **parts.provenance(), "compute": compute(cfg),
                        "n_real": len(real), "n_synthetic": len(kept),
                        "n_empty": len(synthetic) - len(kept),
                        "padded_length": int(info.get("padded_length", max(len(p) for p in synthetic))),

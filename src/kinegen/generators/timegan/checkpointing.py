@@ -1,9 +1,12 @@
-"""Crash-safe training: periodic checkpoints of everything a run needs to continue identically.
+"""Crash-safe training: periodic checkpoints of everything a run needs to continue.
 
 Saved every `train.checkpoint_every` iterations (atomically, so a kill during a save leaves the
 previous one): model and optimiser states, the global iteration, and the torch / numpy / Python
 RNG states. A re-run of the same command with the same config resumes there; the batch plan is
-replayed deterministically from its seed, so on CPU the result matches an uninterrupted run.
+replayed deterministically from its seed. A resumed run is NOT bit-exact with an uninterrupted
+one: its first step after the restore differs by about 1e-9 relative (measured; the optimiser's
+restored state is not the in-memory one to the last bit), and a GAN amplifies that, so it gives
+a set of the same quality, not the same bytes (tests/test_resume.py checks exactly that).
 """
 
 from __future__ import annotations

@@ -205,12 +205,15 @@ static inline void NAME(join)(int stream, int ng, const REAL* src, REAL* dst) {
 struct NAME(layer) {
     int T, B, Bg, K, I, ng;
     int stream; /* saved arrays far larger than the cache: non-temporal stores (see put) */
-    int slots;  /* threads over one group's blocks; each accumulates weight gradients in its slot */
+    int slots;  /* threads over one group's blocks */
+    int accs;   /* weight-gradient accumulators per group: one per block when K == 1 (the blocks may run
+                 * on any number of threads; summed in block order, so the result does not depend on
+                 * the thread count), else one (the group's blocks run in order on one thread) */
     const int* len;
     const REAL* dlast; /* backward, last-state mode: (B, H) gradient of each sequence's last state */
     REAL *wih_t, *whh_t, *bih, *bhh; /* forward: (K, I, GP), (K, H, GP), (K, GP), (K, GP) */
     REAL *whh_p, *wih_p;             /* backward: (K, G, HP); wih_p only when dx is wanted */
-    REAL *dwih_t, *dwhh_t, *dbih, *dbhh; /* per slot: (slots, K, ...), summed into slot 0 */
+    REAL *dwih_t, *dwhh_t, *dbih, *dbhh; /* per accumulator: (accs, K, ...), summed into the first */
 };
 
 static void NAME(layer_forward_weights)(struct NAME(layer)* L, const REAL* w_ih, const REAL* b_ih,
@@ -236,20 +239,21 @@ static void NAME(layer_backward_buffers)(struct NAME(layer)* L, const REAL* w_ih
         NAME(pad_rows)(G, w_hh + (size_t)g * G * H, L->whh_p + (size_t)g * G * HP);
         if (want_dx) NAME(pad_rows)(G, w_ih + (size_t)g * G * H, L->wih_p + (size_t)g * G * HP);
     }
-    const size_t S = (size_t)MAX(1, L->slots);
+    const size_t S = (size_t)MAX(1, L->accs);
     L->dwih_t = scratch(sizeof(REAL) * S * K * I * GP);
     L->dwhh_t = scratch(sizeof(REAL) * S * K * H * GP);
     L->dbih = scratch(sizeof(REAL) * S * K * GP);
     L->dbhh = scratch(sizeof(REAL) * S * K * GP);
 }
 
-/* The slots' weight gradients summed into slot 0, in slot order (deterministic for a thread count). */
+/* The accumulators' weight gradients summed into the first, in block order: the same bytes for any
+ * thread count. */
 static void NAME(reduce_slots)(struct NAME(layer)* L) {
     const size_t GP = (size_t)L->ng * HP, K = (size_t)L->K;
     REAL* arrays[4] = {L->dwih_t, L->dwhh_t, L->dbih, L->dbhh};
     const size_t sizes[4] = {K * L->I * GP, K * H * GP, K * GP, K * GP};
     for (int a = 0; a < 4; ++a)
-        for (int s = 1; s < L->slots; ++s)
+        for (int s = 1; s < L->accs; ++s)
             for (size_t i = 0; i < sizes[a]; ++i) arrays[a][i] += arrays[a][(size_t)s * sizes[a] + i];
 }
 

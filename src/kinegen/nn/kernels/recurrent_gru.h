@@ -43,7 +43,7 @@ static void NAME(gru_forward_block)(const struct NAME(layer)* L, REAL* xl, int g
     }
 }
 
-static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int slot, const int* idx, int nb,
+static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int acc, const int* idx, int nb,
                                      const REAL* dout,
                                      const REAL* x, const REAL* h0, const REAL* out, const REAL* gates,
                                      const REAL* ghn, REAL* dx, REAL* dgi, REAL* dh0) {
@@ -51,7 +51,7 @@ static void NAME(gru_backward_block)(const struct NAME(layer)* L, REAL* xl, int 
     const int B = L->B, I = L->I;
     const REAL* whh = L->whh_p + (size_t)g * G * HP;
     const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
-    const size_t gs = (size_t)slot * L->K + g; /* this thread's gradient accumulators for group g */
+    const size_t gs = (size_t)acc * L->K + g; /* the gradient accumulators of this block (group g) */
     REAL *dwih = L->dwih_t + gs * I * GP3, *dwhh = L->dwhh_t + gs * H * GP3;
     REAL *dbi = L->dbih + gs * GP3, *dbh = L->dbhh + gs * GP3;
     /* The last DEFER steps' rows (see weight_gradients), a step's NBH rows per slot. */

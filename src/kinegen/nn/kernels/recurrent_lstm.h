@@ -40,7 +40,7 @@ static void NAME(lstm_forward_block)(const struct NAME(layer)* L, REAL* xl, int 
     }
 }
 
-static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int slot, const int* idx, int nb,
+static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int g, int acc, const int* idx, int nb,
                                       const REAL* dout,
                                       const REAL* x, const REAL* h0, const REAL* c0, const REAL* out,
                                       const REAL* cell, const REAL* gates, REAL* dx, REAL* dgi,
@@ -49,7 +49,7 @@ static void NAME(lstm_backward_block)(const struct NAME(layer)* L, REAL* xl, int
     const int B = L->B, I = L->I;
     const REAL* whh = L->whh_p + (size_t)g * G * HP;
     const REAL* wih = L->wih_p ? L->wih_p + (size_t)g * G * HP : NULL;
-    const size_t gs = (size_t)slot * L->K + g; /* as in the GRU backward */
+    const size_t gs = (size_t)acc * L->K + g; /* as in the GRU backward */
     REAL *dwih = L->dwih_t + gs * I * GP4, *dwhh = L->dwhh_t + gs * H * GP4;
     REAL* dbi = L->dbih + gs * GP4;
     REAL ALIGNED ds[DEFER * NBH * GP4], ALIGNED hps[DEFER * NBH * HP]; /* slots, as in the GRU backward */

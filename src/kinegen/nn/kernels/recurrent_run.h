@@ -27,11 +27,6 @@ static void NAME(run_group)(const void* p, int g) {
 #pragma omp parallel num_threads(L->slots) if (L->slots > 1)
 #endif
     {
-#ifdef _OPENMP
-        const int slot = omp_get_thread_num(); /* 0 outside a block-parallel region */
-#else
-        const int slot = 0;
-#endif
         REAL* xl = scratch(sizeof(REAL) * (size_t)DEFER * rows * L->I); /* DEFER steps' rows */
 #ifdef _OPENMP
 #pragma omp for schedule(static)
@@ -39,12 +34,13 @@ static void NAME(run_group)(const void* p, int g) {
         for (int blk = 0; blk < blocks; ++blk) {
             const int s = blk * rows, nb = MIN(rows, Bg - s);
             const int* idx = order + s;
+            const int acc = L->accs > 1 ? blk : 0; /* this block's own gradient accumulator */
             switch (c->kind) {
             case 0: NAME(gru_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->out, c->gates, c->aux); break;
-            case 1: NAME(gru_backward_block)(L, xl, g, slot, idx, nb, c->dout, c->x, c->h0, c->out_c, c->gates_c,
+            case 1: NAME(gru_backward_block)(L, xl, g, acc, idx, nb, c->dout, c->x, c->h0, c->out_c, c->gates_c,
                                              c->aux_c, c->dx, c->dgi, c->dh0); break;
             case 2: NAME(lstm_forward_block)(L, xl, g, idx, nb, c->x, c->h0, c->c0, c->out, c->aux, c->gates); break;
-            default: NAME(lstm_backward_block)(L, xl, g, slot, idx, nb, c->dout, c->x, c->h0, c->c0, c->out_c,
+            default: NAME(lstm_backward_block)(L, xl, g, acc, idx, nb, c->dout, c->x, c->h0, c->c0, c->out_c,
                                                c->aux_c, c->gates_c, c->dx, c->dgi, c->dh0, c->dc0);
             }
         }
@@ -96,7 +92,8 @@ void NAME(gru_backward)(int T, int B, int Bg, int I, int hidden, const REAL* dou
     if (hidden != H || (dx && I != H)) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 3, .len = len,
                                  .stream = NAME(streams)(T, B, 3),
-                                 .slots = NAME(block_threads)(B / Bg, threads), .dlast = dlast}, .kind = 1,
+                                 .slots = NAME(block_threads)(B / Bg, threads),
+                                 .accs = B / Bg == 1 ? CEIL(Bg, NBH) : 1, .dlast = dlast}, .kind = 1,
                            .x = x, .h0 = h0, .dout = dout, .out_c = out, .gates_c = gates, .aux_c = ghn,
                            .dx = dx, .dgi = dgi, .dh0 = dh0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);
@@ -128,7 +125,8 @@ void NAME(lstm_backward)(int T, int B, int Bg, int I, int hidden, const REAL* do
     if (hidden != H || (dx && I != H)) abort();
     struct NAME(call) c = {.L = {.T = T, .B = B, .Bg = Bg, .K = B / Bg, .I = I, .ng = 4, .len = len,
                                  .stream = NAME(streams)(T, B, 4),
-                                 .slots = NAME(block_threads)(B / Bg, threads), .dlast = dlast}, .kind = 3,
+                                 .slots = NAME(block_threads)(B / Bg, threads),
+                                 .accs = B / Bg == 1 ? CEIL(Bg, NBH) : 1, .dlast = dlast}, .kind = 3,
                            .x = x, .h0 = h0, .c0 = c0, .dout = dout, .out_c = out, .gates_c = gates,
                            .aux_c = cell, .dx = dx, .dgi = dgi, .dh0 = dh0, .dc0 = dc0};
     NAME(layer_backward_buffers)(&c.L, w_ih, w_hh, dx != NULL);

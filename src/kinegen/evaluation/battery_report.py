@@ -1,0 +1,84 @@
+"""The battery's tables and sentences (kinegen.evaluation.battery computes; this only writes)."""
+
+from __future__ import annotations
+
+from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES
+
+Table = tuple[str, list[str], list[list[str]]]
+
+
+def _iv(d: dict) -> str:
+    return f"{d['mean']:.2f} [{d['lo']:.2f}, {d['hi']:.2f}]"
+
+
+def worst_cell(scores: dict, floor: dict, mode: str, test: str) -> str:
+    """The class where the generator sits farthest above the floor on this test, both intervals."""
+    c = max(scores, key=lambda k: (scores[k][mode][test]["mean"] - floor[k][mode][test]["mean"], k))
+    s, f = scores[c][mode][test], floor[c][mode][test]
+    mark = " ✗" if s["lo"] > f["hi"] else ""
+    return f"{_iv(s)} vs floor {_iv(f)} ({c}){mark}"
+
+
+def verdict_text(v: dict) -> str:
+    if v["within"]:
+        return "within the floor on every test and class"
+    apart = v["told_apart"]
+    return f"told apart by {len(apart)}: " + ", ".join(apart[:4]) + (" …" if len(apart) > 4 else "")
+
+
+def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
+    """One table per way (held-out people, training people): generator × test, worst class."""
+    tests = list(result["tests"])
+    rank = {g: i for i, g in enumerate(order)}
+    gens = sorted(result["generators"], key=lambda g: (rank.get(g, len(rank)), g))
+    out: list[Table] = []
+    for mode in result.get("modes", MODES):
+        rows = []
+        for g in gens:
+            r = result["generators"][g]
+            cells = [worst_cell(r["scores"], result["floor"], mode, t) for t in tests]
+            v = r["verdicts"][mode]
+            star = " ★" if result["best"].get(mode) == g else ""
+            extra = []
+            if mode == "fitted":
+                c = min(r["scores"], key=lambda k: r["scores"][k]["copying"]["mean"])
+                extra = [f"{_iv(r['scores'][c]['copying'])} vs floor {_iv(result['floor'][c]['copying'])} ({c})"
+                         + (" ✗ copies" if c in r["copies"] else "")]
+            rows.append([g + star, *cells, *extra, verdict_text(v)])
+        header = ["generator", *[result["tests"][t] for t in tests],
+                  *(["copying ratio (≈ 1: new trials; ≪ 1: copies)"] if mode == "fitted" else []), "verdict"]
+        out.append((f"Battery {MODE_LABEL[mode]}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
+                    f"worst class per test, beside the floor ({FLOOR_LABEL[mode]}: mean [central 95 % of "
+                    f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. ★ best, only where "
+                    "its interval separates from every other generator's", header, rows))
+    return out
+
+
+def power_line(power: dict) -> str:
+    parts = []
+    for label, d in power["differences"].items():
+        seen = [t for t, v in d["tests"].items() if v["detected"]]
+        parts.append(f"{label}: " + (f"detected by {', '.join(seen)}" if seen else "detected by no test"))
+    where = "the held-out size" if power.get("mode", "new_people") == "new_people" else "the training-people size"
+    head = (f"Power at {where} ({power['n']} per side, class {power['class']}): " + "; ".join(parts) + ".")
+    if not power["enough"]:
+        head += " The held-out set is too small to judge: a generator within the floor here may still differ."
+    return head
+
+
+def battery_lines(result: dict) -> list[str]:
+    """Verdict sentences first, then power, then copying."""
+    lines = [power_line(result["power"])]
+    for mode in result.get("modes", MODES):
+        best = result["best"].get(mode)
+        within = [g for g, r in result["generators"].items() if r["verdicts"][mode]["within"]]
+        text = (f"{MODE_LABEL[mode].capitalize()}: "
+                + (f"within the floor on every test: {', '.join(within)}" if within else "no generator is within the floor")
+                + "; " + (f"best {best} (separated from the others)" if best else "no generator is separated from the "
+                          "others (intervals overlap), so none is starred") + ".")
+        lines.append(text)
+    copiers = {g: r["copies"] for g, r in result["generators"].items() if r["copies"]}
+    if copiers:
+        lines.append("Copying (closer to the training trials than new trials of the same people are): "
+                     + "; ".join(f"{g} on {', '.join(c)}" for g, c in copiers.items()) + ".")
+    return lines
