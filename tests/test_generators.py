@@ -61,14 +61,39 @@ def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(train
         assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
 
 
+def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
+    """Classifier-free guidance (v_null + w (v_cond - v_null)): above 1 the careful and not-careful
+    shapes (peak-normalised, durations fixed so only the flow network answers) move further apart."""
+    _, _, flow = trained_flow
+
+    def gap(guidance: float) -> float:
+        flow.settings["guidance"] = guidance
+        shapes = []
+        for name in ("W1-NC", "W1-C"):
+            cond = Condition(STUDY.levels_of(name), name, duration_s=2.0)
+            mean = mean_shape(flow.sample(300, cond, np.random.default_rng(0)))
+            shapes.append(mean / mean.max())
+        return float(np.abs(shapes[0] - shapes[1]).sum())
+
+    try:
+        plain, guided = gap(1.0), gap(2.5)
+    finally:
+        flow.settings["guidance"] = 1.0
+    assert guided > 1.1 * plain, (plain, guided)
+
+
 def test_flow_interpolates_between_classes_and_refuses_values_outside(trained_flow, tmp_path):
     from kinegen.evaluation.interpolation import interpolate
 
     _, _, flow = trained_flow
-    weight = next(r for r in interpolate(flow, STUDY, FS, steps=3, n=150) if r["property"] == "weight")
-    for key in ("careful", "not careful"):
+    results = {r["property"]: r for r in interpolate(flow, STUDY, FS, steps=3, n=150)}
+    weight, careful = results["weight"], results["careful"]
+    for key in ("careful", "not careful"):  # the duration model's part: heavier is slower
         d = weight["curves"][key]["mean_duration_s"]
         assert d[0] < d[1] < d[2] and weight["curves"][key]["monotone"]
+    for key, curve in careful["curves"].items():  # the flow network's part: the shape moves between levels
+        far = curve["shape_distance"]
+        assert far[0] == 0 and 0 < far[1] < far[2] and curve["shape_steady"], (key, far)
     with pytest.raises(KinegenError, match="field 'condition.weight'.*outside"):
         flow.sample(3, at(weight=3.0, careful=0), np.random.default_rng(0))
     with pytest.raises(KinegenError, match="field 'condition.careful'"):

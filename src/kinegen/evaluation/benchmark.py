@@ -26,7 +26,7 @@ from kinegen.evaluation.battery_report import battery_lines, battery_tables
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
-from kinegen.evaluation.report import SHAPE_FAMILY, html_document, html_table
+from kinegen.evaluation.report import SHAPE_FAMILY, floor_cell, html_document, html_table
 from kinegen.files import atomic_write
 from kinegen.scheme import Scheme
 
@@ -131,7 +131,9 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
         d = datasets[n]
         for title, header, rows_ in battery_tables(d["battery"], order):
             out.append((f"{n}: {title}", header, rows_))
-        table = [[g, *[_num(d["rows"][g].get(k, float("nan")), 3) for k, _ in cols]]
+        cell = lambda g, k: (floor_cell(k, d["rows"][g].get(k), lambda v: _num(v, 3)) if g == "floor"
+                             else _num(d["rows"][g].get(k, float("nan")), 3))
+        table = [[g, *[cell(g, k) for k, _ in cols]]
                  for g in ["floor", *[g for g in gens if g in d["rows"]]]]
         out.append((f"{n}: every headline metric (worst class, one draw each), {d['n_train']} training trials, {d['n_test']} "
                     f"held-out trials of {', '.join(d['held_subjects'])}; speeds in {d['speed_unit']} at {d['fs']:g} Hz",

@@ -74,7 +74,8 @@ def interpolation(result: dict, speed_unit: str = "m/s") -> plt.Figure:
         ax.grid(alpha=0.3)
     for key, curve in curves.items():
         axes[-1].plot(values, curve["mean_duration_s"], "o-",
-                      label=f"{key} ({'monotone' if curve['monotone'] else 'NOT monotone'})")
+                      label=f"{key} (duration model: {'monotone' if curve['monotone'] else 'NOT monotone'}; shape: "
+                            f"{'steady' if curve.get('shape_steady', True) else 'NOT steady'})")
     axes[-1].set_xlabel(f"{prop} ({result['labels'][0]} to {result['labels'][-1]}){unit}")
     axes[-1].set_ylabel("mean duration (s)")
     axes[-1].legend(fontsize=8)

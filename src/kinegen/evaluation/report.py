@@ -64,6 +64,15 @@ def _num(v) -> str:
     return "n/a" if v is None or v != v else f"{v:.3f}"
 
 
+# A floor's value that is set, not measured (new people against the training people are new by
+# construction): shown as such, never as a measurement
+BY_DEFINITION = {"memorisation": "1 (by definition)"}
+
+
+def floor_cell(key: str, value, fmt=_num) -> str:
+    return BY_DEFINITION.get(key) or fmt(value)
+
+
 Table = tuple[str, list[str], list[list[str]]]
 
 
@@ -72,7 +81,8 @@ def leaderboard_table(board: dict) -> Table:
     rows = []
     for g, r in board["rows"].items():
         name = "real vs real (floor)" if g == "floor" else g
-        rows.append([name] + [_num(r[k]) + (" ★" if best.get(k) == g else "") for k, _ in cols])
+        rows.append([name] + [(floor_cell(k, r[k]) if g == "floor" else _num(r[k])) + (" ★" if best.get(k) == g else "")
+                              for k, _ in cols])
     return ("Leaderboard: each generator against the held-out real set, the floor against the same set "
             "(worst class per column; one draw each, no intervals: the battery above is the verdict; ★ lowest point "
             "estimate)", ["generator"] + [label for _, label in cols], rows)
@@ -128,7 +138,7 @@ def fidelity_tables(g: str, m: dict, floor: dict, unit: str = "m/s") -> list[Tab
     out = []
     fid = m["fidelity"]
     classes = list(fid)
-    rows = [[label] + [x for c in classes for x in (_num(fid[c][key]), _num(floor[c][key]))]
+    rows = [[label] + [x for c in classes for x in (_num(fid[c][key]), floor_cell(key, floor[c][key]))]
             for key, label, _ in HEADLINE]
     out.append((f"{g}: fidelity per class against the held-out real set, each beside its real-vs-real floor",
                 ["metric"] + [x for c in classes for x in (c, f"{c} floor")], rows))

@@ -3,7 +3,8 @@
 The glass's simulated path, brought back to the human scale (divided by the replay's speed scale
 k) and framed by rest as a recording is, goes through the very chain the real trials went through
 (low-pass, differentiation, speed, the data's rate, 5 %-of-peak segmentation); a BiLSTM trained on
-all real trials of every class then names its class, and from it each property's level.
+the real trials of the training part (every class; never the held-out people) then names its
+class, and from it each property's level.
 """
 
 from __future__ import annotations
@@ -43,8 +44,8 @@ def chain_only_profile(profile: np.ndarray, fs: float, rate: float, preprocessin
 
 
 def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: bool = True) -> BankClassifier:
-    """One classifier of every class (the evaluation's architecture) on every real trial; real's key order
-    is the class order."""
+    """One classifier of every class (the evaluation's architecture) on every real trial it is given (the
+    legibility stage gives the training part's); real's key order is the class order."""
     names = list(real)
     profiles = [p for n in names for p in real[n]]
     labels = np.array([i for i, n in enumerate(names) for _ in real[n]])
@@ -53,7 +54,7 @@ def train_observer(real: dict[str, list[np.ndarray]], cfg, seed: int, progress: 
     module = BankClassifier(1, len(names), cfg.units, cfg.fc_units, cfg.lr, cfg.impl)
     batches = BankBatches(x.astype(np.float32), lengths, labels[None], [np.arange(len(labels))], cfg.batch_size,
                           cfg.epochs, seed)
-    return fit_bank(module, batches, f"observer ({len(names)} classes, all real trials)", progress)
+    return fit_bank(module, batches, f"observer ({len(names)} classes, {len(labels)} real training trials)", progress)
 
 
 def classify(observer: BankClassifier, profiles: list[np.ndarray]) -> np.ndarray:
