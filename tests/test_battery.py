@@ -111,7 +111,7 @@ def test_the_power_check_fails_on_a_tiny_held_out_set_and_passes_at_the_surrogat
     floor = B.floors(tiny_train, tiny_test, size, FS, cfg, 0, "c", modes=("new_people",))
     tiny = B.power_check(tiny_train, tiny_test, size, floor, FS, cfg, 0, "c")
     assert tiny["n"] == 4 and not tiny["enough"]
-    assert "too small to judge" in power_line(tiny)
+    assert "Too small to judge" in power_line(tiny)
 
     cls = surrogate_dataset.of_class("W1-C")
     real = B.Sample(cls.profiles, cls.meta["subject"])

@@ -70,7 +70,7 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
     first = page.split("</table>")[0]  # the first screen: one table, generator x dataset
     assert "handovers (real)" in first and "reach_size (real)" in first
     assert first.count("vs floor ") == 2 * 2 * len(GENERATORS) and "TRTR − TSTR" in first  # 2 datasets x 2 ways
-    assert "held-out people: " in first and "training people: " in first and "power at the held-out size" in first
+    assert "held-out people: " in first and "training people: " in first and "power, held-out people" in first
     assert (tmp_path / "outputs/reach_size/data/reach_size/summary.md").is_file()  # each dataset's own outputs
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
     runs = client.search_runs([client.get_experiment_by_name("kinegen").experiment_id],

@@ -328,8 +328,8 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
 
     train / test: class -> real Sample; synthetic: generator -> class -> profiles. Each class's
     sizes are matched to the smallest synthetic set of any generator, so one floor serves all.
-    Returns plain data (JSON-ready): sizes, floors, the power check (on the class with the fewest
-    held-out trials), and per generator its scores, verdicts per mode and copied classes.
+    Returns plain data (JSON-ready): sizes, floors, the power check of each way (on its class with
+    the fewest trials a side), and per generator its scores, verdicts per mode and copied classes.
     held_out False (evaluation.holdout=none: the test set is the training set): only the
     training-people way; new people cannot be tested.
     """
@@ -339,9 +339,11 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     size = {c: sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], test[c], cap)
             for c in classes}
     floor = {c: floors(train[c], test[c], size[c], fs, cfg, seed, c, progress, modes) for c in classes}
-    smallest = min(classes, key=lambda c: (getattr(size[c], modes[0]), c))
-    power = power_check(train[smallest], test[smallest], size[smallest], floor[smallest], fs, cfg, seed, smallest,
-                        progress, modes[0])
+    power = {}
+    for mode in modes:  # each way's power at its own size, on its smallest class
+        smallest = min(classes, key=lambda c: (getattr(size[c], mode), c))
+        power[mode] = power_check(train[smallest], test[smallest], size[smallest], floor[smallest], fs, cfg, seed,
+                                  smallest, progress, mode)
     gens: dict[str, dict] = {}
     judged: dict[str, dict[str, Verdict]] = {}
     for g, sets in tqdm(synthetic.items(), desc="battery", unit="generator", leave=False, disable=not progress):

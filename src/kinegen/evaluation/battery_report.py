@@ -11,12 +11,27 @@ def _iv(d: dict) -> str:
     return f"{d['mean']:.2f} [{d['lo']:.2f}, {d['hi']:.2f}]"
 
 
-def worst_cell(scores: dict, floor: dict, mode: str, test: str) -> str:
-    """The class where the generator sits farthest above the floor on this test, both intervals."""
-    c = max(scores, key=lambda k: (scores[k][mode][test]["mean"] - floor[k][mode][test]["mean"], k))
+def shown_cell(scores: dict, floor: dict, mode: str, tests) -> tuple[str, str]:
+    """The (test, class) most clearly told apart (its interval's low end farthest above the floor's
+    range); where none is, the one whose mean sits farthest above its floor's mean."""
+    cells = [(t, c) for t in tests for c in scores]
+    gap = lambda tc: scores[tc[1]][mode][tc[0]]["lo"] - floor[tc[1]][mode][tc[0]]["hi"]
+    apart = [tc for tc in cells if gap(tc) > 0]
+    if apart:
+        return max(apart, key=lambda tc: (gap(tc), tc))
+    return max(cells, key=lambda tc: (scores[tc[1]][mode][tc[0]]["mean"] - floor[tc[1]][mode][tc[0]]["mean"], tc))
+
+
+def cell_text(scores: dict, floor: dict, mode: str, test: str, c: str, name_test: bool = False) -> str:
     s, f = scores[c][mode][test], floor[c][mode][test]
     mark = " ✗" if s["lo"] > f["hi"] else ""
-    return f"{_iv(s)} vs floor {_iv(f)} ({c}){mark}"
+    return f"{test + ' ' if name_test else ''}{_iv(s)} vs floor {_iv(f)} ({c}){mark}"
+
+
+def worst_cell(scores: dict, floor: dict, mode: str, test: str) -> str:
+    """One test: the class most clearly told apart (or farthest above its floor's mean), both intervals."""
+    _, c = shown_cell(scores, floor, mode, [test])
+    return cell_text(scores, floor, mode, test, c)
 
 
 def verdict_text(v: dict) -> str:
@@ -59,16 +74,23 @@ def power_line(power: dict) -> str:
     for label, d in power["differences"].items():
         seen = [t for t, v in d["tests"].items() if v["detected"]]
         parts.append(f"{label}: " + (f"detected by {', '.join(seen)}" if seen else "detected by no test"))
-    where = "the held-out size" if power.get("mode", "new_people") == "new_people" else "the training-people size"
-    head = (f"Power at {where} ({power['n']} per side, class {power['class']}): " + "; ".join(parts) + ".")
+    mode = power.get("mode", "new_people")
+    head = (f"Power {MODE_LABEL[mode]} ({power['n']} per side, class {power['class']}): " + "; ".join(parts) + ".")
     if not power["enough"]:
-        head += " The held-out set is too small to judge: a generator within the floor here may still differ."
+        head += (" Too small to judge this way (too few trials, or people who differ from each other more than "
+                 "the known difference): a generator within the floor here may still differ.")
     return head
+
+
+def power_by_mode(result: dict) -> dict[str, dict]:
+    """Each way's power check (older results hold one, of the held-out way)."""
+    power = result["power"]
+    return power if "differences" not in power else {power.get("mode", "new_people"): power}
 
 
 def battery_lines(result: dict) -> list[str]:
     """Verdict sentences first, then power, then copying."""
-    lines = [power_line(result["power"])]
+    lines = [power_line(p) for p in power_by_mode(result).values()]
     for mode in result.get("modes", MODES):
         best = result["best"].get(mode)
         within = [g for g, r in result["generators"].items() if r["verdicts"][mode]["within"]]

@@ -22,7 +22,7 @@ from tqdm import tqdm
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
 from kinegen.evaluation.battery import evaluate_battery, samples
-from kinegen.evaluation.battery_report import battery_lines, battery_tables
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, cell_text, power_by_mode, shown_cell
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
@@ -82,14 +82,25 @@ def _num(v, digits: int = 2) -> str:
 
 
 def _way(battery: dict, g: str, mode: str) -> str:
-    """One way of one generator: its worst test beside that test's floor, ✗ where told apart."""
+    """One way of one generator: its cell most clearly told apart (else its worst), ✗ where told apart."""
     v = battery["generators"][g]["verdicts"][mode]
-    test, c = v["worst"]
-    s, f = battery["generators"][g]["scores"][c][mode][test], battery["floor"][c][mode][test]
-    text = (f"{'held-out' if mode == 'new_people' else 'training'} people: {test} {s['mean']:.2f} "
-            f"[{s['lo']:.2f}, {s['hi']:.2f}] vs floor {f['mean']:.2f} [{f['lo']:.2f}, {f['hi']:.2f}]")
-    text += " ✗" if not v["within"] else " (within)"
+    scores = battery["generators"][g]["scores"]
+    test, c = shown_cell(scores, battery["floor"], mode, list(battery["tests"]))
+    text = (f"{'held-out' if mode == 'new_people' else 'training'} people: "
+            + cell_text(scores, battery["floor"], mode, test, c, name_test=True))
+    if v["within"]:
+        text += " (within)"
+    else:
+        text += f" (told apart on {len(v['told_apart'])} of {len(scores) * len(battery['tests'])})"
     return text + (" ★" if battery["best"].get(mode) == g else "")
+
+
+def _power(battery: dict, mode: str) -> str:
+    p = power_by_mode(battery).get(mode)
+    if p is None:
+        return "—"
+    missed = [label for label, d in p["differences"].items() if not d["detected"]]
+    return f"enough ({p['n']} a side)" if not missed else f"too small to judge ({p['n']} a side; missed: {'; '.join(missed)})"
 
 
 def _cell(d: dict, g: str) -> str:
@@ -118,8 +129,8 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
     for g in gens:
         cells = []
         rows.append([g, *[_cell(datasets[n], g) for n in names]])
-    rows.append(["power at the held-out size", *[("enough" if datasets[n]["battery"]["power"]["enough"] else
-                                                   "too small to judge") for n in names]])
+    for mode, label in (("new_people", "held-out"), ("fitted", "training")):
+        rows.append([f"power, {label} people", *[_power(datasets[n]["battery"], mode) for n in names]])
     out: list[Table] = [("Benchmark: each generator's worst test of the two-sample battery (0.5 = cannot be told apart; "
                          "mean [bootstrap 95 %]) against the held-out people and against the training people, beside "
                          "that test's floor from the dataset's real people (mean [central 95 % of its draws]); ✗ told "
