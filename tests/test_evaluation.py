@@ -204,8 +204,11 @@ def test_real_trained_classifiers_are_trained_once_and_shared_by_every_generator
 
     cfg = OmegaConf.merge(CFG, {"epochs": 2, "folds": 3, "folds_by": "subject"})
     first, second = _toy_pool(96, seed=0, held_out=3), _toy_pool(96, seed=0, held_out=3)
-    rng = np.random.default_rng(5)  # the second generator: other synthetic sequences, same real part
-    second.x[second.source == "synthetic"] *= rng.uniform(0.5, 1.5, (int((second.source == "synthetic").sum()), 1))
+    # the second generator: the same synthetic sequences under shuffled classes (a generator that
+    # ignores its condition), the same real part
+    syn = np.flatnonzero(second.source == "synthetic")
+    perm = np.random.default_rng(5).permutation(syn)
+    second.x[syn], second.lengths[syn] = second.x[perm], second.lengths[perm]
     banks: dict = {}
     a = discriminating_power(first, cfg, seed=0, progress=False, real_banks=banks)
     b = discriminating_power(second, cfg, seed=0, progress=False, real_banks=banks)
