@@ -55,7 +55,7 @@ class Sample:
 
     @staticmethod
     def synthetic(profiles: list[np.ndarray]) -> "Sample":
-        return Sample(list(profiles), np.full(len(profiles), "", dtype=object).astype(str))
+        return Sample(list(profiles), np.full(len(profiles), ""))
 
 
 Test = Callable[[Sample, Sample, float, object, int], float]
@@ -107,7 +107,8 @@ def check_tests(names) -> list[str]:
 
 
 def run_tests(a: Sample, b: Sample, fs: float, cfg, seed: int) -> dict[str, float]:
-    return {name: TESTS[name][0](a, b, fs, cfg, seed) for name in check_tests(cfg.tests)}
+    """Every test of `cfg.tests` on one pair of sets (names checked once, by evaluate_battery)."""
+    return {str(name): TESTS[str(name)][0](a, b, fs, cfg, seed) for name in cfg.tests}
 
 
 def _subsample(x: Sample, n: int, rng: np.random.Generator) -> Sample:
@@ -182,27 +183,27 @@ def floors(train: Sample, test: Sample, size: Sizes, fs: float, cfg, seed: int, 
             a, b = real_pairs(mode, train, test, size, rng)
             draws.append(run_tests(a, b, fs, cfg, seed + k))
         out[mode] = _collect(draws, floor_interval)
-    out["copying"] = copying_floor(train, size, rng_for(seed, name, "copying", "floor"), int(cfg.floor_draws))
+    out["copying"] = copying_floor(train, rng_for(seed, name, "copying", "floor"), int(cfg.floor_draws))
     return out
 
 
-def copying_ratio(candidate: Sample, train: Sample, size: Sizes, rng: np.random.Generator) -> float:
+def copying_ratio(candidate: Sample, train: Sample, n: int, rng: np.random.Generator) -> float:
     """Median distance of candidate profiles to their nearest trial of one half of the training
     trials, over the same for the other half's trials: about 1 for new trials of the same people,
-    far below 1 for copies (a copy's nearest training trial is itself)."""
+    far below 1 for copies (a copy's nearest training trial is itself). At most n profiles a side."""
     a, b = _halves(train, rng)
-    n = min(size.fitted, len(b))
+    n = min(n, len(b))
     ref = np.median(nearest_distances(_subsample(b, n, rng).profiles, a.profiles))
     return float(np.median(nearest_distances(_subsample(candidate, min(n, len(candidate)), rng).profiles, a.profiles))
                  / max(ref, 1e-12))
 
 
-def copying_floor(train: Sample, size: Sizes, rng: np.random.Generator, draws: int) -> dict:
+def copying_floor(train: Sample, rng: np.random.Generator, draws: int) -> dict:
     """The ratio of a third set of training trials (new trials of the same people): its floor."""
     values = []
     for _ in range(draws):
         a, b = _halves(train, rng)
-        values.append(copying_ratio(a, b, Sizes(size.new_people, len(a) // 2, size.held_groups), rng))
+        values.append(copying_ratio(a, b, len(a) // 2, rng))
     return floor_interval(values)
 
 
@@ -218,7 +219,8 @@ def score(synthetic: Sample, train: Sample, test: Sample, size: Sizes, fs: float
             draws.append(run_tests(_subsample(synthetic, n, rng), _subsample(real, n, rng), fs, cfg, seed + k))
         out[mode] = _collect(draws, lambda v: mean_interval(v, seed))
     rng = rng_for(seed, name, "copying", generator)
-    out["copying"] = mean_interval([copying_ratio(synthetic, train, size, rng) for _ in range(int(cfg.repeats))], seed)
+    out["copying"] = mean_interval([copying_ratio(synthetic, train, size.fitted, rng) for _ in range(int(cfg.repeats))],
+                                   seed)
     return out
 
 
@@ -334,6 +336,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     training-people way; new people cannot be tested.
     """
     modes = MODES if held_out else ("fitted",)
+    tests = check_tests(cfg.tests)
     classes = list(train)
     cap = int(cfg.max_per_side)
     size = {c: sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], test[c], cap)
@@ -353,7 +356,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
         gens[g] = {"scores": scores, "verdicts": {m: v.as_dict() for m, v in judged[g].items()},
                    "copies": copies(scores, floor)}
     best = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
-    return {"tests": {t: TESTS[t][1] for t in check_tests(cfg.tests)}, "modes": list(modes),
+    return {"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
             "sizes": {c: s.__dict__ for c, s in size.items()}, "floor": floor, "power": power,
             "generators": gens, "best": best, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)}
 

@@ -82,15 +82,9 @@ def power_line(power: dict) -> str:
     return head
 
 
-def power_by_mode(result: dict) -> dict[str, dict]:
-    """Each way's power check (older results hold one, of the held-out way)."""
-    power = result["power"]
-    return power if "differences" not in power else {power.get("mode", "new_people"): power}
-
-
 def battery_lines(result: dict) -> list[str]:
     """Verdict sentences first, then power, then copying."""
-    lines = [power_line(p) for p in power_by_mode(result).values()]
+    lines = [power_line(p) for p in result["power"].values()]
     for mode in result.get("modes", MODES):
         best = result["best"].get(mode)
         within = [g for g, r in result["generators"].items() if r["verdicts"][mode]["within"]]

@@ -22,7 +22,7 @@ from tqdm import tqdm
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
 from kinegen.evaluation.battery import evaluate_battery, samples
-from kinegen.evaluation.battery_report import battery_lines, battery_tables, cell_text, power_by_mode, shown_cell
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, cell_text, shown_cell
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
@@ -96,7 +96,7 @@ def _way(battery: dict, g: str, mode: str) -> str:
 
 
 def _power(battery: dict, mode: str) -> str:
-    p = power_by_mode(battery).get(mode)
+    p = battery["power"].get(mode)
     if p is None:
         return "—"
     missed = [label for label, d in p["differences"].items() if not d["detected"]]

@@ -123,11 +123,11 @@ def grouped_auc(a: np.ndarray, b: np.ndarray, groups_a: np.ndarray | None = None
 
 
 def _groups(groups_a, groups_b, na: int, nb: int) -> np.ndarray | None:
+    """One subject per row of the union ("" where a side gives none); None where neither side does."""
     if groups_a is None and groups_b is None:
         return None
-    ga = np.asarray(groups_a, str) if groups_a is not None else np.full(na, "", dtype=object).astype(str)
-    gb = np.asarray(groups_b, str) if groups_b is not None else np.full(nb, "", dtype=object).astype(str)
-    return np.r_[ga, gb]
+    side = lambda g, n: np.asarray(g, str) if g is not None else np.full(n, "")
+    return np.r_[side(groups_a, na), side(groups_b, nb)]
 
 
 def sequence_auc(a: list[np.ndarray], b: list[np.ndarray], groups_a=None, groups_b=None, seed: int = 0,
@@ -195,14 +195,9 @@ def length_auc(a: list[np.ndarray], b: list[np.ndarray], seed: int = 0) -> float
 
 
 def nn_dtw_accuracy(a: list[np.ndarray], b: list[np.ndarray], seed: int = 0, cap: int = 150) -> float:
-    """Leave-one-out 1-NN accuracy under DTW on a balanced union of the two sets."""
-    rng = np.random.default_rng(seed)
-    ia, ib = _balanced(np.arange(len(a)), np.arange(len(b)), rng, cap)
-    series = [np.asarray(a[i], np.double) for i in ia] + [np.asarray(b[i], np.double) for i in ib]
-    y = np.r_[np.zeros(len(ia)), np.ones(len(ib))]
-    d = np.array(dtw.distance_matrix_fast(series, compact=False))
-    np.fill_diagonal(d, np.inf)
-    return float(np.mean(y[d.argmin(1)] == y))
+    """Leave-one-out 1-NN accuracy under unconstrained DTW on a balanced union of the two sets."""
+    ia, ib = _balanced(np.arange(len(a)), np.arange(len(b)), np.random.default_rng(seed), cap)
+    return dtw_accuracy([a[i] for i in ia], [b[i] for i in ib], window=None)
 
 
 def nearest_distances(queries: list[np.ndarray], reference: list[np.ndarray]) -> np.ndarray:

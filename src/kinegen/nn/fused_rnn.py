@@ -58,6 +58,7 @@ def _cpu_signature() -> str:
     return platform.machine() + platform.processor() + flags
 
 
+@lru_cache(maxsize=None)
 def build_signature() -> dict[str, str]:
     """What the kernels' bytes depend on besides the inputs: the CPU they were built for
     (-march=native, -ffast-math) and the build flags. In the training key and summary.json, so a

@@ -91,7 +91,14 @@ def benchmark_stage(cfg: DictConfig) -> dict:
         atomic_write(out / SCORES, json.dumps(entry, indent=1, default=float))
     _track(cfg, name, entry)
     with FileLock(str(root / ".board.lock")):
-        board = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
+        board = {}
+        for p in sorted(root.glob(f"*/{SCORES}")):
+            scored = json.loads(p.read_text())
+            if "battery" not in scored:  # scored before the battery: its cells cannot be read alike
+                log.warning("%s: scored by an older kinegen (no two-sample battery), left off the board; rescore it "
+                            "(python run.py stage=benchmark data=%s)", p, p.parent.name)
+                continue
+            board[p.parent.name] = scored
         order = [str(d) for d in cfg.benchmark.datasets]
         board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
         write_board(board, root, list(cfg.evaluation.order or []))
