@@ -144,3 +144,21 @@ def test_folds_keep_a_persons_trials_together_and_an_unknown_test_is_located():
         assert len(people_held) == 1 and not people_held & set(groups[train])
     with pytest.raises(KinegenError, match="evaluation.battery.tests"):
         B.check_tests(["shape", "wavelet"])
+
+
+def test_the_spread_test_tells_a_too_wide_duration_spread_from_another_group_of_people(population):
+    """Durations spread 60 % wider around the same mean: the spread test lies above its floor's range,
+    while a sample of the same people stays inside it."""
+    train, test = population
+    rng = np.random.default_rng(3)
+    mean_n = np.mean([len(p) for p in train.profiles])
+    wide = [B.stretched(p, max(0.3, 1 + 1.6 * (len(p) / mean_n - 1))) for p in train.profiles[:60]]
+    same = train.take(rng.choice(len(train), 60, replace=False)).profiles
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"wide": {"c": wide}, "same": {"c": same}}, FS,
+                                settings(tests=["spread"]), seed=0)
+    floor = result["floor"]["c"]["fitted"]["spread"]
+    wide_s = result["generators"]["wide"]["scores"]["c"]["fitted"]["spread"]
+    same_s = result["generators"]["same"]["scores"]["c"]["fitted"]["spread"]
+    assert wide_s["lo"] > floor["hi"], (wide_s, floor)
+    assert same_s["lo"] <= floor["hi"], (same_s, floor)
+    assert B._spread(B.Sample.synthetic(wide), B.Sample.synthetic(wide), FS, None, 0) == 0.0

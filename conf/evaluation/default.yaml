@@ -24,7 +24,7 @@ two_sample:            # real vs synthetic two-sample tests (kinegen.evaluation.
   folds: 5
   dtw_max: 150         # profiles per side in the 1-NN DTW test (subsampled beyond)
 battery:               # the verdict (kinegen.evaluation.battery): several two-sample tests, each beside a floor drawn from real people, both ways
-  tests: [shape, native, sequence, dtw]  # 0.5: cannot be told apart; 1: separable
+  tests: [shape, native, sequence, dtw, spread]  # classifiers: 0.5 cannot be told apart, 1 separable; spread: |log SD ratio| of durations, 0 = same
   repeats: 5           # draws per generator, class and way (mean with a bootstrap 95 % interval of it)
   floor_draws: 10      # real-vs-real draws per class and way (the floor's mean and the central 95 % of its draws)
   max_per_side: 150    # rows per side at most; below it both sides are matched to the smaller one

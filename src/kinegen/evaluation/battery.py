@@ -81,12 +81,21 @@ def _dtw(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     return dtw_accuracy(a.profiles, b.profiles, a.subjects, b.subjects, None if window is None else float(window))
 
 
-# name -> (test, label); every value is 0.5 for sets that cannot be told apart, 1 for separable ones
+def _spread(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
+    """|log| of the ratio of the two sets' movement-duration standard deviations: 0 for the same
+    spread; ln 1.2 = 0.18 for a set whose durations spread 20 % wider (or narrower)."""
+    sd = [np.std([len(p) for p in s.profiles], ddof=1) for s in (a, b)]
+    return float(abs(np.log(max(sd[0], 1e-12) / max(sd[1], 1e-12))))
+
+
+# name -> (test, label); the classifier tests give 0.5 for sets that cannot be told apart and 1 for
+# separable ones, the spread test 0 for the same spread; every one is read against its floor
 TESTS: dict[str, tuple[Test, str]] = {
     "shape": (_shape, "shape AUC (32-point shape + duration, peak, time to peak)"),
     "native": (_native, "native-rate AUC (acceleration, jerk, LDLJ, kinks, low spectrum)"),
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
+    "spread": (_spread, "duration spread: |log| of the ratio of the duration SDs (0 = same)"),
 }
 
 
