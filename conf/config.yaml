@@ -13,9 +13,10 @@ defaults:
   - logger: mlflow
   - evaluation: default
   - robot: icub
+  - ablation: shapes
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark
+stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | ablation
 class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config

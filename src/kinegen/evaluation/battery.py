@@ -95,7 +95,7 @@ TESTS: dict[str, tuple[Test, str]] = {
     "native": (_native, "native-rate AUC (acceleration, jerk, LDLJ, kinks, low spectrum)"),
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
-    "spread": (_spread, "duration spread: |log| of the ratio of the duration SDs (0 = same)"),
+    "spread": (_spread, "duration spread: abs log of the ratio of the duration SDs (0 = same)"),
 }
 
 

@@ -81,7 +81,7 @@ def _num(v, digits: int = 2) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
 
-def _way(battery: dict, g: str, mode: str) -> str:
+def way_cell(battery: dict, g: str, mode: str) -> str:
     """One way of one generator: its cell most clearly told apart (else its worst), ✗ where told apart."""
     v = battery["generators"][g]["verdicts"][mode]
     scores = battery["generators"][g]["scores"]
@@ -107,7 +107,7 @@ def _cell(d: dict, g: str) -> str:
     row = d["rows"].get(g)
     if row is None:
         return "—"
-    text = "; ".join(_way(d["battery"], g, m) for m in d["battery"]["modes"])
+    text = "; ".join(way_cell(d["battery"], g, m) for m in d["battery"]["modes"])
     if not math.isnan(row.get("tstr_gap", float("nan"))):
         text += (f"; TRTR − TSTR {row['tstr_gap']:+.1f} pts (TRTR {row['classes_trtr']:.0f} %, "
                  f"majority {row['classes_majority']:.0f} %)")

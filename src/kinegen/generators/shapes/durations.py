@@ -5,6 +5,10 @@ log MD = mu(p) + sigma(p) * z, with mu and log sigma linear in every product of 
 the classes of a full factorial scheme and interpolated between them, and z drawn
 from the pooled standardised residuals of all classes (a Gaussian-kernel smoothed empirical
 distribution), so skew and hesitation outliers carry over without assuming a normal shape.
+
+`smoothing`: "kde" (a residual plus kernel noise: the drawn spread is sqrt(1 + h^2 / s^2) times the
+residuals', 4-7 % wider at these sizes) or "shrunk" (the shrunk smoothed bootstrap, Silverman 1986
+§6.4.1: residual and noise scaled back towards the residuals' mean so the drawn variance equals theirs).
 """
 
 from __future__ import annotations
@@ -30,12 +34,16 @@ def design(props: np.ndarray) -> np.ndarray:
     return np.column_stack(cols)
 
 
+SMOOTHINGS = ("kde", "shrunk")
+
+
 @dataclass
 class DurationModel:
     mu: list = field(default_factory=list)
     log_sigma: list = field(default_factory=list)
     residuals: list = field(default_factory=list)
     bandwidth: float = 0.0
+    smoothing: str = "kde"
 
     def fit(self, log_duration: np.ndarray, props: np.ndarray) -> "DurationModel":
         props = _rows(props)
@@ -63,5 +71,9 @@ class DurationModel:
     def sample(self, props: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Durations in seconds, one per row of props."""
         props = _rows(props)
-        z = rng.choice(np.asarray(self.residuals), len(props)) + rng.normal(0, self.bandwidth, len(props))
+        r = np.asarray(self.residuals)
+        z = rng.choice(r, len(props)) + rng.normal(0, self.bandwidth, len(props))
+        if self.smoothing == "shrunk":
+            centre, var = r.mean(), max(r.var(), 1e-12)
+            z = centre + (z - centre) / np.sqrt(1 + self.bandwidth ** 2 / var)
         return np.exp(self.mean(props) + self.sigma(props) * z)

@@ -1,6 +1,7 @@
 """A small 1-D temporal convolutional U-Net with FiLM conditioning (the velocity field of the flow).
 
-Input: (B, 1, G) profile shapes on a fixed normalised time grid; conditioning: the flow time t
+Input: (B, C, G) profile shapes on a fixed normalised time grid, or profiles at their own samples
+padded to G with a mask channel (C = 2); conditioning: the flow time t
 and a vector of (object properties, log duration). Every residual block is modulated by a
 per-channel scale and shift computed from the conditioning (FiLM, Perez et al. 2018).
 """
@@ -43,12 +44,12 @@ class FiLMBlock(nn.Module):
 class UNet1D(nn.Module):
     """Two resolutions down and up (G, G/2, G/4), skip connections, FiLM in every block."""
 
-    def __init__(self, cond_dim: int, channels: int = 32, embed_dim: int = 64) -> None:
+    def __init__(self, cond_dim: int, channels: int = 32, embed_dim: int = 64, in_channels: int = 1) -> None:
         super().__init__()
         c = channels
         self.embed_dim = embed_dim
         self.cond = nn.Sequential(nn.Linear(embed_dim + cond_dim, embed_dim), nn.SiLU(), nn.Linear(embed_dim, embed_dim))
-        self.inp = nn.Conv1d(1, c, 3, padding=1)
+        self.inp = nn.Conv1d(in_channels, c, 3, padding=1)
         self.down1, self.down2 = FiLMBlock(c, c, embed_dim), FiLMBlock(c, 2 * c, embed_dim)
         self.mid = FiLMBlock(2 * c, 2 * c, embed_dim)
         self.up2, self.up1 = FiLMBlock(4 * c, c, embed_dim), FiLMBlock(2 * c, c, embed_dim)

@@ -1,0 +1,57 @@
+"""The ablation table: a generator's settings switched one at a time, each row judged by the battery
+both ways against one set of floors per dataset (computed by kinegen.stages.ablation)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from kinegen.evaluation.battery_report import battery_lines, battery_tables
+from kinegen.evaluation.benchmark import way_cell
+from kinegen.files import atomic_write
+
+Table = tuple[str, list[str], list[list[str]]]
+
+
+def _spread(battery: dict, row: str, mode: str) -> str:
+    """The duration-spread test's worst class (|log SD ratio|) beside its floor, where the battery has it."""
+    if "spread" not in battery["tests"]:
+        return "—"
+    scores = battery["generators"][row]["scores"]
+    c = max(scores, key=lambda k: scores[k][mode]["spread"]["mean"] - battery["floor"][k][mode]["spread"]["mean"])
+    s, f = scores[c][mode]["spread"], battery["floor"][c][mode]["spread"]
+    mark = " ✗" if s["lo"] > f["hi"] else ""
+    return f"{s['mean']:.2f} [{s['lo']:.2f}, {s['hi']:.2f}] vs {f['mean']:.2f} [{f['lo']:.2f}, {f['hi']:.2f}] ({c}){mark}"
+
+
+def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
+    """Per dataset: setting × (each way's verdict cell, the duration spread, fit and sampling cost)."""
+    out: list[Table] = []
+    for name, d in datasets.items():
+        b = d["battery"]
+        rows = []
+        for row in d["rows"]:
+            cost = d["cost"][row]
+            rows.append([row, d["rows"][row]["describe"], *[way_cell(b, row, m).split(": ", 1)[1] for m in b["modes"]],
+                         _spread(b, row, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
+        out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials): each setting's "
+                    "most separated (test, class) per way beside its floor; ✗ told apart",
+                    ["setting", "settings", *[f"{'held-out' if m == 'new_people' else 'training'} people"
+                                              for m in b["modes"]],
+                     "duration spread (abs log SD ratio) vs training floor", "fit s (1 thread)", "sample 1000 ms"], rows))
+    return out
+
+
+def write_ablation(datasets: dict[str, dict], folder: Path) -> None:
+    """report.md (the compact tables, then each dataset's full battery) and metrics.json."""
+    md = ["# kinegen ablation: settings switched one at a time, every row beside the same floors", ""]
+    for title, header, rows in ablation_tables(datasets):
+        md += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        md += ["| " + " | ".join(r) + " |" for r in rows] + [""]
+    for name, d in datasets.items():
+        md += [f"## {name}: the battery in full", ""] + [f"- {t}" for t in battery_lines(d["battery"])] + [""]
+        for title, header, rows in battery_tables(d["battery"], list(d["rows"])):
+            md += [f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            md += ["| " + " | ".join(r) + " |" for r in rows] + [""]
+    atomic_write(folder / "report.md", "\n".join(md))
+    atomic_write(folder / "metrics.json", json.dumps({"datasets": datasets}, indent=1, default=float))

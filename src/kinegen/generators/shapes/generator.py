@@ -1,0 +1,167 @@
+"""The generator around a denoising shape model (flow, diffusion): fit on every class at once,
+sample profiles in m/s for any property values.
+
+A profile becomes (shape, duration). The shape is its speed over one global scale, on a phase grid
+or at its own samples (`lengths`, kinegen.generators.shapes.representation); the network models it
+given the properties and the log duration. The duration model (durations.py) draws the duration
+given the properties. A sample is rendered at the data's rate at its drawn length.
+Conditioning: every property of the scheme on [0, 1] (ordered levels by rank, continuous values
+over their range); values between the levels are allowed, values outside are refused with the
+property named.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import ClassVar
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, TensorDataset
+
+from kinegen.config_checks import require
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
+from kinegen.generators.shapes import representation as rep
+from kinegen.generators.shapes.durations import SMOOTHINGS, DurationModel
+from kinegen.generators.shapes.module import ShapeModule
+from kinegen.kinematics import movement_duration
+from kinegen.scheme import Scheme
+
+
+def trial_properties(data: ProfileSet, scheme: Scheme) -> np.ndarray:
+    """(n, properties) of every trial on [0, 1]: an ordered level's rank over (levels - 1), a continuous
+    value over its range (kinegen.scheme.Property.scaled)."""
+    cols = []
+    for p in scheme.properties:
+        if p.name not in data.meta:
+            raise KinegenError(f"the training set has no {p.name!r} column (the scheme {scheme.name}'s property)")
+        cols.append([p.scaled(v) for v in data.meta[p.name].tolist()])
+    return np.array(cols, dtype=float).reshape(len(cols), len(data)).T
+
+
+class ShapeGenerator(Generator):
+    """One denoising model of every class; subclasses name their module and its sampler options."""
+
+    scope = "joint"
+    conditions = "properties"
+    takes_duration = True
+    module_class: ClassVar[type[ShapeModule]]
+    family: ClassVar[str] = "shape model"
+
+    def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
+                 batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
+                 guidance: float = 1.0, lengths: str = "grid", durations: str = "kde", ema: float = 0.0,
+                 progress: bool = True) -> None:
+        f = "generator.model."
+        require(isinstance(grid, int) and grid >= 8 and grid % 4 == 0, f + "grid", grid,
+                "a multiple of 4, at least 8 (the U-Net halves the grid twice)")
+        require(isinstance(channels, int) and channels >= 1 and channels % min(8, channels) == 0, f + "channels",
+                channels, "a positive integer divisible by 8 (or below 8)")
+        require(isinstance(embed_dim, int) and embed_dim >= 2 and embed_dim % 2 == 0, f + "embed_dim", embed_dim,
+                "an even integer, at least 2")
+        for key, value in (("steps", steps), ("batch_size", batch_size), ("sample_steps", sample_steps)):
+            require(isinstance(value, int) and value >= 1, f + key, value, "an integer >= 1")
+        require(lr > 0, f + "lr", lr, "a number > 0")
+        require(0 <= p_uncond < 1, f + "p_uncond", p_uncond, "a number in [0, 1)")
+        require(guidance >= 0, f + "guidance", guidance,
+                "a number >= 0 (0: unconditional, 1: conditional, > 1: pushed towards the properties)")
+        require(lengths in rep.LENGTHS, f + "lengths", lengths,
+                "grid (a phase grid of `grid` points, resampled to each length) | own (own samples, masked)")
+        require(durations in SMOOTHINGS, f + "durations", durations,
+                "kde (residual + kernel noise) | shrunk (the shrunk smoothed bootstrap: the residuals' spread kept)")
+        require(0 <= ema < 1, f + "ema", ema, "a decay in [0, 1) (0: no averaging of the weights)")
+        self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
+                             lr=lr, p_uncond=p_uncond, sample_steps=sample_steps, guidance=guidance, lengths=lengths,
+                             durations=durations, ema=ema)
+        self.progress = progress
+        self.module: ShapeModule | None = None  # built by fit (its input size is the scheme's)
+        self.durations = DurationModel(smoothing=durations)
+        self.fs, self.scale, self.logd, self.size = 0.0, 1.0, (0.0, 1.0), grid
+
+    def sampler_options(self) -> dict:
+        """Keyword arguments of the module's sampler beyond steps and guidance."""
+        return {}
+
+    def _condition(self, props: np.ndarray, log_duration: np.ndarray) -> torch.Tensor:
+        z = (log_duration - self.logd[0]) / self.logd[1]
+        return torch.as_tensor(np.column_stack([props, np.ones(len(z)), z]), dtype=torch.float32)
+
+    def _build(self, n_props: int) -> ShapeModule:
+        st = self.settings
+        return self.module_class(st["channels"], st["embed_dim"], st["lr"], st["p_uncond"], st["steps"], n_props,
+                                 masked=st["lengths"] == "own", ema=st["ema"])
+
+    def fit(self, data: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "ShapeGenerator":
+        """Fit on every class at once (meta: one column per property of the scheme)."""
+        name = type(self).__name__
+        if len(data) < 10:
+            raise KinegenError(f"{name}: {len(data)} profiles are too few to train on")
+        self._fitted_on(data, scheme)
+        self.fs = float(data.fs)
+        mode = self.settings["lengths"]
+        lengths = np.array([len(p) for p in data.profiles])
+        self.size = self.settings["grid"] if mode == "grid" else rep.padded_size(lengths)
+        self.module = self._build(len(scheme.properties))
+        try:
+            props = trial_properties(data, scheme)
+        except KinegenError as exc:
+            raise KinegenError(f"{name}: {exc}") from None
+        log_d = np.log([movement_duration(p, data.fs) for p in data.profiles])
+        self.durations.fit(log_d, props)
+        values, mask = rep.encode(data.profiles, mode, self.size)
+        self.scale = float(values[mask > 0].std())
+        self.logd = (float(log_d.mean()), float(log_d.std()))
+        x = torch.as_tensor(values / self.scale, dtype=torch.float32)[:, None, :]
+        m = torch.as_tensor(mask, dtype=torch.float32)[:, None, :]
+        loader = DataLoader(TensorDataset(x, m, self._condition(props, log_d)), shuffle=True, drop_last=True,
+                            batch_size=min(self.settings["batch_size"], len(x)),
+                            generator=torch.Generator().manual_seed(seed))
+        L.seed_everything(seed, verbose=False)
+        progress = self.progress if context is None else context.progress
+        trainer = L.Trainer(max_steps=self.settings["steps"], max_epochs=-1, accelerator="auto", devices=1, logger=False,
+                            enable_checkpointing=False, enable_model_summary=False, enable_progress_bar=progress,
+                            num_sanity_val_steps=0)
+        trainer.fit(self.module, loader)
+        self.module.cpu().eval()
+        return self
+
+    def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
+        """n profiles in m/s for one property setting (any value in each property's range)."""
+        self.check_condition(condition)
+        row = [self.scheme.prop(p).scaled_value(condition.values[p]) for p in self.scheme.names]
+        props = np.repeat(np.array(row, dtype=float).reshape(1, len(row)), int(n), axis=0)
+        durations = (self.durations.sample(props, rng) if condition.duration_s is None
+                     else np.full(len(props), float(condition.duration_s)))
+        lengths = np.maximum(2, np.round(durations * self.fs)).astype(int)
+        mode = self.settings["lengths"]
+        if mode == "own":  # the network has seen no profile longer than its padded size
+            lengths = np.minimum(lengths, self.size)
+        cond = self._condition(props, np.log(durations))
+        mask = torch.as_tensor(rep.masks(lengths, mode, self.size), dtype=torch.float32)[:, None, :]
+        g = torch.Generator().manual_seed(int(rng.integers(2 ** 31)))
+        x = self.module.sample(cond, mask, self.settings["sample_steps"], self.settings["guidance"], g,
+                               **self.sampler_options())
+        return rep.decode(x[:, 0].double().numpy() * self.scale, lengths, mode)
+
+    def save(self, folder: Path) -> None:
+        torch.save(self.module.state_dict(), Path(folder) / "model.pt")
+        (folder / "model.json").write_text(json.dumps({"settings": self.settings, "fs": self.fs, "scale": self.scale,
+                                                       "logd": list(self.logd), "size": self.size,
+                                                       "durations": vars(self.durations), **save_scheme(self)}))
+
+    @classmethod
+    def load(cls, folder: Path, progress: bool = False) -> "ShapeGenerator":
+        meta = json.loads((Path(folder) / "model.json").read_text())
+        gen = cls(**meta["settings"], progress=progress)
+        load_scheme(gen, meta)
+        gen.module = gen._build(len(gen.scheme.properties))
+        gen.module.load_state_dict(torch.load(Path(folder) / "model.pt", map_location="cpu"))
+        gen.module.eval()
+        gen.fs, gen.scale, gen.logd = meta["fs"], meta["scale"], tuple(meta["logd"])
+        gen.size = int(meta.get("size", gen.settings["grid"]))
+        gen.durations = DurationModel(**meta["durations"])
+        return gen

@@ -1,0 +1,96 @@
+"""What every denoising shape model shares, as a LightningModule: the U-Net, the condition dropped
+for classifier-free guidance, the optimiser, an optional EMA of the weights, masked losses.
+
+A condition row is (properties on [0, 1]..., "properties given" flag, standardised log duration).
+A batch is (x, mask, cond): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid samples.
+Subclasses give the objective (`loss`) and the sampler (`sample`).
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+
+import lightning as L
+import torch
+
+from kinegen.generators.shapes.unet import UNet1D
+
+
+def null_condition(cond: torch.Tensor) -> torch.Tensor:
+    """The same condition with the properties and their flag zeroed (duration kept)."""
+    out = cond.clone()
+    out[:, :-1] = 0
+    return out
+
+
+def masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Mean squared error over the valid samples only (all of them on a phase grid)."""
+    return ((pred - target) ** 2 * mask).sum() / mask.sum().clamp_min(1)
+
+
+class ShapeModule(L.LightningModule):
+    def __init__(self, channels: int = 32, embed_dim: int = 64, lr: float = 2e-3, p_uncond: float = 0.1,
+                 max_steps: int = 3000, n_props: int = 2, masked: bool = False, ema: float = 0.0) -> None:
+        super().__init__()
+        self.save_hyperparameters()
+        self.net = UNet1D(n_props + 2, channels, embed_dim, in_channels=2 if masked else 1)
+        self._ema: dict[str, torch.Tensor] = {}  # not a registered buffer: the saved weights are the averaged ones
+
+    def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([x, mask], dim=1) if self.hparams.masked else x, t, cond)
+
+    def dropped(self, cond: torch.Tensor) -> torch.Tensor:
+        """The batch's conditions with each row's properties dropped with probability p_uncond."""
+        drop = torch.rand(len(cond), device=cond.device) < self.hparams.p_uncond
+        return torch.where(drop[:, None], null_condition(cond), cond)
+
+    @abstractmethod
+    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
+        """The objective on one batch (conditions already dropped)."""
+
+    @abstractmethod
+    def sample(self, cond: torch.Tensor, mask: torch.Tensor, steps: int, guidance: float,
+               generator: torch.Generator | None = None, **options) -> torch.Tensor:
+        """(B, properties + 2) conditions and (B, 1, G) masks -> (B, 1, G) in standardised units."""
+
+    def training_step(self, batch, batch_idx: int) -> torch.Tensor:
+        x1, mask, cond = batch
+        loss = self.loss(x1, mask, self.dropped(cond))
+        self.log("train/loss", loss, prog_bar=True)
+        return loss
+
+    def guided(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor,
+               guidance: float) -> torch.Tensor:
+        """The network's output with classifier-free guidance: null + guidance (cond - null)."""
+        out = self(x, t, cond, mask)
+        if guidance == 1.0:
+            return out
+        null = self(x, t, null_condition(cond), mask)
+        return null + guidance * (out - null)
+
+    def configure_optimizers(self):
+        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=1e-4)
+        sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, self.hparams.max_steps))
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
+
+    # ---- EMA of the weights (decay `ema`; 0: off), warmed up as min(decay, (1 + k) / (10 + k))
+    @torch.no_grad()
+    def on_train_batch_end(self, outputs, batch, batch_idx: int) -> None:
+        decay = float(self.hparams.ema)
+        if decay <= 0:
+            return
+        k = self.global_step
+        d = min(decay, (1 + k) / (10 + k))
+        for name, p in self.net.named_parameters():
+            if name not in self._ema:
+                self._ema[name] = p.detach().clone()
+            else:
+                self._ema[name].lerp_(p.detach(), 1 - d)
+
+    @torch.no_grad()
+    def on_train_end(self) -> None:
+        """The averaged weights become the model's (what is sampled and saved)."""
+        for name, p in self.net.named_parameters():
+            if name in self._ema:
+                p.copy_(self._ema[name])
+        self._ema.clear()

@@ -1,0 +1,119 @@
+"""Stage `ablation`: a generator's settings switched one at a time on one dataset, every row judged
+by the two-sample battery both ways against one set of floors.
+
+    python run.py stage=ablation data=handovers        (rows: conf/ablation/shapes.yaml)
+    python run.py -m stage=ablation data=surrogate,handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+
+Each row fits its model on the dataset's training people (seed `seed`), draws `ablation.n`
+profiles per class, and is scored beside the same floors (kinegen.evaluation.battery). Writes
+outputs/ablation/<data>/scores.json and rebuilds outputs/ablation/report.md and metrics.json from
+every dataset done so far. MLflow: one `ablation-<data>-<row>` run per row with its battery metrics.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+from filelock import FileLock
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from kinegen.data.prepare import class_profiles
+from kinegen.data.split import load_parts
+from kinegen.errors import located
+from kinegen.evaluation.ablation import write_ablation
+from kinegen.evaluation.battery import evaluate_battery, samples, tracked
+from kinegen.evaluation.benchmark import per_class
+from kinegen.files import atomic_write
+from kinegen.generators.base import Condition, FitContext, Generator, build_generator
+from kinegen.stages.common import apply_threads, ensure_writable, sweep_parent
+
+log = logging.getLogger(__name__)
+SCORES = "scores.json"
+
+
+def row_model(cfg: DictConfig, name: str) -> DictConfig:
+    """The generator.model node of one row: its model's config with the row's settings merged in."""
+    row = cfg.ablation.rows[name]
+    models = cfg.ablation.models
+    if row.model not in models:
+        raise located(f"row {name!r} names model {row.model!r}; ablation.models has {', '.join(models)}",
+                      field=f"ablation.rows.{name}.model")
+    return OmegaConf.merge(models[row.model].model, row.get("settings") or {})
+
+
+def fit_row(node: DictConfig, training, scheme, seed: int) -> Generator | dict[str, Generator]:
+    """A joint generator fitted once on every class; a per-class one fitted on each class."""
+    quiet = FitContext(progress=False)
+    gen = build_generator(node)
+    if gen.scope == "joint":
+        return gen.fit(training, scheme, seed=seed, context=quiet)
+    return {c: build_generator(node).fit(training.of_class(c), scheme, seed=seed, context=quiet)
+            for c in scheme.classes}
+
+
+def draw(models, scheme, n: int, seed: int) -> dict[str, list[np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    out = {}
+    for c in scheme.classes:
+        model = models if isinstance(models, Generator) else models[c]
+        out[c] = model.sample(n, Condition.of_class(scheme, c), rng)
+    return out
+
+
+def ablation_stage(cfg: DictConfig) -> dict:
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    L.seed_everything(cfg.seed, verbose=False)
+    started = time.perf_counter()
+    parts = load_parts(cfg.data, cfg.evaluation)
+    scheme, name, seed = parts.scheme, str(cfg.data.name), int(cfg.seed)
+    training = class_profiles(parts.training, None, cfg.data.outliers, 1)
+    test = class_profiles(parts.test, None, cfg.data.outliers, 1)
+    nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
+    for node in nodes.values():  # every row's settings checked before any fit
+        build_generator(node)
+    synthetic, cost = {}, {}
+    for r, node in tqdm(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
+        t0 = time.perf_counter()
+        models = fit_row(node, training, scheme, seed)
+        fit_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        synthetic[r] = draw(models, scheme, int(cfg.ablation.n), seed)
+        per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
+        cost[r] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile}
+        log.info("ablation %s: %s fitted in %.0f s", name, r, fit_s)
+    subjects = lambda s: {c: s.of_class(c).meta["subject"].astype(str) for c in scheme.classes}
+    battery = evaluate_battery(samples(per_class(training, scheme), subjects(training)),
+                               samples(per_class(test, scheme), subjects(test)), synthetic, test.fs,
+                               cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled)
+    describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
+                    + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
+    entry = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real", "profile": cfg.profile_name,
+             "seed": seed, "n": int(cfg.ablation.n), "n_train": len(training), "n_test": len(test),
+             "held_subjects": list(parts.holdout.held_subjects), "rows": describe, "cost": cost,
+             "battery": battery, "wall_s": time.perf_counter() - started}
+    root = Path(cfg.paths.ablation)
+    atomic_write(root / name / SCORES, json.dumps(entry, indent=1, default=float))
+    _track(cfg, name, entry)
+    with FileLock(str(root / ".report.lock")):
+        done = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
+        write_ablation(done, root)
+    log.info("ablation: %s (%s, %.0f s)", root / "report.md", name, entry["wall_s"])
+    return entry
+
+
+def _track(cfg: DictConfig, name: str, entry: dict) -> None:
+    tracker = instantiate(cfg.logger)
+    for r in entry["rows"]:
+        tags = {"kinegen.stage": "ablation", "kinegen.data": name, "kinegen.row": r, "kinegen.profile": cfg.profile_name,
+                "kinegen.seed": cfg.seed}
+        with tracker.run(f"ablation-{name}-{r}", tags=tags, parent_run_id=sweep_parent()) as run:
+            run.log_params({"data": name, "row": r, "settings": entry["rows"][r]["describe"], "seed": cfg.seed})
+            run.log_metrics({**tracked(entry["battery"], r), **{f"cost.{k}": v for k, v in entry["cost"][r].items()}})
