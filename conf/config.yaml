@@ -16,7 +16,7 @@ defaults:
   - ablation: shapes
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | ablation
+stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | ablation | generalise
 class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config
@@ -52,6 +52,12 @@ benchmark:
   generators: [timegan, minjerk, promp, flow]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order
   robot: true         # replay one profile of each dataset's best generator on iCub (robot.replay.index)
+
+# stage=generalise: fitted without one level of a property, judged on that level (held-out condition)
+generalise:
+  property: null      # an ordered property of the scheme; null: the first with two levels or more
+  levels: null        # labels of the levels to hold out, one fit each (e.g. [M]); null: every level
+  n: 150              # profiles drawn per held-out class
 
 generation:
   n: null             # profiles to write; null = as many as the class has real trials

@@ -18,7 +18,8 @@ from tests.conftest import CONF, STUDY, shipped_scheme
 FS = 22.0
 GENERATORS = sorted(p.stem for p in (CONF / "generator").glob("*.yaml"))
 SCHEMES = ["garello2021", "fill3", "size3", "none", "grams", "fill3_grams"]
-SMALL = {"flow": ["generator.model.steps=5", "generator.model.channels=8", "generator.model.embed_dim=16"],
+SHAPE_SMALL = ["generator.model.steps=5", "generator.model.channels=8", "generator.model.embed_dim=16"]
+SMALL = {"flow": SHAPE_SMALL, "diffusion": [*SHAPE_SMALL, "generator.model.lengths=own"],
          "promp": ["generator.model.n_basis=4"]}
 
 

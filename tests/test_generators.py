@@ -8,9 +8,12 @@ from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition
+from kinegen.generators.diffusion.generator import DiffusionGenerator
 from kinegen.generators.flow.generator import FlowGenerator
 from kinegen.generators.minjerk import minimum_jerk_profile
-from kinegen.generators.promp import ProMP
+from kinegen.generators.promp import ProMP, basis, fit_weights
+from kinegen.generators.shapes import representation as rep
+from kinegen.generators.shapes.durations import DurationModel
 from kinegen.kinematics import acceleration_fraction
 from tests.conftest import CLASS_NAMES, STUDY, run_cli, write_manifest_dataset
 
@@ -131,3 +134,97 @@ def test_every_generator_trains_from_the_cli_and_unknown_ones_are_named(tmp_path
     assert (tmp_path / "outputs" / "train" / "smoke" / "flow" / "_model" / "seed0" / "fit.json").is_file()
     res = run_cli("generator=nonesuch", *common, root=tmp_path)
     assert res.returncode != 0 and "generator/nonesuch" in res.stderr and "Traceback" not in res.stderr
+
+
+@pytest.fixture(scope="module")
+def trained_diffusion():
+    """The diffusion family at its own samples (masks), trained as long as the flow fixture."""
+    data = labelled_bells()
+    model = DiffusionGenerator(channels=8, embed_dim=16, steps=400, batch_size=64, lr=3e-3, sample_steps=10,
+                               lengths="own", durations="shrunk", ema=0.99, progress=False).fit(data, STUDY)
+    untrained = DiffusionGenerator(channels=8, embed_dim=16, steps=1, batch_size=64, lengths="own",
+                                   progress=False).fit(data, STUDY)
+    return data, untrained, model
+
+
+def test_diffusion_at_own_lengths_learns_the_mean_profile_an_untrained_one_misses(trained_diffusion, tmp_path):
+    data, untrained, model = trained_diffusion
+    for name in ("W1-NC", "W2-C"):
+        real = data.of_class(name).profiles
+        target, peak = mean_shape(real), max(p.max() for p in real)
+        learnt = model.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
+        blank = untrained.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
+        assert np.abs(mean_shape(learnt) - target).max() < 0.2 * peak
+        assert np.abs(mean_shape(blank) - target).max() > 0.3 * peak
+        assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
+    given = model.sample(3, Condition(STUDY.levels_of("W1-C"), "W1-C", duration_s=2.0), np.random.default_rng(1))
+    assert [len(p) for p in given] == [44, 44, 44]  # a given duration is the profile's own length
+    model.save(tmp_path)
+    again = DiffusionGenerator.load(tmp_path)
+    cond = Condition.of_class(STUDY, "W1-NC")
+    assert all(np.array_equal(a, b) for a, b in zip(model.sample(4, cond, np.random.default_rng(3)),
+                                                    again.sample(4, cond, np.random.default_rng(3))))
+
+
+def test_own_length_profiles_survive_the_network_representation_exactly():
+    profiles = [np.linspace(0, 1, n) ** 2 for n in (9, 23, 17)]
+    size = rep.padded_size(np.array([len(p) for p in profiles]))
+    assert size == 24
+    x, mask = rep.encode(profiles, "own", size)
+    assert mask.sum(1).tolist() == [9, 23, 17]
+    assert np.array_equal(mask, rep.masks(np.array([9, 23, 17]), "own", size))
+    back = rep.decode(x, np.array([9, 23, 17]), "own")
+    assert all(np.array_equal(a, b) for a, b in zip(back, profiles))
+    grid, full = rep.encode(profiles, "grid", 16)
+    assert full.min() == 1 and [len(p) for p in rep.decode(grid, np.array([9, 23, 17]), "grid")] == [9, 23, 17]
+
+
+def test_the_shrunk_smoothed_bootstrap_keeps_the_duration_spread_the_kde_widens():
+    rng = np.random.default_rng(0)
+    log_d = rng.normal(0.3, 0.15, 60)
+    props = np.zeros((60, 1))
+    sds = {}
+    for smoothing in ("kde", "shrunk"):
+        model = DurationModel(smoothing=smoothing).fit(log_d, props)
+        draws = np.log(model.sample(np.zeros((200_000, 1)), np.random.default_rng(1)))
+        sds[smoothing] = draws.std() / log_d.std()
+        assert draws.mean() == pytest.approx(log_d.mean(), abs=0.003)
+    widen = np.sqrt(1 + (model.bandwidth / np.std(model.residuals)) ** 2)
+    assert widen > 1.04  # the kernel's own width at 60 trials
+    assert sds["kde"] == pytest.approx(widen, abs=0.01)
+    assert sds["shrunk"] == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize("a", [0.3, 0.45, 0.62])
+def test_minimum_jerk_smooth_warp_places_the_peak_without_a_jerk_jump(a):
+    """Both warps put the peak at `a` of the segmented window; only the piecewise one has a jump of the
+    jerk (a spike of the third difference) at the peak."""
+    spike = {}
+    for warp in ("smooth", "piecewise"):
+        v = minimum_jerk_profile(201, 0.3, a, 100.0, 0.05, warp)
+        k = int(np.argmax(v))
+        assert k / 200 == pytest.approx(a, abs=0.01)
+        assert v[0] / v.max() == pytest.approx(0.05, abs=0.005) and v[-1] / v.max() == pytest.approx(0.05, abs=0.005)
+        d3 = np.abs(np.diff(v, 3))
+        spike[warp] = d3[k - 6:k + 4].max() / np.median(d3)
+    assert spike["smooth"] < 3
+    if a != 0.5:
+        assert spike["piecewise"] > 5
+
+
+def test_promp_basis_and_weights_match_movement_primitives():
+    """Our normalised basis and ridge weights are the reference ProMP's (Fabisch et al.'s
+    movement_primitives) when its width rule (overlap 0.7) and phases are used."""
+    from movement_primitives.promp import ProMP as ReferenceProMP
+
+    n, steps = 12, 64
+    phase = np.linspace(0, 1, steps)
+    ref = ReferenceProMP(n_dims=1, n_weights_per_dim=n)
+    width = np.sqrt(-1.0 / (8.0 * n ** 2 * np.log(0.7)))
+    assert np.allclose(basis(phase, n, width), ref._rbfs_1d_sequence(phase.copy()).T, atol=1e-12)
+    shapes = np.array([minimum_jerk_profile(steps, 1.0, a, 64.0) for a in (0.35, 0.5, 0.6)])
+    ours = fit_weights(shapes, phase, n, width, 1e-6)
+    theirs = np.array([ref.weights(phase.copy(), s[:, None], lmbda=1e-6) for s in shapes])
+    assert np.allclose(ours, theirs, rtol=1e-6, atol=1e-9)
+    assert np.allclose(ours @ basis(phase, n, width).T, [ref.trajectory_from_weights(phase.copy(), w)[:, 0]
+                                                         for w in theirs], atol=1e-9)

@@ -6,3 +6,4 @@ model:
   _target_: kinegen.generators.minjerk.MinimumJerk
   asymmetric: true
   segment_fraction: ${data.preprocessing.peak_fraction}
+  warp: smooth        # smooth (a power warp: no jerk jump at the peak) | piecewise (the first design)

@@ -34,7 +34,8 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
             cost = d["cost"][row]
             rows.append([row, d["rows"][row]["describe"], *[way_cell(b, row, m).split(": ", 1)[1] for m in b["modes"]],
                          _spread(b, row, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
-        out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials): each setting's "
+        out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials"
+                    + (f"; {d['note']}" if d.get("note") else "") + "): each setting's "
                     "most separated (test, class) per way beside its floor; ✗ told apart",
                     ["setting", "settings", *[f"{'held-out' if m == 'new_people' else 'training'} people"
                                               for m in b["modes"]],
@@ -42,9 +43,12 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
     return out
 
 
-def write_ablation(datasets: dict[str, dict], folder: Path) -> None:
+ABLATION_TITLE = "kinegen ablation: settings switched one at a time, every row beside the same floors"
+
+
+def write_ablation(datasets: dict[str, dict], folder: Path, title: str = ABLATION_TITLE) -> None:
     """report.md (the compact tables, then each dataset's full battery) and metrics.json."""
-    md = ["# kinegen ablation: settings switched one at a time, every row beside the same floors", ""]
+    md = [f"# {title}", ""]
     for title, header, rows in ablation_tables(datasets):
         md += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         md += ["| " + " | ".join(r) + " |" for r in rows] + [""]

@@ -33,6 +33,13 @@ def basis(phase: np.ndarray, n_basis: int, width: float) -> np.ndarray:
     return phi / phi.sum(1, keepdims=True)
 
 
+def fit_weights(values: np.ndarray, phase: np.ndarray, n_basis: int, width: float, ridge: float) -> np.ndarray:
+    """(m, len(phase)) values -> (m, n_basis) ridge-regression weights of the normalised basis
+    (the regression of movement_primitives.promp.ProMP.weights; tests/test_generators.py checks both agree)."""
+    phi = basis(phase, n_basis, width)
+    return np.linalg.solve(phi.T @ phi + ridge * np.eye(n_basis), phi.T @ np.atleast_2d(values).T).T
+
+
 @dataclass
 class ProMP(Generator):
     scope = "class"
@@ -60,14 +67,11 @@ class ProMP(Generator):
             raise KinegenError(f"promp: {len(real)} profiles are too few for {self.n_basis} basis weights "
                                f"(need {self.n_basis + 3}; lower generator.model.n_basis)")
         self.fs = float(real.fs)
-        phi = self._phi()
-        solve = np.linalg.solve(phi.T @ phi + self.ridge * np.eye(self.n_basis), phi.T)
-        rows = []
-        for p in real.profiles:
-            duration, distance = movement_duration(p, real.fs), travelled_distance(p, real.fs)
-            weights = solve @ (to_phase_grid(p, GRID) / (distance / duration))
-            rows.append(np.concatenate([weights, [np.log(duration), np.log(distance)]]))
-        x = np.array(rows)
+        duration = np.array([movement_duration(p, real.fs) for p in real.profiles])
+        distance = np.array([travelled_distance(p, real.fs) for p in real.profiles])
+        shapes = np.array([to_phase_grid(p, GRID) for p in real.profiles]) / (distance / duration)[:, None]
+        weights = fit_weights(shapes, (np.arange(GRID) + 0.5) / GRID, self.n_basis, self.width, self.ridge)
+        x = np.column_stack([weights, np.log(duration), np.log(distance)])
         self.mean, self.cov = x.mean(0).tolist(), np.cov(x, rowvar=False).tolist()
         return self
 

@@ -23,7 +23,8 @@ STAGES = {"prepare": "kinegen.stages.prepare:prepare", "train": "kinegen.stages.
           "evaluate": "kinegen.stages.evaluate:evaluate", "replay": "kinegen.stages.replay:replay_stage",
           "legibility": "kinegen.stages.replay:legibility_stage", "sample": "kinegen.stages.sample:sample_stage",
           "benchmark": "kinegen.stages.benchmark:benchmark_stage",
-          "ablation": "kinegen.stages.ablation:ablation_stage"}
+          "ablation": "kinegen.stages.ablation:ablation_stage",
+          "generalise": "kinegen.stages.generalise:generalise_stage"}
 
 
 def check_inputs(cfg: DictConfig) -> None:
@@ -58,7 +59,8 @@ def describe(cfg: DictConfig) -> str:
              "replay": f"{which} seed {cfg.seed}", "sample": f"{cfg.generator.name} seed {cfg.seed}",
              "legibility": f"{cfg.generator.name} seed {cfg.seed}", "evaluate": f"seed {cfg.seed}",
              "prepare": f"data {cfg.data.name}", "benchmark": f"data {cfg.data.name} seed {cfg.seed}",
-             "ablation": f"data {cfg.data.name} seed {cfg.seed}"}
+             "ablation": f"data {cfg.data.name} seed {cfg.seed}",
+             "generalise": f"{cfg.generator.name} data {cfg.data.name} seed {cfg.seed}"}
     return f"stage {cfg.stage} ({parts.get(cfg.stage, '')}, profile {cfg.profile_name})"
 
 
