@@ -18,27 +18,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import torch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import REFERENCE_GFLOPS, sgemm_gflops  # noqa: E402
 
-REFERENCE_GFLOPS = 58.0
 TARGET_S = 20 * 60
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def sgemm_gflops(n: int = 1024, repeats: int = 20) -> float:
-    """Single-thread float32 matrix product speed, the figure machines are compared by."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        a, b = torch.randn(n, n), torch.randn(n, n)
-        for _ in range(3):
-            a @ b
-        began = time.perf_counter()
-        for _ in range(repeats):
-            a @ b
-        return 2 * n ** 3 * repeats / (time.perf_counter() - began) / 1e9
-    finally:
-        torch.set_num_threads(threads)
 
 
 def main() -> None:

@@ -47,3 +47,22 @@ def table(rows: list[tuple], header: tuple) -> str:
     lines = [" | ".join(c.ljust(w) for c, w in zip(r, widths)) for r in cells]
     lines.insert(1, "-+-".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+REFERENCE_GFLOPS = 58.0  # single-core sgemm of the slowest machine of this kind: targets are met projected to it
+
+
+def sgemm_gflops(n: int = 1024, repeats: int = 20) -> float:
+    """Single-thread float32 matrix product speed, the figure machines are compared by."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        a, b = torch.randn(n, n), torch.randn(n, n)
+        for _ in range(3):
+            a @ b
+        began = time.perf_counter()
+        for _ in range(repeats):
+            a @ b
+        return 2 * n ** 3 * repeats / (time.perf_counter() - began) / 1e9
+    finally:
+        torch.set_num_threads(threads)

@@ -1,61 +1,90 @@
-"""What each generator costs: fitting on the surrogate's training part, sampling 1000 profiles.
+"""What each generator costs: fitting all classes of one dataset's training part, sampling 1000 profiles.
 
-python benchmarks/generator_cost.py [--flow-steps 2000] [--repeats 5]
-Targets (issue 14): `flow` fits all four classes in <= 3 min on 2 cores and samples 1000 profiles
-in < 1 s; `minjerk` and `promp` fit in seconds. Writes the surrogate under a temporary folder.
+python benchmarks/generator_cost.py [--data surrogate] [--repeats 5] [--threads 2]
+Targets (issue 23): the best generator fits all classes of one dataset in <= 3 min and samples 1000
+profiles in < 1 s on a 2-core machine whose single-core sgemm is 58 GFLOP/s; the times here are
+projected to it (times x this machine's GFLOP/s / 58, measured before and after). The shape models
+train the `quick` budget's steps unless --steps says otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import machine, median_ms, table  # noqa: E402
+from common import REFERENCE_GFLOPS, machine, median_ms, sgemm_gflops, table  # noqa: E402
 
 from hydra import compose, initialize_config_dir  # noqa: E402
+from hydra.utils import instantiate  # noqa: E402
 
 from kinegen.data.split import load_parts  # noqa: E402
-from kinegen.generators.base import Condition  # noqa: E402
-from kinegen.generators.flow.generator import FlowGenerator  # noqa: E402
-from kinegen.generators.minjerk import MinimumJerk  # noqa: E402
-from kinegen.generators.promp import ProMP  # noqa: E402
+from kinegen.generators.base import Condition, FitContext  # noqa: E402
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
+# name -> (generator config, overrides of its model)
+CANDIDATES = {
+    "minjerk": ("minjerk", {}),
+    "promp": ("promp", {}),
+    "flow, grid (first design)": ("flow", {"lengths": "grid", "durations": "kde", "ema": 0.0}),
+    "flow (shipped settings)": ("flow", {}),
+    "diffusion (shipped settings)": ("diffusion", {}),
+}
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--flow-steps", type=int, default=2000)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", default="surrogate")
+    parser.add_argument("--steps", type=int, default=None, help="shape-model training steps (default: quick profile)")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--only", nargs="*", default=None, help="names of CANDIDATES to time")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as root, initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"paths.root={root}"])
-        parts = load_parts(cfg.data, cfg.evaluation)
+    torch.set_num_threads(args.threads)
+    before = sgemm_gflops()
+    overrides = [f"data={args.data}", "profile=quick"]
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=overrides)
+        models = {}
+        for name, (gen, settings) in CANDIDATES.items():
+            if args.only and name not in args.only:
+                continue
+            node = compose(config_name="config", overrides=[*overrides, f"generator={gen}"]).generator.model
+            for k, v in settings.items():
+                node[k] = v
+            if args.steps is not None and "steps" in node:
+                node["steps"] = args.steps
+            models[name] = node
+    parts = load_parts(cfg.data, cfg.evaluation)
     train, scheme = parts.training, parts.scheme
     last = Condition.of_class(scheme, scheme.classes[-1])
     rows = []
-    for name, make in (("minjerk", MinimumJerk), ("promp", ProMP)):
-        per_class = [train.of_class(c) for c in scheme.classes]
-        fit_ms = median_ms(lambda: [make().fit(s, scheme) for s in per_class], args.repeats, 1)
-        model = make().fit(per_class[-1], scheme)
-        rows.append((name, fit_ms / 1000, median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)),
-                                                    args.repeats, 1)))
-    flow = FlowGenerator(steps=args.flow_steps, channels=24, batch_size=64, progress=False)
-    started = time.perf_counter()
-    flow.fit(train, scheme)
-    fit_s = time.perf_counter() - started
-    for sampler, steps in (("heun", 16), ("heun", 8), ("euler", 8)):
-        flow.settings.update(sampler=sampler, sample_steps=steps)
-        ms = median_ms(lambda: flow.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)
-        rows.append((f"flow ({args.flow_steps} steps; sampler {sampler} x {steps})", fit_s, ms))
-    print(f"# {len(train)} training profiles, {len(scheme.classes)} classes; {machine()}; sampling: median of {args.repeats}")
-    print(table(rows, ("generator", "fit s (all classes)", "sample 1000 profiles, ms")))
+    quiet = FitContext(progress=False)
+    for name, node in models.items():
+        started = time.perf_counter()
+        model = instantiate(node)
+        if model.scope == "joint":
+            model.fit(train, scheme, context=quiet)
+        else:
+            per_class = [train.of_class(c) for c in scheme.classes]
+            for s in per_class[:-1]:
+                instantiate(node).fit(s, scheme, context=quiet)
+            model.fit(per_class[-1], scheme, context=quiet)
+        fit_s = time.perf_counter() - started
+        ms = median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)
+        rows.append([name, fit_s, ms])
+    after = sgemm_gflops()
+    factor = (before + after) / 2 / REFERENCE_GFLOPS
+    print(f"# {args.data}: {len(train)} training profiles, {len(scheme.classes)} classes; {machine()}; "
+          f"single-core sgemm {before:.0f} / {after:.0f} GFLOP/s (before / after); sampling: median of {args.repeats}")
+    print(table([(n, f, f * factor, ms, ms * factor) for n, f, ms in rows],
+                ("generator", "fit s", f"fit s at {REFERENCE_GFLOPS:.0f} GFLOP/s", "sample 1000 ms",
+                 f"sample 1000 ms at {REFERENCE_GFLOPS:.0f}")))
 
 
 if __name__ == "__main__":

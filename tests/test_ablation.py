@@ -1,0 +1,62 @@
+"""stage=ablation (settings on and off, one set of floors) and stage=generalise (a level never seen in
+training), on the tiny reach_size subset of the benchmark tests."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from omegaconf import OmegaConf, open_dict
+
+from tests.test_benchmark import subsets
+
+SMALL = ["profile=smoke", "logger=none", "evaluation.battery.tests=[shape,spread]"]
+FLOW = ["generator=flow", "generator.model.channels=8", "generator.model.embed_dim=16"]
+
+
+def _stage(cfg):
+    from kinegen.stages.dispatch import run_stage
+
+    return run_stage(cfg)
+
+
+def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
+    cfg = compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation", "ablation.n=30")
+    with open_dict(cfg):
+        cfg.ablation.rows = OmegaConf.create({
+            "grid": {"model": "flow", "settings": {"lengths": "grid", "channels": 8, "embed_dim": 16}},
+            "own": {"model": "flow", "settings": {"lengths": "own", "channels": 8, "embed_dim": 16}},
+            "promp": {"model": "promp", "settings": {"n_basis": 4}}})
+    entry = _stage(cfg)
+    assert list(entry["rows"]) == ["grid", "own", "promp"]
+    assert set(entry["battery"]["generators"]) == {"grid", "own", "promp"}
+    assert all(entry["cost"][r]["fit_s"] > 0 for r in entry["rows"])
+    report = (tmp_path / "outputs/ablation/report.md").read_text()
+    assert "## reach_size (real;" in report and "| own | lengths=own" in report
+    stored = json.loads((tmp_path / "outputs/ablation/reach_size/scores.json").read_text())
+    assert stored["battery"]["floor"] == entry["battery"]["floor"]
+
+
+def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, stage_error):
+    line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation",
+                       "+ablation.rows.bad={model: nosuch}")
+    assert "ablation.rows.bad.model" in line and "nosuch" in line
+
+
+def test_a_held_out_level_is_judged_beside_the_nearest_seen_levels(tmp_path, compose_cfg):
+    entry = _stage(compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, *FLOW, "stage=generalise", "generalise.levels=[M]",
+                               "generalise.n=30"))
+    assert entry["property"] == "size" and list(entry["levels"]) == ["reach_size without size M"]
+    level = entry["levels"]["reach_size without size M"]
+    assert set(level["battery"]["generators"]) == {"flow", "nearest seen level, real (L, S)"}
+    assert list(level["battery"]["sizes"]) == ["M"]  # judged on the held-out level only
+    assert "without size M" in (tmp_path / "outputs/generalise/report.md").read_text()
+
+
+@pytest.mark.parametrize("overrides, words", [
+    (["generator=promp"], "conditioned on property values"),
+    ([*FLOW, "generalise.property=colour"], "generalise.property"),
+])
+def test_generalise_refuses_what_cannot_hold_out_a_level(tmp_path, stage_error, overrides, words):
+    line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "stage=generalise", *overrides)
+    assert words in line
