@@ -13,5 +13,5 @@ model:
   sample_steps: 10    # DDIM steps
   guidance: 1.0
   lengths: grid       # grid | own (see conf/generator/flow.yaml)
-  durations: kde      # kde | shrunk
-  ema: 0.0
+  durations: shrunk   # shrunk | kde
+  ema: 0.995

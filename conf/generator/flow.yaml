@@ -15,6 +15,6 @@ model:
   sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md; euler 8 samples 1000 in < 1 s)
   sample_steps: 8
   guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties
-  lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, padded and masked
-  durations: kde      # kde: residual + kernel noise (widens the spread 4-7 %) | shrunk: shrunk smoothed bootstrap (spread kept)
-  ema: 0.0            # decay of an exponential moving average of the weights (0: off; e.g. 0.995)
+  lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)
+  durations: shrunk   # shrunk: shrunk smoothed bootstrap (spread kept) | kde: residual + kernel noise (widens the spread 4-7 %; the first design)
+  ema: 0.995          # decay of an exponential moving average of the weights (0: off, the first design)

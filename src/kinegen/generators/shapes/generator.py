@@ -54,7 +54,7 @@ class ShapeGenerator(Generator):
 
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
-                 guidance: float = 1.0, lengths: str = "grid", durations: str = "kde", ema: float = 0.0,
+                 guidance: float = 1.0, lengths: str = "grid", durations: str = "shrunk", ema: float = 0.995,
                  progress: bool = True) -> None:
         f = "generator.model."
         require(isinstance(grid, int) and grid >= 8 and grid % 4 == 0, f + "grid", grid,

@@ -2,7 +2,8 @@
 for classifier-free guidance, the optimiser, an optional EMA of the weights, masked losses.
 
 A condition row is (properties on [0, 1]..., "properties given" flag, standardised log duration).
-A batch is (x, mask, cond): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid samples.
+A batch is (x, mask, cond): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid samples;
+a masked model reads the mask and each sample's phase as two more input channels.
 Subclasses give the objective (`loss`) and the sampler (`sample`).
 """
 
@@ -28,16 +29,25 @@ def masked_mse(pred: torch.Tensor, target: torch.Tensor, mask: torch.Tensor) -> 
     return ((pred - target) ** 2 * mask).sum() / mask.sum().clamp_min(1)
 
 
+def phase_channel(mask: torch.Tensor) -> torch.Tensor:
+    """Each valid sample's sample-centred phase of its own profile, (i + 0.5) / n (0 past the end):
+    a convolution sees where in the movement it is without a receptive field spanning the profile."""
+    n = mask.sum(-1, keepdim=True).clamp_min(1)
+    return (torch.cumsum(mask, -1) - 0.5) / n * mask
+
+
 class ShapeModule(L.LightningModule):
     def __init__(self, channels: int = 32, embed_dim: int = 64, lr: float = 2e-3, p_uncond: float = 0.1,
                  max_steps: int = 3000, n_props: int = 2, masked: bool = False, ema: float = 0.0) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.net = UNet1D(n_props + 2, channels, embed_dim, in_channels=2 if masked else 1)
+        self.net = UNet1D(n_props + 2, channels, embed_dim, in_channels=3 if masked else 1)
         self._ema: dict[str, torch.Tensor] = {}  # not a registered buffer: the saved weights are the averaged ones
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-        return self.net(torch.cat([x, mask], dim=1) if self.hparams.masked else x, t, cond)
+        if not self.hparams.masked:
+            return self.net(x, t, cond)
+        return self.net(torch.cat([x, mask, phase_channel(mask)], dim=1), t, cond)
 
     def dropped(self, cond: torch.Tensor) -> torch.Tensor:
         """The batch's conditions with each row's properties dropped with probability p_uncond."""
