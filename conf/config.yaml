@@ -49,7 +49,7 @@ sample:
 # stage=benchmark (make benchmark): this dataset's generators against its held-out people, added to
 # the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
 benchmark:
-  generators: [timegan, minjerk, promp, flow]
+  generators: [timegan, minjerk, promp, flow, diffusion]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order
   robot: true         # replay one profile of each dataset's best generator on iCub (robot.replay.index)
 

@@ -46,8 +46,8 @@ def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, st
 def test_a_held_out_level_is_judged_beside_the_nearest_seen_levels(tmp_path, compose_cfg):
     entry = _stage(compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, *FLOW, "stage=generalise", "generalise.levels=[M]",
                                "generalise.n=30"))
-    assert entry["property"] == "size" and list(entry["levels"]) == ["reach_size without size M"]
-    level = entry["levels"]["reach_size without size M"]
+    assert entry["property"] == "size" and list(entry["levels"]) == ["reach_size without size M (flow)"]
+    level = entry["levels"]["reach_size without size M (flow)"]
     assert set(level["battery"]["generators"]) == {"flow", "nearest seen level, real (L, S)"}
     assert list(level["battery"]["sizes"]) == ["M"]  # judged on the held-out level only
     assert "without size M" in (tmp_path / "outputs/generalise/report.md").read_text()

@@ -119,4 +119,5 @@ def test_benchmark_settings_do_not_change_what_a_training_run_depends_on(compose
     plain = training_config(compose_cfg("generator=promp"))
     assert plain == training_config(compose_cfg("generator=promp", "benchmark.robot=false",
                                                 "benchmark.generators=[promp]"))
+    assert plain == training_config(compose_cfg("generator=promp", "ablation=grid", "generalise.n=10"))
     assert plain != training_config(compose_cfg("generator=promp", "evaluation.holdout_seed=1"))  # the split does

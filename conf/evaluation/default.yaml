@@ -7,7 +7,7 @@ holdout_min_subjects: 2
 holdout_seed: 0
 stale: error           # a synthetic set trained on other data or another split: error (refused) | warn (scored, with a warning)
 generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
-order: [timegan, timegan_lengths, minjerk, promp, flow]  # the report's row order; others after, by name
+order: [timegan, timegan_lengths, minjerk, promp, flow, diffusion]  # the report's row order; others after, by name
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
   units: 64
   fc_units: 64

@@ -6,7 +6,7 @@ continuous property over its levels found in the data), once for each level comb
 other properties. Per step: the mean duration and the mean profile on a normalised time grid.
 Two parts of a model answer separately, and are labelled so:
 - `monotone`: whether the mean duration moves monotonically (as heavier glasses are carried more
-  slowly). For the flow this is its duration model's (generators/flow/durations.py: a
+  slowly). For the flow this is its duration model's (generators/shapes/durations.py: a
   location-scale model of log duration given the properties), not the flow network's;
 - `shape_distance` / `shape_steady`: how far each step's mean shape (normalised to its own peak)
   lies from the first step's, and whether that distance grows steadily: the flow network's own

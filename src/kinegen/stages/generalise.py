@@ -9,7 +9,8 @@ those classes: the training people's (which the model did not see either) and th
 people's. Beside it, the simple baseline a user would otherwise take: the real training trials
 of the nearest seen level(s), pooled. Only generators conditioned on property values can be
 asked for a level they did not see (`conditions: properties`). Writes
-outputs/generalise/<data>/scores.json and rebuilds outputs/generalise/report.md.
+outputs/generalise/<data>/<generator>-<property>/scores.json and rebuilds outputs/generalise/report.md
+from every one written so far.
 """
 
 from __future__ import annotations
@@ -104,7 +105,7 @@ def generalise_stage(cfg: DictConfig) -> dict:
             samples({c: test.of_class(c).profiles for c in held}, {c: subjects(test.of_class(c)) for c in held}),
             {generator: synthetic, base_name: baseline}, test.fs, cfg.evaluation.battery, seed, progress=True,
             held_out=parts.holdout.enabled)
-        key = f"{name} without {prop} {label}"
+        key = f"{name} without {prop} {label} ({generator})"
         results[key] = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real",
                         "note": f"{generator} fitted on {len(seen)} trials of the other levels",
                         "n_train": len(training), "n_test": len(test), "held_level": label, "property": prop,
@@ -117,10 +118,10 @@ def generalise_stage(cfg: DictConfig) -> dict:
     root = Path(cfg.paths.generalise)
     entry = {"generator": generator, "property": prop, "seed": seed, "levels": results,
              "wall_s": time.perf_counter() - started}
-    atomic_write(root / name / SCORES, json.dumps(entry, indent=1, default=float))
+    atomic_write(root / name / f"{generator}-{prop}" / SCORES, json.dumps(entry, indent=1, default=float))
     with FileLock(str(root / ".report.lock")):
         done = {}
-        for p in sorted(root.glob(f"*/{SCORES}")):
+        for p in sorted(root.glob(f"*/*/{SCORES}")):
             done.update(json.loads(p.read_text())["levels"])
         write_ablation(done, root, TITLE)
     log.info("generalise: %s (%s, %.0f s)", root / "report.md", name, entry["wall_s"])

@@ -36,7 +36,10 @@ log = logging.getLogger(__name__)
 # Settings that change neither what a generator learns nor what it generates (`threads` does: it
 # enters the key as the effective thread count, see compute()).
 NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "sample", "benchmark",
-                "budget")  # budget: already resolved into the generator's own config
+                "budget", "ablation", "generalise")  # budget: already resolved into the generator's own config
+# Config groups of other stages that a training run neither depends on nor logs as parameters
+# (the ablation's rows are free text, and MLflow refuses some characters in parameter names).
+NOT_LOGGED = ("ablation", "generalise")
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
 
 
@@ -144,7 +147,7 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
             run.log_metrics({"train_s": done["train_s"], "n_synthetic": done["n_synthetic"]})
         return done
     with tracker.run(run_name, tags=tags, parent_run_id=sweep_parent()) as run:
-        run.log_params(flatten(resolved))
+        run.log_params(flatten({k: v for k, v in resolved.items() if k not in NOT_LOGGED}))
         L.seed_everything(cfg.seed, workers=True, verbose=False)
         with atomic_folder(folder) as out:
             if cls.scope == "joint":
