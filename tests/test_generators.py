@@ -228,3 +228,19 @@ def test_promp_basis_and_weights_match_movement_primitives():
     assert np.allclose(ours, theirs, rtol=1e-6, atol=1e-9)
     assert np.allclose(ours @ basis(phase, n, width).T, [ref.trajectory_from_weights(phase.copy(), w)[:, 0]
                                                          for w in theirs], atol=1e-9)
+
+
+def test_a_duration_model_fitted_on_one_weight_gives_an_unseen_weight_the_seen_durations():
+    """Trained on W2 only (both careful levels), asked for W1: no information on the weight, so no
+    effect of it (not the minimum-norm extrapolation that halved the log duration); at the fitted
+    classes nothing changes."""
+    rng = np.random.default_rng(0)
+    careful = np.repeat([0.0, 1.0], 80)
+    log_d = np.where(careful == 1, np.log(2.6), np.log(1.6)) + rng.normal(0, 0.1, 160)
+    props = np.column_stack([np.ones(160), careful])  # weight rank 1 (W2) for every trial
+    model = DurationModel().fit(log_d, props)
+    for c in (0.0, 1.0):
+        seen, unseen = np.array([[1.0, c]]), np.array([[0.0, c]])
+        assert model.mean(unseen)[0] == pytest.approx(model.mean(seen)[0], abs=1e-9)
+        assert model.sigma(unseen)[0] == pytest.approx(model.sigma(seen)[0], rel=1e-9)
+        assert model.mean(seen)[0] == pytest.approx(log_d[careful == c].mean(), abs=1e-9)

@@ -39,7 +39,7 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                     "most separated (test, class) per way beside its floor; ✗ told apart",
                     ["setting", "settings", *[f"{'held-out' if m == 'new_people' else 'training'} people"
                                               for m in b["modes"]],
-                     "duration spread (abs log SD ratio) vs training floor", "fit s (1 thread)", "sample 1000 ms"], rows))
+                     "duration spread (abs log SD ratio) vs training floor", "fit s", "sample 1000 ms"], rows))
     return out
 
 

@@ -2,7 +2,10 @@
 
 log MD = mu(p) + sigma(p) * z, with mu and log sigma linear in every product of the properties
 (all interaction terms: for two properties 1, p1, p2, p1 p2; each property on [0, 1]), so exact at
-the classes of a full factorial scheme and interpolated between them, and z drawn
+the classes of a full factorial scheme and interpolated between them (the products are of the
+properties' offsets from their mean over the fitted combinations: the same function space, but a
+direction the data never varies gets no effect from the least-squares minimum-norm solution, so a
+level never seen is given its nearest seen level's durations, not an arbitrary extrapolation), and z drawn
 from the pooled standardised residuals of all classes (a Gaussian-kernel smoothed empirical
 distribution), so skew and hesitation outliers carry over without assuming a normal shape.
 
@@ -44,12 +47,15 @@ class DurationModel:
     residuals: list = field(default_factory=list)
     bandwidth: float = 0.0
     smoothing: str = "kde"
+    centre: list = field(default_factory=list)  # the properties' mean over the fitted combinations
 
     def fit(self, log_duration: np.ndarray, props: np.ndarray) -> "DurationModel":
         props = _rows(props)
         keys = sorted({tuple(p) for p in np.round(props, 6)})
         members = [np.all(np.round(props, 6) == k, axis=1) for k in keys]
-        x = design(np.array(keys, dtype=float).reshape(len(keys), props.shape[1]))
+        key_rows = np.array(keys, dtype=float).reshape(len(keys), props.shape[1])
+        self.centre = key_rows.mean(0).tolist()
+        x = design(key_rows - np.asarray(self.centre))
         means = np.array([log_duration[m].mean() for m in members])
         spread = [i for i, m in enumerate(members) if m.sum() > 1]  # a group of one trial has no std
         if not spread:
@@ -62,11 +68,16 @@ class DurationModel:
         self.bandwidth = float(1.06 * z.std() * len(z) ** (-1 / 5))
         return self
 
+    def _design(self, props: np.ndarray) -> np.ndarray:
+        props = _rows(props)
+        centre = np.asarray(self.centre) if self.centre else np.zeros(props.shape[1])
+        return design(props - centre)
+
     def mean(self, props: np.ndarray) -> np.ndarray:
-        return design(props) @ np.asarray(self.mu)
+        return self._design(props) @ np.asarray(self.mu)
 
     def sigma(self, props: np.ndarray) -> np.ndarray:
-        return np.exp(design(props) @ np.asarray(self.log_sigma))
+        return np.exp(self._design(props) @ np.asarray(self.log_sigma))
 
     def sample(self, props: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Durations in seconds, one per row of props."""
