@@ -119,5 +119,6 @@ def test_benchmark_settings_do_not_change_what_a_training_run_depends_on(compose
     plain = training_config(compose_cfg("generator=promp"))
     assert plain == training_config(compose_cfg("generator=promp", "benchmark.robot=false",
                                                 "benchmark.generators=[promp]"))
-    assert plain == training_config(compose_cfg("generator=promp", "ablation=grid", "generalise.n=10"))
+    assert plain == training_config(compose_cfg("generator=promp", "ablation=grid", "generalise.n=10",
+                                                "paths.ablation=elsewhere", "paths.benchmark=elsewhere"))
     assert plain != training_config(compose_cfg("generator=promp", "evaluation.holdout_seed=1"))  # the split does

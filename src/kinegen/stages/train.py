@@ -40,6 +40,7 @@ NOT_TRAINING = ("threads", "trainer", "force", "logger", "robot", "stage", "samp
 # Config groups of other stages that a training run neither depends on nor logs as parameters
 # (the ablation's rows are free text, and MLflow refuses some characters in parameter names).
 NOT_LOGGED = ("ablation", "generalise")
+OTHER_STAGES_OUTPUTS = ("benchmark", "ablation", "generalise")  # paths.* where later stages write, not training
 HOLDOUT_KEYS = ("holdout", "holdout_fraction", "holdout_min_subjects", "holdout_seed")
 
 
@@ -69,6 +70,7 @@ def training_config(cfg: DictConfig, with_seed: bool = True) -> dict:
     resolved = OmegaConf.to_container(cfg, resolve=True)
     out = {k: v for k, v in resolved.items() if k not in NOT_TRAINING + ("evaluation",) and (with_seed or k != "seed")}
     out["holdout"] = {k: resolved["evaluation"][k] for k in HOLDOUT_KEYS}
+    out["paths"] = {k: v for k, v in out.get("paths", {}).items() if k not in OTHER_STAGES_OUTPUTS}
     out["compute"] = compute(cfg)
     out["generator"] = {**out["generator"], "model": {k: v for k, v in out["generator"]["model"].items()
                                                       if k != "trainer"}}  # Lightning's display settings
