@@ -131,8 +131,8 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
         rows.append([g, *[_cell(datasets[n], g) for n in names]])
     for mode, label in (("new_people", "held-out"), ("fitted", "training")):
         rows.append([f"power, {label} people", *[_power(datasets[n]["battery"], mode) for n in names]])
-    out: list[Table] = [("Benchmark: each generator's worst test of the two-sample battery (0.5 = cannot be told apart; "
-                         "mean [bootstrap 95 %]) against the held-out people and against the training people, beside "
+    out: list[Table] = [("Benchmark: each generator's worst test of the two-sample battery (classifiers: 0.5 = cannot be "
+                         "told apart; spread: abs log ratio of the duration SDs, 0 = same; mean [bootstrap 95 %]) against the held-out people and against the training people, beside "
                          "that test's floor from the dataset's real people (mean [central 95 % of its draws]); ✗ told "
                          "apart (interval wholly above the floor's range); ★ best of that way, only where separated "
                          "from every other generator; TRTR − TSTR on the all-classes task where the scheme has one",
