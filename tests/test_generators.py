@@ -52,16 +52,20 @@ def trained_flow():
     return data, untrained, flow
 
 
-def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(trained_flow):
-    data, untrained, flow = trained_flow
+def assert_learns_mean_profile_and_duration(data, untrained, model) -> None:
+    """The trained model's mean shape and duration are the class's; the untrained one's shape is not."""
     for name in ("W1-NC", "W2-C"):
         real = data.of_class(name).profiles
         target, peak = mean_shape(real), max(p.max() for p in real)
-        learnt = flow.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
+        learnt = model.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
         blank = untrained.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
         assert np.abs(mean_shape(learnt) - target).max() < 0.2 * peak
         assert np.abs(mean_shape(blank) - target).max() > 0.3 * peak
         assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
+
+
+def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(trained_flow):
+    assert_learns_mean_profile_and_duration(*trained_flow)
 
 
 def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
@@ -149,14 +153,7 @@ def trained_diffusion():
 
 def test_diffusion_at_own_lengths_learns_the_mean_profile_an_untrained_one_misses(trained_diffusion, tmp_path):
     data, untrained, model = trained_diffusion
-    for name in ("W1-NC", "W2-C"):
-        real = data.of_class(name).profiles
-        target, peak = mean_shape(real), max(p.max() for p in real)
-        learnt = model.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
-        blank = untrained.sample(200, Condition.of_class(STUDY, name), np.random.default_rng(0))
-        assert np.abs(mean_shape(learnt) - target).max() < 0.2 * peak
-        assert np.abs(mean_shape(blank) - target).max() > 0.3 * peak
-        assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
+    assert_learns_mean_profile_and_duration(data, untrained, model)
     given = model.sample(3, Condition(STUDY.levels_of("W1-C"), "W1-C", duration_s=2.0), np.random.default_rng(1))
     assert [len(p) for p in given] == [44, 44, 44]  # a given duration is the profile's own length
     model.save(tmp_path)

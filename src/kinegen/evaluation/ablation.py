@@ -6,22 +6,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from kinegen.evaluation.battery_report import battery_lines, battery_tables
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, worst_cell
 from kinegen.evaluation.benchmark import way_cell
+from kinegen.evaluation.report import markdown_table
 from kinegen.files import atomic_write
 
 Table = tuple[str, list[str], list[list[str]]]
 
 
 def _spread(battery: dict, row: str, mode: str) -> str:
-    """The duration-spread test's worst class (|log SD ratio|) beside its floor, where the battery has it."""
+    """The duration-spread test's worst class beside its floor, where the battery has it."""
     if "spread" not in battery["tests"]:
         return "—"
-    scores = battery["generators"][row]["scores"]
-    c = max(scores, key=lambda k: scores[k][mode]["spread"]["mean"] - battery["floor"][k][mode]["spread"]["mean"])
-    s, f = scores[c][mode]["spread"], battery["floor"][c][mode]["spread"]
-    mark = " ✗" if s["lo"] > f["hi"] else ""
-    return f"{s['mean']:.2f} [{s['lo']:.2f}, {s['hi']:.2f}] vs {f['mean']:.2f} [{f['lo']:.2f}, {f['hi']:.2f}] ({c}){mark}"
+    return worst_cell(battery["generators"][row]["scores"], battery["floor"], mode, "spread")
 
 
 def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
@@ -32,7 +29,7 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
         rows = []
         for row in d["rows"]:
             cost = d["cost"][row]
-            rows.append([row, d["rows"][row]["describe"], *[way_cell(b, row, m).split(": ", 1)[1] for m in b["modes"]],
+            rows.append([row, d["rows"][row]["describe"], *[way_cell(b, row, m, labelled=False) for m in b["modes"]],
                          _spread(b, row, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
         out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials"
                     + (f"; {d['note']}" if d.get("note") else "") + "): each setting's "
@@ -49,13 +46,11 @@ ABLATION_TITLE = "kinegen ablation: settings switched one at a time, every row b
 def write_ablation(datasets: dict[str, dict], folder: Path, title: str = ABLATION_TITLE) -> None:
     """report.md (the compact tables, then each dataset's full battery) and metrics.json."""
     md = [f"# {title}", ""]
-    for title, header, rows in ablation_tables(datasets):
-        md += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        md += ["| " + " | ".join(r) + " |" for r in rows] + [""]
+    for table in ablation_tables(datasets):
+        md += markdown_table(*table) + [""]
     for name, d in datasets.items():
         md += [f"## {name}: the battery in full", ""] + [f"- {t}" for t in battery_lines(d["battery"])] + [""]
-        for title, header, rows in battery_tables(d["battery"], list(d["rows"])):
-            md += [f"### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-            md += ["| " + " | ".join(r) + " |" for r in rows] + [""]
+        for table in battery_tables(d["battery"], list(d["rows"])):
+            md += markdown_table(*table, heading="###") + [""]
     atomic_write(folder / "report.md", "\n".join(md))
     atomic_write(folder / "metrics.json", json.dumps({"datasets": datasets}, indent=1, default=float))

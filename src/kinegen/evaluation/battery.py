@@ -374,6 +374,11 @@ def samples(profiles: dict[str, list[np.ndarray]], subjects: dict[str, np.ndarra
     return {c: Sample(list(profiles[c]), subjects[c]) for c in profiles}
 
 
+def class_samples(data, classes) -> dict[str, Sample]:
+    """Each class of a labelled ProfileSet as a Sample with its trials' subjects."""
+    return {c: Sample(data.of_class(c).profiles, data.of_class(c).meta["subject"].astype(str)) for c in classes}
+
+
 def tracked(result: dict, generator: str) -> dict[str, float]:
     """What MLflow gets of one generator's battery: per way its verdict, worst excess over the floor,
     and per test the worst class's mean."""

@@ -26,7 +26,7 @@ from kinegen.evaluation.battery_report import battery_lines, battery_tables, cel
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
-from kinegen.evaluation.report import SHAPE_FAMILY, floor_cell, html_document, html_table
+from kinegen.evaluation.report import SHAPE_FAMILY, floor_cell, html_document, html_table, markdown_table
 from kinegen.files import atomic_write
 from kinegen.scheme import Scheme
 
@@ -81,12 +81,13 @@ def _num(v, digits: int = 2) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
 
-def way_cell(battery: dict, g: str, mode: str) -> str:
-    """One way of one generator: its cell most clearly told apart (else its worst), ✗ where told apart."""
+def way_cell(battery: dict, g: str, mode: str, labelled: bool = True) -> str:
+    """One way of one generator: its cell most clearly told apart (else its worst), ✗ where told apart;
+    `labelled`: led by the way's name (False where a column names it)."""
     v = battery["generators"][g]["verdicts"][mode]
     scores = battery["generators"][g]["scores"]
     test, c = shown_cell(scores, battery["floor"], mode, list(battery["tests"]))
-    text = (f"{'held-out' if mode == 'new_people' else 'training'} people: "
+    text = ((f"{'held-out' if mode == 'new_people' else 'training'} people: " if labelled else "")
             + cell_text(scores, battery["floor"], mode, test, c, name_test=True))
     if v["within"]:
         text += " (within)"
@@ -191,8 +192,7 @@ def write_board(datasets: dict[str, dict], folder: Path, order: list[str] | tupl
     page = html_document("kinegen benchmark", parts)
     md = ["# kinegen benchmark: every generator on every dataset, held-out people", ""]
     for i, (title, header, rows) in enumerate(tables):
-        md += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        md += ["| " + " | ".join(r) + " |" for r in rows] + [""]
+        md += markdown_table(title, header, rows) + [""]
         if i == 0:
             md += [f"- {t}" for t in lines] + [""]
     atomic_write(folder / "report.html", page)

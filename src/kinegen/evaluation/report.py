@@ -285,15 +285,19 @@ def header_lines(metrics: dict) -> list[str]:
     return lines
 
 
+def markdown_table(title: str, header: list[str], rows: list[list[str]], heading: str = "##") -> list[str]:
+    """One titled table of the markdown reports (this one, the benchmark's, the ablation's)."""
+    return [f"{heading} {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header),
+            *["| " + " | ".join(r) + " |" for r in rows]]
+
+
 def markdown(metrics: dict, figures: dict[str, str]) -> str:
     lines = [f"# kinegen evaluation report ({metrics['profile']}, seed {metrics['seed']})", "", "## Summary", ""]
     for text in header_lines(metrics):
         lines += [f"- {text}"]
     lines.append("")
     for title, header, rows in tables(metrics):
-        lines += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        lines += ["| " + " | ".join(r) + " |" for r in rows]
-        lines.append("")
+        lines += markdown_table(title, header, rows) + [""]
     lines.append("## Figures")
     for title, file in figures.items():
         lines += ["", f"### {title}", "", f"![{title}]({file})"]

@@ -17,22 +17,18 @@ import logging
 import time
 from pathlib import Path
 
-import lightning as L
 import numpy as np
 from filelock import FileLock
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from kinegen.data.prepare import class_profiles
-from kinegen.data.split import load_parts
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import evaluate_battery, samples, tracked
-from kinegen.evaluation.benchmark import per_class
+from kinegen.evaluation.battery import class_samples, evaluate_battery, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
-from kinegen.stages.common import apply_threads, ensure_writable, sweep_parent
+from kinegen.stages.common import data_kind, scored_sets, sweep_parent
 
 log = logging.getLogger(__name__)
 SCORES = "scores.json"
@@ -68,14 +64,9 @@ def draw(models, scheme, n: int, seed: int) -> dict[str, list[np.ndarray]]:
 
 
 def ablation_stage(cfg: DictConfig) -> dict:
-    ensure_writable(cfg.paths.outputs)
-    apply_threads(cfg.threads)
-    L.seed_everything(cfg.seed, verbose=False)
     started = time.perf_counter()
-    parts = load_parts(cfg.data, cfg.evaluation)
+    parts, training, test = scored_sets(cfg)
     scheme, name, seed = parts.scheme, str(cfg.data.name), int(cfg.seed)
-    training = class_profiles(parts.training, None, cfg.data.outliers, 1)
-    test = class_profiles(parts.test, None, cfg.data.outliers, 1)
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
     for node in nodes.values():  # every row's settings checked before any fit
         build_generator(node)
@@ -89,13 +80,11 @@ def ablation_stage(cfg: DictConfig) -> dict:
         per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
         cost[r] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile}
         log.info("ablation %s: %s fitted in %.0f s", name, r, fit_s)
-    subjects = lambda s: {c: s.of_class(c).meta["subject"].astype(str) for c in scheme.classes}
-    battery = evaluate_battery(samples(per_class(training, scheme), subjects(training)),
-                               samples(per_class(test, scheme), subjects(test)), synthetic, test.fs,
+    battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled)
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
-    entry = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real", "profile": cfg.profile_name,
+    entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
              "seed": seed, "n": int(cfg.ablation.n), "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "rows": describe, "cost": cost,
              "battery": battery, "wall_s": time.perf_counter() - started}

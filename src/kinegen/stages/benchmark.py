@@ -15,13 +15,10 @@ import logging
 import time
 from pathlib import Path
 
-import lightning as L
 from filelock import FileLock
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from kinegen.data.prepare import class_profiles
-from kinegen.data.split import load_parts
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
 from kinegen.evaluation.battery import tracked
@@ -30,7 +27,7 @@ from kinegen.files import atomic_write, relative_to_root
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
-from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
+from kinegen.stages.common import atomic_folder, data_kind, scored_sets, sweep_parent
 from kinegen.tracking.tracker import numeric_metrics
 
 log = logging.getLogger(__name__)
@@ -38,18 +35,13 @@ SCORES = "scores.json"
 
 
 def benchmark_stage(cfg: DictConfig) -> dict:
-    ensure_writable(cfg.paths.outputs)
-    apply_threads(cfg.threads)
     retain_freed_memory()
-    L.seed_everything(cfg.seed, verbose=False)
     started = time.perf_counter()
-    parts = load_parts(cfg.data, cfg.evaluation)
+    parts, training, test = scored_sets(cfg)
     if not parts.holdout.enabled:
         raise KinegenError("field 'evaluation.holdout': the benchmark scores generators against people they never "
                            "saw; set evaluation.holdout=subject")
     scheme, name = parts.scheme, str(cfg.data.name)
-    training = class_profiles(parts.training, None, cfg.data.outliers, 1)
-    test = class_profiles(parts.test, None, cfg.data.outliers, 1)
     layout = Layout.of(cfg)
     generators = [str(g) for g in cfg.benchmark.generators]
     synthetic = {g: layout.load_synthetic(g, scheme, 2 * cfg.evaluation.classifier.folds if scheme.tasks else 2,
@@ -60,7 +52,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
     scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed))
     dataset = parts.dataset
     root = Path(cfg.paths.benchmark)
-    entry = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real", "profile": cfg.profile_name,
+    entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
              "seed": int(cfg.seed), "scheme": scheme.name, "classes": list(scheme.classes), "task": scores["task"],
              "rows": scores["rows"], "battery": scores["battery"], "best": scores["best"], "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "speed_unit": dataset.speed_unit, "fs": dataset.fs,

@@ -68,3 +68,25 @@ def atomic_folder(final: Path) -> Iterator[Path]:
     if final.exists():
         shutil.rmtree(final)
     tmp.rename(final)
+
+
+def scored_sets(cfg):
+    """What every stage that judges generators against real people starts with: a writable output
+    folder, the job's threads and seed, the dataset's parts and their training and held-out trials
+    (outliers as `data.outliers` says). Returns (parts, training, test)."""
+    import lightning as L
+
+    from kinegen.data.prepare import class_profiles
+    from kinegen.data.split import load_parts
+
+    ensure_writable(cfg.paths.outputs)
+    apply_threads(cfg.threads)
+    L.seed_everything(cfg.seed, verbose=False)
+    parts = load_parts(cfg.data, cfg.evaluation)
+    return (parts, class_profiles(parts.training, None, cfg.data.outliers, 1),
+            class_profiles(parts.test, None, cfg.data.outliers, 1))
+
+
+def data_kind(cfg) -> str:
+    """"surrogate" for the engineered data (not evidence), "real" for recordings of people."""
+    return "surrogate" if cfg.data.get("surrogate") is not None else "real"

@@ -20,20 +20,17 @@ import logging
 import time
 from pathlib import Path
 
-import lightning as L
 import numpy as np
 from filelock import FileLock
 from omegaconf import DictConfig
 
-from kinegen.data.prepare import class_profiles
-from kinegen.data.split import load_parts
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import evaluate_battery, samples
+from kinegen.evaluation.battery import class_samples, evaluate_battery
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, build_generator
 from kinegen.scheme import Scheme
-from kinegen.stages.common import apply_threads, ensure_writable
+from kinegen.stages.common import data_kind, scored_sets
 
 log = logging.getLogger(__name__)
 SCORES = "scores.json"
@@ -65,11 +62,8 @@ def nearest_seen(scheme: Scheme, prop: str, held: int, cls: str) -> list[str]:
 
 
 def generalise_stage(cfg: DictConfig) -> dict:
-    ensure_writable(cfg.paths.outputs)
-    apply_threads(cfg.threads)
-    L.seed_everything(cfg.seed, verbose=False)
     started = time.perf_counter()
-    parts = load_parts(cfg.data, cfg.evaluation)
+    parts, training, test = scored_sets(cfg)
     scheme, name, seed, n = parts.scheme, str(cfg.data.name), int(cfg.seed), int(cfg.generalise.n)
     generator = str(cfg.generator.name)
     if build_generator(cfg.generator.model).conditions != "properties":
@@ -79,9 +73,6 @@ def generalise_stage(cfg: DictConfig) -> dict:
     levels = scheme.prop(prop)._levels()
     wanted = cfg.generalise.get("levels")
     held_levels = [i for i, lv in enumerate(levels) if wanted is None or lv.label in [str(w) for w in wanted]]
-    training = class_profiles(parts.training, None, cfg.data.outliers, 1)
-    test = class_profiles(parts.test, None, cfg.data.outliers, 1)
-    subjects = lambda s: s.meta["subject"].astype(str)
     results = {}
     for i in held_levels:
         label = levels[i].label
@@ -101,12 +92,11 @@ def generalise_stage(cfg: DictConfig) -> dict:
         near = ", ".join(sorted({k for c in held for k in nearest_seen(scheme, prop, i, c)}))
         base_name = f"nearest seen level, real ({near})"
         battery = evaluate_battery(
-            samples({c: training.of_class(c).profiles for c in held}, {c: subjects(training.of_class(c)) for c in held}),
-            samples({c: test.of_class(c).profiles for c in held}, {c: subjects(test.of_class(c)) for c in held}),
+            class_samples(training, held), class_samples(test, held),
             {generator: synthetic, base_name: baseline}, test.fs, cfg.evaluation.battery, seed, progress=True,
             held_out=parts.holdout.enabled)
         key = f"{name} without {prop} {label} ({generator})"
-        results[key] = {"kind": "surrogate" if cfg.data.get("surrogate") is not None else "real",
+        results[key] = {"kind": data_kind(cfg),
                         "note": f"{generator} fitted on {len(seen)} trials of the other levels",
                         "n_train": len(training), "n_test": len(test), "held_level": label, "property": prop,
                         "rows": {generator: {"describe": f"trained without {prop} = {label}"},

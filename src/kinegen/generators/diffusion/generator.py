@@ -10,4 +10,3 @@ from kinegen.generators.shapes.generator import ShapeGenerator
 
 class DiffusionGenerator(ShapeGenerator):
     module_class = Diffusion
-    family = "denoising diffusion"

@@ -5,12 +5,11 @@ from __future__ import annotations
 
 from kinegen.errors import located
 from kinegen.generators.flow.module import FlowMatching
-from kinegen.generators.shapes.generator import ShapeGenerator, trial_properties  # noqa: F401 (re-exported)
+from kinegen.generators.shapes.generator import ShapeGenerator
 
 
 class FlowGenerator(ShapeGenerator):
     module_class = FlowMatching
-    family = "conditional flow matching"
 
     def __init__(self, *args, sampler: str = "euler", **kwargs) -> None:
         if sampler not in ("euler", "heun"):

@@ -50,7 +50,6 @@ class ShapeGenerator(Generator):
     conditions = "properties"
     takes_duration = True
     module_class: ClassVar[type[ShapeModule]]
-    family: ClassVar[str] = "shape model"
 
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
