@@ -52,8 +52,12 @@ run: $(STAMP)
 # Training jobs run TimeGAN first (its surrogate job is the longest), two at a time, one thread each.
 BENCH_DATA ?= $(call param,benchmark_datasets)
 BENCH_GENERATORS ?= $(call param,benchmark_generators)
+# Cross-fitting over people (the battery's new-people way): each generator refitted without each
+# people fold; TimeGAN is left at the held-out split (fold 0), its fits take many minutes each.
+BENCH_CROSSFIT ?= $(call param,crossfit_generators)
 benchmark: $(STAMP)
 	@$(call TIMED,benchmark training $(BENCH_GENERATORS) x $(BENCH_DATA),$(PY) run.py -m generator=$(BENCH_GENERATORS) data=$(BENCH_DATA) seed=$(FIRST_SEED) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,benchmark cross-fitting $(BENCH_CROSSFIT) x $(BENCH_DATA) over people folds,$(PY) run.py -m stage=crossfit generator=$(BENCH_CROSSFIT) data=$(BENCH_DATA) seed=$(FIRST_SEED) profile=$(PROFILE) logger=none hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 	@$(call TIMED,benchmark scores and robot clips - outputs/benchmark/report.html,$(PY) run.py -m stage=benchmark data=$(BENCH_DATA) seed=$(FIRST_SEED) profile=$(PROFILE) 'benchmark.generators=[$(BENCH_GENERATORS)]' hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
 
 # MLflow's UI on mlflow.db; prints the address of the kinegen runs table (PORT=5000).

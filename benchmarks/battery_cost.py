@@ -59,6 +59,12 @@ def main() -> None:
     surrogate = 4 * draws * (per_draw[46] + per_draw[100]) / 1000
     print(f"projected battery of make run (surrogate: 4 classes, 46 + 100 per side, {draws} draws each way, "
           f"4 generators): {surrogate:.0f} s on this machine; torch threads {torch.get_num_threads()}")
+    folds = int(OmegaConf.load(CONF).people_folds)
+    bench = int(cfg.floor_draws) + int(cfg.repeats) * 5 + int(cfg.power.draws) * 2
+    one, crossed = bench * per_draw[150] / 1000, folds * bench * per_draw[150] / 1000
+    print(f"new-people way of one benchmark class at 150 per side (5 generators, {bench} draws with the power check): "
+          f"held-out split only {one:.0f} s; cross-fitted over {folds} people folds {crossed:.0f} s "
+          f"({folds} x: each fold is one more set of draws)")
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ defaults:
   - ablation: shapes
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | ablation | generalise
+stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | crossfit | ablation | generalise
 class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config

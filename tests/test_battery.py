@@ -92,33 +92,40 @@ def test_a_set_that_copies_training_trials_is_flagged(population):
     assert any("Copying" in line and "copy on c" in line for line in battery_lines(result))
 
 
-def test_the_floor_of_two_halves_of_one_distribution_contains_half():
+def test_the_floor_of_two_halves_of_one_distribution_contains_half_and_new_people_sit_within_theirs():
+    """Training-people ways: two halves of one population read 0.5. New-people way: its floor (the
+    other people against the held-out ones, person-grouped) need not contain 0.5 (a few people
+    differ from a few others), but more people of the same population sit within it."""
     real = people(12, 20, seed=3)
     train, test = split(real, held=3)
-    size = B.sizes(150, train, test, 150)
-    floor = B.floors(train, test, size, FS, settings(floor_draws=8), seed=0, name="c")
-    for mode in B.MODES:
+    folds, size = B.fold_plan(train, test, 150, 150)
+    floor = B.floors(train, folds, size, FS, settings(floor_draws=8), seed=0, name="c", modes=B.ALL_MODES)
+    for mode in ("fitted", "fitted_grouped"):
         for test_name, f in floor[mode].items():
             assert f["lo"] <= 0.5 <= f["hi"], (mode, test_name, f)
             assert f["lo"] < f["hi"]  # a distribution, not one draw
     assert floor["copying"]["lo"] <= 1.0 <= floor["copying"]["hi"] + 0.1
+    others = people(9, 20, seed=11, tag="Q")  # new people of the same population, as a "generator"
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"people": {"c": others.profiles}}, FS,
+                                settings(floor_draws=8), seed=0)
+    assert result["generators"]["people"]["verdicts"]["new_people"]["within"], result["generators"]["people"]["verdicts"]
 
 
 def test_the_power_check_fails_on_a_tiny_held_out_set_and_passes_at_the_surrogates_size(surrogate_dataset):
     cfg = settings(floor_draws=6)
     tiny_train, tiny_test = split(people(4, 2, seed=4), held=2)
-    size = B.sizes(150, tiny_train, tiny_test, 150)
-    floor = B.floors(tiny_train, tiny_test, size, FS, cfg, 0, "c", modes=("new_people",))
-    tiny = B.power_check(tiny_train, tiny_test, size, floor, FS, cfg, 0, "c")
-    assert tiny["n"] == 4 and not tiny["enough"]
+    folds, size = B.fold_plan(tiny_train, tiny_test, 150, 150)
+    floor = B.floors(tiny_train, folds, size, FS, cfg, 0, "c", modes=("new_people",))
+    tiny = B.power_check(tiny_train, folds, size, floor, FS, cfg, 0, "c")
+    assert tiny["n"] <= 4 and not tiny["enough"]
     assert "Too small to judge" in power_line(tiny)
 
     cls = surrogate_dataset.of_class("W1-C")
     real = B.Sample(cls.profiles, cls.meta["subject"])
     train, test = split(real, held=3)
-    size = B.sizes(150, train, test, 150)
-    floor = B.floors(train, test, size, surrogate_dataset.fs, cfg, 0, "W1-C", modes=("new_people",))
-    enough = B.power_check(train, test, size, floor, surrogate_dataset.fs, cfg, 0, "W1-C")
+    folds, size = B.fold_plan(train, test, 150, 150)
+    floor = B.floors(train, folds, size, surrogate_dataset.fs, cfg, 0, "W1-C", modes=("new_people",))
+    enough = B.power_check(train, folds, size, floor, surrogate_dataset.fs, cfg, 0, "W1-C")
     assert enough["n"] >= 40 and enough["enough"], enough
 
 
@@ -162,3 +169,88 @@ def test_the_spread_test_tells_a_too_wide_duration_spread_from_another_group_of_
     assert wide_s["lo"] > floor["hi"], (wide_s, floor)
     assert same_s["lo"] <= floor["hi"], (same_s, floor)
     assert B._spread(B.Sample.synthetic(wide), B.Sample.synthetic(wide), FS, None, 0) == 0.0
+
+
+def distinct_people(n_people: int, per_person: int, seed: int) -> tuple[B.Sample, np.ndarray]:
+    """People whose timing differs far more between them than between their own trials; with each
+    trial's (duration, skew, peak)."""
+    rng = np.random.default_rng(seed)
+    profiles, subjects, params = [], [], []
+    for k in range(n_people):
+        dur, skew, peak = rng.normal(1.0, 0.15), rng.normal(1.0, 0.2), rng.normal(1.0, 0.15)
+        for _ in range(per_person):
+            row = (dur * rng.normal(1, 0.02), skew * rng.normal(1, 0.02), peak * rng.normal(1, 0.02))
+            profiles.append(bell(int(round(FS * row[0])), row[1], row[2]))
+            subjects.append(f"P{k}")
+            params.append(row)
+    return B.Sample(profiles, np.array(subjects)), np.array(params)
+
+
+def test_a_generator_that_blurs_the_people_into_one_population_is_told_apart_trial_level_not_grouped():
+    """The training people's way at trial level sees that the people are missing (their trials
+    cluster, the blurred population fills the gaps); the person-grouped way cannot, since each of
+    its test folds holds people its classifier never saw."""
+    real, params = distinct_people(10, 20, seed=0)
+    rng = np.random.default_rng(1)
+    blurred = [bell(int(round(FS * d)), s, p)
+               for d, s, p in rng.multivariate_normal(params.mean(0), np.cov(params.T), len(real))]
+    cfg = settings(tests=["shape"], modes=["fitted", "fitted_grouped"], repeats=4, floor_draws=8)
+    result = B.evaluate_battery({"c": real}, {"c": real}, {"blur": {"c": blurred}}, FS, cfg, seed=0, held_out=False)
+    v = result["generators"]["blur"]["verdicts"]
+    assert not v["fitted"]["within"] and v["fitted_grouped"]["within"], v
+    f = result["floor"]["c"]["fitted"]["shape"]
+    assert f["lo"] <= 0.5 <= f["hi"], f
+
+
+def test_cross_fitting_pools_every_fold_and_a_generator_with_fewer_folds_gets_the_floor_of_those():
+    """Folds 1..k-1 hold out the training people in turn; the pooled size is their sum; a
+    generator cross-fitted on every fold is judged on all, one with fold 0 only on fold 0's floor;
+    and a set 25 % too slow is told apart pooled."""
+    from types import SimpleNamespace
+
+    real = people(12, 15, seed=8)
+    train, test = split(real, held=2)
+    names = sorted(set(train.subjects))
+    people_folds = [sorted(set(test.subjects))] + [names[i::3] for i in range(3)]
+    everyone = train + test
+
+    def fitted_without(group, slow=1.0):  # a "generator": the other people's trials, resampled
+        pool = everyone.without_people(group).profiles
+        idx = np.random.default_rng(len(group)).choice(len(pool), 50, replace=False)
+        return [B.stretched(pool[i], slow) for i in idx]
+
+    crossfit = {g: {k: {"c": fitted_without(people_folds[k], slow)} for k in (1, 2, 3)}
+                for g, slow in (("good", 1.0), ("slow", 1.25))}
+    synthetic = {"good": {"c": fitted_without(people_folds[0])}, "slow": {"c": fitted_without(people_folds[0], 1.25)},
+                 "fold0": {"c": fitted_without(people_folds[0])}}
+    cfg = settings(tests=["shape", "spread"], modes=["new_people"], repeats=3, floor_draws=6)
+    result = B.evaluate_battery({"c": train}, {"c": test}, synthetic, FS, cfg, seed=0, crossfit=crossfit,
+                                people=people_folds)
+    gens = result["generators"]
+    assert gens["good"]["folds"] == [0, 1, 2, 3] and gens["fold0"]["folds"] == [0]
+    sizes = result["sizes"]["c"]
+    assert sizes["new_people"] == sum(sizes["folds"].values()) and len(sizes["folds"]) == 4
+    assert result["power"]["new_people"]["n"] == sizes["new_people"]
+    assert gens["fold0"]["floor"]["c"]["new_people"] != gens["good"]["floor"]["c"]["new_people"]
+    assert gens["good"]["verdicts"]["new_people"]["within"], gens["good"]["verdicts"]
+    assert not gens["slow"]["verdicts"]["new_people"]["within"], gens["slow"]["verdicts"]
+    table = battery_tables(result)[0]
+    assert any("1 of 4 people folds" in row[0] for row in table[2])
+
+
+def test_a_generator_collapsed_to_the_mean_person_loses_coverage_of_new_people_not_precision():
+    train, test = split(people(12, 20, seed=2), held=3)
+    rng = np.random.default_rng(4)  # the population's mean person (duration 1 s, skew 1, peak 1), little spread
+    collapsed = [bell(int(round(FS * d)), s, p) for d, s, p in rng.normal(1, 0.02, (150, 3))]
+    cfg = settings(tests=["coverage", "precision"], modes=["new_people"], repeats=4, floor_draws=8)
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"mean person": {"c": collapsed}}, FS, cfg, seed=0)
+    s = result["generators"]["mean person"]["scores"]["c"]["new_people"]
+    f = result["floor"]["c"]["new_people"]
+    assert s["coverage"]["lo"] > f["coverage"]["hi"], (s["coverage"], f["coverage"])
+    assert s["precision"]["mean"] < s["coverage"]["mean"]
+    from kinegen.evaluation.two_sample import manifold_scores
+
+    x = np.random.default_rng(0).normal(size=(80, 3))
+    same = manifold_scores(x[:40], x[40:])
+    assert same["coverage"] > 0.7 and same["precision"] > 0.7
+    assert manifold_scores(x[:40] * 0.05, x[40:])["coverage"] < 0.3

@@ -20,7 +20,7 @@ from tests.conftest import ROOT
 
 GENERATORS = ("minjerk", "promp")
 SMALL = ["profile=smoke", "evaluation.classifier.folds=2", "evaluation.two_sample.folds=2", "benchmark.robot=false",
-         f"benchmark.generators=[{','.join(GENERATORS)}]"]
+         f"benchmark.generators=[{','.join(GENERATORS)}]", "evaluation.people_folds=3"]
 
 
 def _run(compose_cfg, *overrides):
@@ -43,6 +43,9 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
     for name, overrides in data.items():
         for g in GENERATORS:
             _run(compose_cfg, *overrides, *SMALL, "logger=none", f"generator={g}")
+        if name == "handovers":  # promp cross-fitted over the people folds, minjerk on the held-out split only
+            fitted = _run(compose_cfg, *overrides, *SMALL, "logger=none", "generator=promp", "stage=crossfit")
+            assert len(fitted["people"]) == 3 and set(fitted["fit_s"]) == {"1", "2"}
         entry = _run(compose_cfg, *overrides, *SMALL, "stage=benchmark")
         assert set(entry["rows"]) == {"floor", *GENERATORS} and entry["best"] in GENERATORS
     board = json.loads((tmp_path / "outputs/benchmark/metrics.json").read_text())["datasets"]
@@ -64,13 +67,21 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
                 for mode in MODES:
                     assert set(s[mode]) == set(entry["battery"]["tests"])
                     assert all(v["lo"] <= v["mean"] <= v["hi"] for v in s[mode].values())
+    crossed = hand["battery"]
+    assert crossed["generators"]["promp"]["folds"] == [0, 1, 2] and crossed["generators"]["minjerk"]["folds"] == [0]
+    everyone = [p for f in crossed["people_folds"] for p in f]  # every pair held out once
+    assert len(crossed["people_folds"]) == 3 and sorted(everyone) == sorted(f"P{k}" for k in range(1, 13))
+    assert crossed["power"]["new_people"]["folds"] == 3
+    assert reach["battery"]["generators"]["promp"]["folds"] == [0]  # not cross-fitted there
+    assert all((tmp_path / "outputs/benchmark" / f).is_file() for d in (reach, hand) for f in d["forest"].values())
     assert "tstr_gap" in reach["rows"]["promp"] and reach["task"] == "3 classes"
     assert hand["task"] is None and hand["rows"]["promp"]["tstr_gap"] != hand["rows"]["promp"]["tstr_gap"]  # NaN
     page = (tmp_path / "outputs/benchmark/report.html").read_text()
-    first = page.split("</table>")[0]  # the first screen: one table, generator x dataset
-    assert "handovers (real)" in first and "reach_size (real)" in first
-    assert first.count("vs floor ") == 2 * 2 * len(GENERATORS) and "TRTR − TSTR" in first  # 2 datasets x 2 ways
-    assert "held-out people: " in first and "training people: " in first and "power, held-out people" in first
+    first = page.split("</table>")[0]  # the first screen: one compact table, generator x (dataset, way)
+    assert "handovers (real): new people" in first and "reach_size (real): training people" in first
+    assert first.count(" sd (") == 2 * 2 * len(GENERATORS)  # 2 datasets x 2 ways, one short cell each
+    assert "1 of 3 people folds" in first and "power (a known" in first and "vs floor" not in first
+    assert page.index("forest_new_people.png") < page.index("<ul>")  # the pictures before the sentences
     assert (tmp_path / "outputs/reach_size/data/reach_size/summary.md").is_file()  # each dataset's own outputs
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
     runs = client.search_runs([client.get_experiment_by_name("kinegen").experiment_id],

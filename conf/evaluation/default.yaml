@@ -5,6 +5,7 @@ holdout: subject
 holdout_fraction: 0.2  # of the subjects, the same ones in every class
 holdout_min_subjects: 2
 holdout_seed: 0
+people_folds: 5        # cross-fitting over people (stage=crossfit, the battery's new-people way): fold 0 is the held-out split, the training people spread over the other folds; 1: the held-out split only
 stale: error           # a synthetic set trained on other data or another split: error (refused) | warn (scored, with a warning)
 generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
 order: [timegan, timegan_lengths, minjerk, promp, flow, diffusion]  # the report's row order; others after, by name
@@ -24,14 +25,16 @@ two_sample:            # real vs synthetic two-sample tests (kinegen.evaluation.
   folds: 5
   dtw_max: 150         # profiles per side in the 1-NN DTW test (subsampled beyond)
 battery:               # the verdict (kinegen.evaluation.battery): several two-sample tests, each beside a floor drawn from real people, both ways
-  tests: [shape, native, sequence, dtw, spread]  # classifiers: 0.5 cannot be told apart, 1 separable; spread: |log SD ratio| of durations, 0 = same
+  tests: [shape, native, sequence, dtw, spread, coverage, precision]  # classifiers: 0.5 cannot be told apart, 1 separable; spread: |log SD ratio| of durations, 0 = same; coverage / precision: 1 - coverage / 1 - precision of the real trials by the other set (k-NN balls)
+  modes: [new_people, fitted]  # new_people: cross-fitted over people, folds grouped by person | fitted: the training people, trial-level folds | fitted_grouped: the training people, person-grouped folds (what holds across them)
   repeats: 5           # draws per generator, class and way (mean with a bootstrap 95 % interval of it)
   floor_draws: 10      # real-vs-real draws per class and way (the floor's mean and the central 95 % of its draws)
   max_per_side: 150    # rows per side at most; below it both sides are matched to the smaller one
-  folds: 5             # at most: folds keep each subject's trials together, as many as the side with the fewest subjects allows
+  folds: 5             # at most; grouped ways keep each subject's trials together, as many as the side with the fewest subjects allows
   grid: ${..two_sample.grid}
   rounds: 100          # gradient-boosting rounds of the feature tests (leaf size set by the rows: two_sample.min_leaf)
   kernels: 2000        # MiniRocket kernels (the raw-sequence test)
+  nearest_k: 5         # neighbours that set each real trial's ball in the coverage and precision tests (prdc's k)
   dtw_window: 0.1      # Sakoe-Chiba band as a fraction of the longest profile; null: unconstrained
   power:               # known differences the battery must detect at the held-out size, else "too small to judge"
     stretch: 0.1       # durations stretched 10 % (same distance)

@@ -13,6 +13,7 @@ cross-dataset board is apart, in `paths.benchmark` (outputs/benchmark/<data>/, r
     outputs/legibility_metrics/<profile>-<generator>-seed<k>.json
     outputs/evaluations/<profile>/<generator>/seed<k>.json   one evaluation's numbers (over-seeds tables)
     outputs/samples/<profile>/<generator>/seed<k>/<name>/    profiles asked for with stage=sample
+    outputs/crossfit/<profile>/<generator>/seed<k>/          fold<k>.npz: fitted without people fold k (stage=crossfit)
     outputs/report/                                          the report; outputs/metrics.json, plots/ for DVC
 """
 
@@ -90,6 +91,34 @@ class Layout:
             if len(out[name]) < min_profiles:
                 raise KinegenError(f"{path}: only {len(out[name])} usable synthetic profiles for class {name}, "
                                    f"fewer than the {min_profiles} the evaluation needs")
+        return out
+
+    # ---- cross-fitting over people (stage=crossfit)
+    def crossfit_dir(self, generator: str) -> Path:
+        return self.outputs / "crossfit" / self.profile / generator / f"seed{self.seed}"
+
+    def load_crossfit(self, generator: str, scheme: Scheme, people: list[list[str]], stale: str = "error"
+                      ) -> dict[int, dict[str, list]]:
+        """People fold k >= 1 -> class -> the profiles of `generator` fitted without that fold's people;
+        {} where stage=crossfit has not run. Sets cross-fitted over other folds (another split, other
+        people_folds) are refused (`stale="error"`) or left out with a warning."""
+        folder = self.crossfit_dir(generator)
+        stamp = folder / "crossfit.json"
+        if not stamp.is_file():
+            return {}
+        stored = json.loads(stamp.read_text())
+        if stored.get("people") != people:
+            msg = (f"{stamp}: cross-fitted over other people folds than this split's evaluation.people_folds="
+                   f"{len(people)}; rerun python run.py stage=crossfit generator={generator} profile={self.profile} "
+                   f"seed={self.seed}")
+            if stale == "error":
+                raise KinegenError(msg)
+            log.warning("%s (left out)", msg)
+            return {}
+        out = {}
+        for k in range(1, len(people)):
+            data = ProfileSet.load(folder / f"fold{k}.npz")
+            out[k] = {c: data.of_class(c).profiles for c in scheme.classes}
         return out
 
     def train_summary(self, generator: str, class_name: str) -> dict:

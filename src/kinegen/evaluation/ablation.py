@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from kinegen.evaluation.battery import generator_floor
 from kinegen.evaluation.battery_report import battery_lines, battery_tables, worst_cell
 from kinegen.evaluation.benchmark import way_cell
 from kinegen.evaluation.report import markdown_table
@@ -18,7 +19,7 @@ def _spread(battery: dict, row: str, mode: str) -> str:
     """The duration-spread test's worst class beside its floor, where the battery has it."""
     if "spread" not in battery["tests"]:
         return "—"
-    return worst_cell(battery["generators"][row]["scores"], battery["floor"], mode, "spread")
+    return worst_cell(battery["generators"][row]["scores"], generator_floor(battery, row), mode, "spread")
 
 
 def ablation_tables(datasets: dict[str, dict]) -> list[Table]:

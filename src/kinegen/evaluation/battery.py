@@ -3,20 +3,28 @@
 One number from one classifier on one draw can be fooled (a 32-point grid is blind to jerk) and
 is noisy (two sets of ~46 give an AUC standard error near 0.06). So every verdict here rests on
 - a battery of tests (`TESTS`, kinegen.evaluation.two_sample): shape AUC, native-rate features
-  AUC, a raw-sequence classifier (MiniRocket), 1-NN DTW in a warping window;
-- run both ways (`MODES`): against the held-out people ("does it generalise to new people";
-  floor: other groups of people drawn from the whole real set, each against the rest) and
-  against the training people ("does it reproduce the population it was fitted to"; floor: two
-  random halves of the training trials, with a copying check beside it, since copies would pass);
+  AUC, a raw-sequence classifier (MiniRocket), 1-NN DTW in a warping window, duration spread;
+- run in ways (`MODES`), each with folds that follow its question:
+  - `fitted`, against the training people: "did it reproduce the trials it was fitted to?"
+    Trial-level: random stratified folds, so a generator that blurs the people into one population
+    is told apart by the people's own structure. Floor: two random halves of the training trials.
+    A copying check sits beside it, since copies would pass.
+  - `new_people`, against people no generator fit saw, cross-fitted: the people are split into
+    folds (`people_folds`; fold 0 is the held-out split), the generator fitted without each fold
+    is compared with that fold's people, folds grouped by person, and the per-fold values are
+    pooled (weighted by size), so every person can be held out once. Floor, built the same way:
+    the real trials of the other folds against that fold. A generator with fewer folds (a slow one
+    cross-fitted only on the held-out split) is judged on its folds, beside the floor of the same.
+  - `fitted_grouped` (optional): the training people with person-grouped folds, "what holds
+    across the training people"; kept to show what the trial-level way adds.
 - at matched sizes: each side subsampled to the same n, the floor at the generator's n;
-- as distributions: the floor's mean and the 2.5-97.5 % range of its draws (what another group
-  of real people scores); a generator's mean over repeated draws with a bootstrap 95 % interval
-  of that mean. A generator is "within the floor" on a test where its interval reaches into the
-  floor's range, "told apart" where it lies wholly above;
-- with a power check: known differences (durations stretched 10 %, added jerk) applied to one
-  side of real-vs-real draws at the held-out size must lift at least one test above its floor's
-  range, else the report says the set is too small to judge.
-Subjects are the unit: each cross-validation keeps a person's trials in one fold.
+- as distributions: the floor's mean and the 2.5-97.5 % range of its draws (what real people
+  score); a generator's mean over repeated draws with a bootstrap 95 % interval of that mean. A
+  generator is "within the floor" on a test where its interval reaches into the floor's range,
+  "told apart" where it lies wholly above;
+- with a power check per way at its own size: known differences (durations stretched 10 %, added
+  jerk) applied to one side of real-vs-real draws must lift at least one test above its floor's
+  range, else the report says the way is too small to judge.
 """
 
 from __future__ import annotations
@@ -28,13 +36,19 @@ from typing import Callable
 import numpy as np
 from tqdm import tqdm
 
-from kinegen.evaluation.two_sample import (dtw_accuracy, grouped_auc, native_features, nearest_distances,
-                                           sequence_auc, shape_features)
+from kinegen.evaluation.two_sample import (dtw_accuracy, grouped_auc, manifold_scores, native_features,
+                                           nearest_distances, sequence_auc, shape_features)
 
-MODES = ("new_people", "fitted")
-MODE_LABEL = {"new_people": "against the held-out people", "fitted": "against the training people"}
-FLOOR_LABEL = {"new_people": "another group of people against the rest",
-               "fitted": "two random halves of the training trials"}
+MODES = ("new_people", "fitted")  # the default ways (evaluation.battery.modes)
+ALL_MODES = ("new_people", "fitted", "fitted_grouped")
+MODE_LABEL = {"new_people": "against new people (cross-fitted over people)",
+              "fitted": "against the training people (trial-level folds)",
+              "fitted_grouped": "against the training people (person-grouped folds)"}
+SHORT_LABEL = {"new_people": "new people", "fitted": "training people", "fitted_grouped": "training people, grouped"}
+FLOOR_LABEL = {"new_people": "the other folds' real people against each fold's, pooled",
+               "fitted": "two random halves of the training trials",
+               "fitted_grouped": "two random halves of the training trials"}
+GROUPED = {"new_people": True, "fitted": False, "fitted_grouped": True}  # folds keep a person's trials together
 
 
 @dataclass
@@ -56,6 +70,19 @@ class Sample:
     @staticmethod
     def synthetic(profiles: list[np.ndarray]) -> "Sample":
         return Sample(list(profiles), np.full(len(profiles), ""))
+
+    def anonymous(self) -> "Sample":
+        """The same trials without their subjects: trial-level folds and neighbours."""
+        return Sample(self.profiles, np.full(len(self), ""))
+
+    def of_people(self, people) -> "Sample":
+        return self.take(np.flatnonzero(np.isin(self.subjects, list(people))))
+
+    def without_people(self, people) -> "Sample":
+        return self.take(np.flatnonzero(~np.isin(self.subjects, list(people))))
+
+    def __add__(self, other: "Sample") -> "Sample":
+        return Sample(self.profiles + other.profiles, np.r_[self.subjects, other.subjects])
 
 
 Test = Callable[[Sample, Sample, float, object, int], float]
@@ -81,6 +108,15 @@ def _dtw(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     return dtw_accuracy(a.profiles, b.profiles, a.subjects, b.subjects, None if window is None else float(window))
 
 
+def _manifold(which: str) -> Test:
+    def test(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
+        grid = int(cfg.get("grid", 32))
+        got = manifold_scores(shape_features(a.profiles, fs, grid), shape_features(b.profiles, fs, grid),
+                              int(cfg.get("nearest_k", 5)))
+        return 1.0 - got[which]
+    return test
+
+
 def _spread(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     """|log| of the ratio of the two sets' movement-duration standard deviations: 0 for the same
     spread; ln 1.2 = 0.18 for a set whose durations spread 20 % wider (or narrower)."""
@@ -89,13 +125,18 @@ def _spread(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
 
 
 # name -> (test, label); the classifier tests give 0.5 for sets that cannot be told apart and 1 for
-# separable ones, the spread test 0 for the same spread; every one is read against its floor
+# separable ones, the spread test 0 for the same spread, the manifold tests 1 - coverage and
+# 1 - precision (larger is worse, as for the others); every one is read against its floor
 TESTS: dict[str, tuple[Test, str]] = {
     "shape": (_shape, "shape AUC (32-point shape + duration, peak, time to peak)"),
     "native": (_native, "native-rate AUC (acceleration, jerk, LDLJ, kinks, low spectrum)"),
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
     "spread": (_spread, "duration spread: abs log of the ratio of the duration SDs (0 = same)"),
+    "coverage": (_manifold("coverage"), "uncovered: 1 − coverage of the real trials by the other set (k-NN balls in "
+                                        "the shape features; 0 = every real trial's neighbourhood reached)"),
+    "precision": (_manifold("precision"), "imprecise: 1 − precision, the share of the other set outside every real "
+                                          "trial's k-NN ball"),
 }
 
 
@@ -115,8 +156,21 @@ def check_tests(names) -> list[str]:
     return names
 
 
-def run_tests(a: Sample, b: Sample, fs: float, cfg, seed: int) -> dict[str, float]:
-    """Every test of `cfg.tests` on one pair of sets (names checked once, by evaluate_battery)."""
+def check_modes(names) -> list[str]:
+    from kinegen.errors import located
+
+    names = [str(n) for n in names]
+    unknown = [n for n in names if n not in ALL_MODES]
+    if unknown or not names:
+        raise located(f"unknown way(s) {unknown}; the battery has {', '.join(ALL_MODES)}", field="evaluation.battery.modes")
+    return names
+
+
+def run_tests(a: Sample, b: Sample, fs: float, cfg, seed: int, grouped: bool = True) -> dict[str, float]:
+    """Every test of `cfg.tests` on one pair of sets (names checked once, by evaluate_battery);
+    `grouped` False: trial-level folds (the subjects are dropped)."""
+    if not grouped:
+        a, b = a.anonymous(), b.anonymous()
     return {str(name): TESTS[str(name)][0](a, b, fs, cfg, seed) for name in cfg.tests}
 
 
@@ -143,57 +197,156 @@ def _collect(draws: list[dict[str, float]], how: Callable) -> dict[str, dict]:
     return {t: how([d[t] for d in draws]) for t in draws[0]}
 
 
-def _people_split(real: Sample, n_groups: int, rng: np.random.Generator) -> tuple[Sample, Sample]:
-    names = np.array(sorted(set(real.subjects)))
-    held = set(rng.permutation(names)[:n_groups])
-    mask = np.array([s in held for s in real.subjects])
-    return real.take(np.flatnonzero(~mask)), real.take(np.flatnonzero(mask))
-
-
 def _halves(real: Sample, rng: np.random.Generator) -> tuple[Sample, Sample]:
     order = rng.permutation(len(real))
     return real.take(np.sort(order[: len(real) // 2])), real.take(np.sort(order[len(real) // 2:]))
 
 
+MIN_FOLD_ROWS = 2  # a people fold with fewer trials of a class a side cannot be cross-validated
+
+
+@dataclass
+class Fold:
+    """One people fold of one class: that fold's people, everyone else, and the rows a side."""
+
+    people: tuple[str, ...]
+    real: Sample
+    others: Sample
+    n: int = 0
+
+
+def people_folds_of(train: Sample, test: Sample, people: list[list[str]] | None) -> dict[int, Fold]:
+    """The folds of one class. Fold 0 is the held-out split (test against train); fold k > 0 holds
+    out `people[k]` from all the real trials. A fold whose people have no trial of this class is left out."""
+    groups = [sorted(set(test.subjects))] + [list(g) for g in (people or [])[1:]]
+    everyone = train + test
+    out = {}
+    for k, group in enumerate(groups):
+        fold = (Fold(tuple(group), test, train) if k == 0
+                else Fold(tuple(group), everyone.of_people(group), everyone.without_people(group)))
+        if len(fold.real) >= MIN_FOLD_ROWS and len(fold.others) >= 2 * MIN_FOLD_ROWS:
+            out[k] = fold
+    return out
+
+
 @dataclass
 class Sizes:
-    """Rows per side of each mode (the floor uses the same): matched to the smaller side, capped."""
+    """Rows per side of each way (the floor uses the same): matched to the smaller side, capped.
+    new_people: per people fold; its pooled size is the sum."""
 
-    new_people: int
     fitted: int
-    held_groups: int  # people per held-out group in the new-people floor
+    folds: dict[int, int] = field(default_factory=dict)
+
+    @property
+    def new_people(self) -> int:
+        return int(sum(self.folds.values()))
+
+    @property
+    def fitted_grouped(self) -> int:
+        return self.fitted
+
+    def as_dict(self) -> dict:
+        return {"fitted": self.fitted, "new_people": self.new_people, "folds": {str(k): v for k, v in self.folds.items()}}
 
 
-def sizes(n_synthetic: int, train: Sample, test: Sample, cap: int) -> Sizes:
-    return Sizes(new_people=int(min(n_synthetic, len(test), cap)), fitted=int(min(n_synthetic, len(train) // 2, cap)),
-                 held_groups=max(1, len(set(test.subjects))))
+def sizes(n_synthetic: int, train: Sample, folds: dict[int, Fold], cap: int,
+          fold_synthetic: dict[int, int] | None = None) -> Sizes:
+    """fold_synthetic: the fewest synthetic profiles any generator has for each fold (fold 0: n_synthetic)."""
+    have = {0: n_synthetic, **(fold_synthetic or {})}
+    per_fold = {}
+    for k, f in folds.items():
+        if k in have:
+            f.n = int(min(have[k], len(f.real), len(f.others) // 2, cap))  # the floor draws from half the others
+            per_fold[k] = f.n
+    return Sizes(fitted=int(min(n_synthetic, len(train) // 2, cap)), folds=per_fold)
 
 
-def real_pairs(mode: str, train: Sample, test: Sample, size: Sizes, rng: np.random.Generator) -> tuple[Sample, Sample]:
-    """One floor draw: two real sets of the mode's kind at its matched size."""
-    if mode == "new_people":
-        a, b = _people_split(Sample(train.profiles + test.profiles, np.r_[train.subjects, test.subjects]),
-                             size.held_groups, rng)
-        n = min(size.new_people, len(a), len(b))
-    else:
-        a, b = _halves(train, rng)
-        n = min(size.fitted, len(a), len(b))
+def fold_plan(train: Sample, test: Sample, n_synthetic: int, cap: int,
+              people: list[list[str]] | None = None) -> tuple[dict[int, Fold], Sizes]:
+    """One class's people folds and sizes, for a generator (or floor) with `n_synthetic` profiles a fold."""
+    folds = people_folds_of(train, test, people)
+    return folds, sizes(n_synthetic, train, folds, cap, {k: n_synthetic for k in folds if k > 0})
+
+
+def pooled(per_fold: dict[int, list[dict[str, float]]], weights: dict[int, int], folds) -> list[dict[str, float]]:
+    """Draw by draw, the size-weighted mean over `folds` of each test's per-fold value."""
+    folds = [k for k in folds if k in per_fold]
+    if not folds:
+        raise ValueError("no people fold has enough trials of this class on both sides to pool")
+    w = np.array([weights[k] for k in folds], float)
+    draws = len(per_fold[folds[0]])
+    return [{t: float(np.dot(w, [per_fold[k][i][t] for k in folds]) / w.sum()) for t in per_fold[folds[0]][i]}
+            for i in range(draws)]
+
+
+def half_of_people(x: Sample, n: int, rng: np.random.Generator) -> Sample:
+    """A random half of x's people (more where their trials number fewer than n). Drawing half of m
+    people without replacement varies as much as drawing m people afresh from the population would
+    (variance 2/m - 1/m = 1/m), so the floor's range includes which people happened to be the others."""
+    names = rng.permutation(np.array(sorted(set(x.subjects))))
+    if len(names) < 2:
+        return x
+    take = max(1, (len(names) + 1) // 2)
+    while take < len(names) and np.isin(x.subjects, names[:take]).sum() < n:
+        take += 1
+    return x.of_people(names[:take])
+
+
+def _fold_draws(folds: dict[int, Fold], fs: float, cfg, seed: int, draws: int, names: tuple[str, ...],
+                side: Callable[[int, Fold, np.random.Generator], Sample], change=None) -> dict[int, list[dict]]:
+    """Per fold, `draws` runs of the grouped tests: `side(k, fold, rng)` against that fold's people.
+    The floor's side is a random half of the other people (`half_of_people`), without their names, as a synthetic set has none:
+    folds group the fold's own people alike, and a DTW neighbour of the same person counts on the
+    side where a generator's own near-duplicates would."""
+    out = {}
+    for k, f in folds.items():
+        if not f.n:
+            continue
+        rng = rng_for(seed, *names, f"fold{k}")
+        out[k] = []
+        for d in range(draws):
+            a = _subsample(side(k, f, rng), f.n, rng)
+            if change is not None:
+                a = Sample([change(p, rng) for p in a.profiles], a.subjects)
+            out[k].append(run_tests(a, _subsample(f.real, f.n, rng), fs, cfg, seed + d, grouped=True))
+    return out
+
+
+def real_pairs(mode: str, train: Sample, size: Sizes, rng: np.random.Generator) -> tuple[Sample, Sample]:
+    """One floor draw of a training-people way: two random halves of the training trials at its size."""
+    a, b = _halves(train, rng)
+    n = min(getattr(size, mode), len(a), len(b))
     return _subsample(a, n, rng), _subsample(b, n, rng)
 
 
-def floors(train: Sample, test: Sample, size: Sizes, fs: float, cfg, seed: int, name: str,
-           progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict[str, dict]]:
-    """Per mode and test: the floor as a distribution over `cfg.floor_draws` real-vs-real draws."""
-    out = {}
+def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, seed: int, name: str,
+           progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict]:
+    """Per way and test: the floor as a distribution over `cfg.floor_draws` real-vs-real draws. The
+    new-people way keeps its per-fold draws (`new_people_folds`) so that a generator judged on fewer
+    folds gets the floor of the same folds; `new_people` pools every fold."""
+    out: dict[str, dict] = {}
+    draws = int(cfg.floor_draws)
     for mode in modes:
+        if mode == "new_people":
+            per_fold = _fold_draws(folds, fs, cfg, seed, draws, (name, mode, "floor"), lambda k, f, rng: half_of_people(f.others, f.n, rng).anonymous())
+            out["new_people_folds"] = per_fold
+            out[mode] = _collect(pooled(per_fold, size.folds, per_fold), floor_interval)
+            continue
         rng = rng_for(seed, name, mode, "floor")
-        draws = []
-        for k in tqdm(range(int(cfg.floor_draws)), desc=f"floor {name} {mode}", leave=False, disable=not progress):
-            a, b = real_pairs(mode, train, test, size, rng)
-            draws.append(run_tests(a, b, fs, cfg, seed + k))
-        out[mode] = _collect(draws, floor_interval)
-    out["copying"] = copying_floor(train, rng_for(seed, name, "copying", "floor"), int(cfg.floor_draws))
+        values = []
+        for k in tqdm(range(draws), desc=f"floor {name} {mode}", leave=False, disable=not progress):
+            a, b = real_pairs(mode, train, size, rng)
+            values.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
+        out[mode] = _collect(values, floor_interval)
+    out["copying"] = copying_floor(train, rng_for(seed, name, "copying", "floor"), draws)
     return out
+
+
+def floor_for(floor: dict, mode: str, folds, size: Sizes) -> dict:
+    """The new-people floor pooled over the folds a generator has (others: the shared floor)."""
+    if mode != "new_people" or sorted(folds) == sorted(floor["new_people_folds"]):
+        return floor[mode]
+    return _collect(pooled(floor["new_people_folds"], size.folds, folds), floor_interval)
 
 
 def copying_ratio(candidate: Sample, train: Sample, n: int, rng: np.random.Generator) -> float:
@@ -216,20 +369,29 @@ def copying_floor(train: Sample, rng: np.random.Generator, draws: int) -> dict:
     return floor_interval(values)
 
 
-def score(synthetic: Sample, train: Sample, test: Sample, size: Sizes, fs: float, cfg, seed: int, name: str,
-          generator: str, progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict]:
-    """Per mode and test: a generator's mean over `cfg.repeats` draws with its bootstrap interval."""
-    out = {}
+def score(synthetic: dict[int, Sample], train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg,
+          seed: int, name: str, generator: str, progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict]:
+    """Per way and test: a generator's mean over `cfg.repeats` draws with its bootstrap interval.
+    synthetic: people fold -> its profiles (fold 0: fitted on the training part, the set every
+    training-people way reads)."""
+    out: dict[str, dict] = {}
+    repeats = int(cfg.repeats)
     for mode in modes:
+        if mode == "new_people":
+            mine = {k: f for k, f in folds.items() if k in synthetic and f.n}
+            per_fold = _fold_draws(mine, fs, cfg, seed, repeats, (name, mode, generator),
+                                   lambda k, f, rng: synthetic[k])
+            out[mode] = _collect(pooled(per_fold, size.folds, per_fold), lambda v: mean_interval(v, seed))
+            out["folds"] = sorted(per_fold)
+            continue
         rng = rng_for(seed, name, mode, generator)
-        real, n = (test, size.new_people) if mode == "new_people" else (train, size.fitted)
         draws = []
-        for k in tqdm(range(int(cfg.repeats)), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
-            draws.append(run_tests(_subsample(synthetic, n, rng), _subsample(real, n, rng), fs, cfg, seed + k))
+        for k in tqdm(range(repeats), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
+            a, b = _subsample(synthetic[0], size.fitted, rng), _subsample(train, size.fitted, rng)
+            draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(draws, lambda v: mean_interval(v, seed))
     rng = rng_for(seed, name, "copying", generator)
-    out["copying"] = mean_interval([copying_ratio(synthetic, train, size.fitted, rng) for _ in range(int(cfg.repeats))],
-                                   seed)
+    out["copying"] = mean_interval([copying_ratio(synthetic[0], train, size.fitted, rng) for _ in range(repeats)], seed)
     return out
 
 
@@ -253,19 +415,27 @@ def known_differences(cfg) -> dict[str, Callable[[np.ndarray, np.random.Generato
             f"jerk added (noise {100 * noise:.0f} % of the peak)": lambda p, rng: jerky(p, noise, rng)}
 
 
-def power_check(train: Sample, test: Sample, size: Sizes, floor: dict[str, dict], fs: float, cfg, seed: int,
-                name: str, progress: bool = False, mode: str = "new_people") -> dict:
-    """Does the battery detect known differences at the held-out size? Per difference and test:
-    the mean over `cfg.power.draws` floor draws of `mode` with one side changed, and whether it is
-    told apart by the verdict's rule (its bootstrap interval wholly above the floor's range). A difference no test detects: the set is too small to judge."""
-    out = {"class": name, "n": getattr(size, mode), "mode": mode, "differences": {}}
+def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[str, dict], fs: float, cfg,
+                seed: int, name: str, progress: bool = False, mode: str = "new_people") -> dict:
+    """Does the battery detect known differences at this way's size? Per difference and test: the
+    mean over `cfg.power.draws` floor draws of `mode` with one side changed (new people: pooled over
+    every fold, as the floor), and whether it is told apart by the verdict's rule (its bootstrap
+    interval wholly above the floor's range). A difference no test detects: too small to judge."""
+    out = {"class": name, "n": getattr(size, mode), "mode": mode, "differences": {},
+           **({"folds": len(size.folds)} if mode == "new_people" else {})}
+    draws_n = int(cfg.power.draws)
     for label, change in known_differences(cfg).items():
-        rng = rng_for(seed, name, "power", label)
-        draws = []
-        for k in tqdm(range(int(cfg.power.draws)), desc=f"power {label}", leave=False, disable=not progress):
-            a, b = real_pairs(mode, train, test, size, rng)
-            a = Sample([change(p, rng) for p in a.profiles], a.subjects)
-            draws.append(run_tests(a, b, fs, cfg, seed + k))
+        if mode == "new_people":
+            per_fold = _fold_draws(folds, fs, cfg, seed, draws_n, (name, "power", label), lambda k, f, rng: half_of_people(f.others, f.n, rng).anonymous(),
+                                   change)
+            draws = pooled(per_fold, size.folds, per_fold)
+        else:
+            rng = rng_for(seed, name, "power", label)
+            draws = []
+            for k in tqdm(range(draws_n), desc=f"power {label}", leave=False, disable=not progress):
+                a, b = real_pairs(mode, train, size, rng)
+                a = Sample([change(p, rng) for p in a.profiles], a.subjects)
+                draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         per_test = {t: {**mean_interval([d[t] for d in draws], seed), "floor_hi": floor[mode][t]["hi"]}
                     for t in draws[0]}
         for t, v in per_test.items():
@@ -277,39 +447,53 @@ def power_check(train: Sample, test: Sample, size: Sizes, floor: dict[str, dict]
 
 # ---------------------------------------------------------------------------- verdicts
 
+def floor_sd(f: dict) -> float:
+    """The spread of a floor's draws (its standard deviation; small floors: at least 0.01), the unit
+    in which margins over floors of different tests are compared."""
+    return max(float(np.std(f["draws"], ddof=1)) if len(f["draws"]) > 1 else 0.0, 0.01)
+
+
+def margin(s: dict, f: dict, key: str = "mean") -> float:
+    """A score's `key` (mean, lo, hi) over its floor's mean, in floor spreads: one scale for every test."""
+    return (s[key] - f["mean"]) / floor_sd(f)
+
+
 @dataclass
 class Verdict:
-    """One generator in one mode: told apart by which tests (and classes), its worst excess."""
+    """One generator in one way: told apart by which tests (and classes), its worst margin."""
 
     mode: str
     told_apart: list[str] = field(default_factory=list)  # "test (class)"
-    worst: tuple[str, str] | None = None  # (test, class) farthest above its floor's mean
-    worst_excess: float = 0.0  # generator mean - floor mean on that (test, class)
-    worst_interval: tuple[float, float] = (0.0, 0.0)  # its bootstrap interval, minus the floor mean
+    tested: int = 0  # (test, class) cells judged
+    worst: tuple[str, str] | None = None  # (test, class) farthest above its floor's mean, in floor spreads
+    worst_excess: float = 0.0  # that margin: (generator mean - floor mean) / floor SD
+    worst_interval: tuple[float, float] = (0.0, 0.0)  # its bootstrap interval in the same units
 
     @property
     def within(self) -> bool:
         return not self.told_apart
 
     def as_dict(self) -> dict:
-        return {"mode": self.mode, "within": self.within, "told_apart": list(self.told_apart),
+        return {"mode": self.mode, "within": self.within, "told_apart": list(self.told_apart), "tested": self.tested,
                 "worst": list(self.worst) if self.worst else None, "worst_excess": self.worst_excess,
                 "worst_interval": list(self.worst_interval)}
 
 
 def verdict(scores: dict[str, dict], floor: dict[str, dict], mode: str) -> Verdict:
     """scores / floor: class -> (score / floors output). Told apart where the interval lies wholly
-    above the floor's range, on any class."""
+    above the floor's range, on any class. The worst cell is ranked by its margin in floor spreads,
+    so an AUC and a log ratio are never compared raw."""
     out = Verdict(mode)
     for c in scores:
         for t, s in scores[c][mode].items():
             f = floor[c][mode][t]
+            out.tested += 1
             if s["lo"] > f["hi"]:
                 out.told_apart.append(f"{t} ({c})")
-            excess = s["mean"] - f["mean"]
+            excess = margin(s, f)
             if out.worst is None or excess > out.worst_excess:
                 out.worst, out.worst_excess = (t, c), excess
-                out.worst_interval = (s["lo"] - f["mean"], s["hi"] - f["mean"])
+                out.worst_interval = (margin(s, f, "lo"), margin(s, f, "hi"))
     return out
 
 
@@ -320,8 +504,8 @@ def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
 
 
 def best_separated(verdicts: dict[str, Verdict]) -> str | None:
-    """The generator with the smallest worst excess, only where its interval lies wholly below every
-    other generator's (intervals that overlap do not rank)."""
+    """The generator with the smallest worst margin (in floor spreads, the same scale for every
+    test), only where that interval lies wholly below every other generator's (overlap: none)."""
     if not verdicts:
         return None
     order = sorted(verdicts, key=lambda g: (verdicts[g].worst_excess, g))
@@ -334,40 +518,62 @@ def best_separated(verdicts: dict[str, Verdict]) -> str | None:
 # ---------------------------------------------------------------------------- one dataset
 
 def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], synthetic: dict[str, dict[str, list]],
-                     fs: float, cfg, seed: int, progress: bool = False, held_out: bool = True) -> dict:
+                     fs: float, cfg, seed: int, progress: bool = False, held_out: bool = True,
+                     crossfit: dict[str, dict[int, dict[str, list]]] | None = None,
+                     people: list[list[str]] | None = None) -> dict:
     """The battery of every generator on every class of one dataset, beside floors drawn once.
 
-    train / test: class -> real Sample; synthetic: generator -> class -> profiles. Each class's
-    sizes are matched to the smallest synthetic set of any generator, so one floor serves all.
-    Returns plain data (JSON-ready): sizes, floors, the power check of each way (on its class with
-    the fewest trials a side), and per generator its scores, verdicts per mode and copied classes.
-    held_out False (evaluation.holdout=none: the test set is the training set): only the
-    training-people way; new people cannot be tested.
+    train / test: class -> real Sample; synthetic: generator -> class -> profiles (fitted on the
+    training part). crossfit: generator -> people fold k >= 1 -> class -> profiles of the
+    generator fitted without `people[k]` (kinegen.evaluation.crossfit); without it the new-people
+    way has one fold, the held-out split. Each class's sizes are matched to the smallest synthetic
+    set of any generator, so one floor serves all. Returns plain data (JSON-ready): sizes, floors,
+    the power check of each way (on its class with the fewest trials a side), and per generator its
+    scores, the floors it is judged against, verdicts per way and copied classes.
+    held_out False (evaluation.holdout=none: the test set is the training set): no new-people way.
     """
-    modes = MODES if held_out else ("fitted",)
+    modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
     classes = list(train)
     cap = int(cfg.max_per_side)
-    size = {c: sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], test[c], cap)
-            for c in classes}
-    floor = {c: floors(train[c], test[c], size[c], fs, cfg, seed, c, progress, modes) for c in classes}
+    crossfit = crossfit or {}
+    folds = {c: people_folds_of(train[c], test[c], people) for c in classes}
+    size = {}
+    for c in classes:
+        have = {k: min(len(crossfit[g][k][c]) for g in crossfit if k in crossfit[g])
+                for k in folds[c] if k > 0 and any(k in crossfit[g] for g in crossfit)}
+        size[c] = sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], folds[c], cap, have)
+    floor = {c: floors(train[c], folds[c], size[c], fs, cfg, seed, c, progress, modes) for c in classes}
     power = {}
     for mode in modes:  # each way's power at its own size, on its smallest class
         smallest = min(classes, key=lambda c: (getattr(size[c], mode), c))
-        power[mode] = power_check(train[smallest], test[smallest], size[smallest], floor[smallest], fs, cfg, seed,
+        power[mode] = power_check(train[smallest], folds[smallest], size[smallest], floor[smallest], fs, cfg, seed,
                                   smallest, progress, mode)
     gens: dict[str, dict] = {}
     judged: dict[str, dict[str, Verdict]] = {}
     for g, sets in tqdm(synthetic.items(), desc="battery", unit="generator", leave=False, disable=not progress):
-        scores = {c: score(Sample.synthetic(sets[c]), train[c], test[c], size[c], fs, cfg, seed, c, g, progress, modes)
-                  for c in classes}
-        judged[g] = {m: verdict(scores, floor, m) for m in modes}
-        gens[g] = {"scores": scores, "verdicts": {m: v.as_dict() for m, v in judged[g].items()},
-                   "copies": copies(scores, floor)}
+        scores, mine = {}, {}
+        for c in classes:
+            per_fold = {0: Sample.synthetic(sets[c]),
+                        **{k: Sample.synthetic(v[c]) for k, v in crossfit.get(g, {}).items() if k in folds[c]}}
+            scores[c] = score(per_fold, train[c], folds[c], size[c], fs, cfg, seed, c, g, progress, modes)
+            mine[c] = {m: floor_for(floor[c], m, scores[c].get("folds", []), size[c]) for m in modes}
+            mine[c]["copying"] = floor[c]["copying"]
+        judged[g] = {m: verdict(scores, mine, m) for m in modes}
+        gens[g] = {"scores": scores, "floor": mine, "verdicts": {m: v.as_dict() for m, v in judged[g].items()},
+                   "copies": copies(scores, mine),
+                   "folds": sorted({k for c in classes for k in scores[c].get("folds", [])})}
     best = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
+    shared = {c: {k: v for k, v in f.items() if k != "new_people_folds"} for c, f in floor.items()}
     return {"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
-            "sizes": {c: s.__dict__ for c, s in size.items()}, "floor": floor, "power": power,
+            "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
+            "people_folds": [list(f.people) for f in folds[classes[0]].values()] if classes else [],
             "generators": gens, "best": best, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)}
+
+
+def generator_floor(result: dict, g: str) -> dict:
+    """The floors generator g is judged against (its own folds' new-people floor)."""
+    return result["generators"][g].get("floor", result["floor"])
 
 
 def samples(profiles: dict[str, list[np.ndarray]], subjects: dict[str, np.ndarray]) -> dict[str, Sample]:
@@ -380,8 +586,8 @@ def class_samples(data, classes) -> dict[str, Sample]:
 
 
 def tracked(result: dict, generator: str) -> dict[str, float]:
-    """What MLflow gets of one generator's battery: per way its verdict, worst excess over the floor,
-    and per test the worst class's mean."""
+    """What MLflow gets of one generator's battery: per way its verdict, worst margin over the floor
+    (in floor spreads), and per test the worst class's mean."""
     r, out = result["generators"][generator], {}
     for mode, v in r["verdicts"].items():
         out[f"battery.{mode}.within"] = float(v["within"])

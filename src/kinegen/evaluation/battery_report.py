@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES
+from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, generator_floor
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -38,7 +38,8 @@ def verdict_text(v: dict) -> str:
     if v["within"]:
         return "within the floor on every test and class"
     apart = v["told_apart"]
-    return f"told apart by {len(apart)}: " + ", ".join(apart[:4]) + (" …" if len(apart) > 4 else "")
+    of = f" of {v['tested']}" if v.get("tested") else ""
+    return f"told apart by {len(apart)}{of}: " + ", ".join(apart[:4]) + (" …" if len(apart) > 4 else "")
 
 
 def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
@@ -51,13 +52,16 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
         rows = []
         for g in gens:
             r = result["generators"][g]
-            cells = [worst_cell(r["scores"], result["floor"], mode, t) for t in tests]
+            floor = generator_floor(result, g)
+            cells = [worst_cell(r["scores"], floor, mode, t) for t in tests]
             v = r["verdicts"][mode]
             star = " ★" if result["best"].get(mode) == g else ""
+            if mode == "new_people" and r.get("folds") and len(r["folds"]) < len(result.get("people_folds", [])):
+                star += f" ({len(r['folds'])} of {len(result['people_folds'])} people folds)"
             extra = []
             if mode == "fitted":
                 c = min(r["scores"], key=lambda k: r["scores"][k]["copying"]["mean"])
-                extra = [f"{_iv(r['scores'][c]['copying'])} vs floor {_iv(result['floor'][c]['copying'])} ({c})"
+                extra = [f"{_iv(r['scores'][c]['copying'])} vs floor {_iv(floor[c]['copying'])} ({c})"
                          + (" ✗ copies" if c in r["copies"] else "")]
             rows.append([g + star, *cells, *extra, verdict_text(v)])
         header = ["generator", *[result["tests"][t] for t in tests],
@@ -75,7 +79,8 @@ def power_line(power: dict) -> str:
         seen = [t for t, v in d["tests"].items() if v["detected"]]
         parts.append(f"{label}: " + (f"detected by {', '.join(seen)}" if seen else "detected by no test"))
     mode = power.get("mode", "new_people")
-    head = (f"Power {MODE_LABEL[mode]} ({power['n']} per side, class {power['class']}): " + "; ".join(parts) + ".")
+    pooled = f", pooled over {power['folds']} people folds" if power.get("folds") else ""
+    head = (f"Power {MODE_LABEL[mode]} ({power['n']} per side{pooled}, class {power['class']}): " + "; ".join(parts) + ".")
     if not power["enough"]:
         head += (" Too small to judge this way (too few trials, or people who differ from each other more than "
                  "the known difference): a generator within the floor here may still differ.")

@@ -21,9 +21,10 @@ from tqdm import tqdm
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
-from kinegen.evaluation.battery import evaluate_battery, samples
-from kinegen.evaluation.battery_report import battery_lines, battery_tables, cell_text, shown_cell
+from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples
+from kinegen.evaluation.battery_report import battery_lines, battery_tables
 from kinegen.evaluation.discrimination import discriminating_power
+from kinegen.evaluation.effects import effect_cells
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import SHAPE_FAMILY, floor_cell, html_document, html_table, markdown_table
@@ -49,14 +50,16 @@ def best_generator(battery: dict) -> str | None:
 
 
 def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, dict[str, ProfileSet]],
-                  scheme: Scheme, ev_cfg, seed: int, progress: bool = False) -> dict:
-    """The battery and the leaderboard rows of every generator and of the floor on one dataset."""
+                  scheme: Scheme, ev_cfg, seed: int, progress: bool = False, crossfit: dict | None = None,
+                  people: list[list[str]] | None = None) -> dict:
+    """The battery (its new-people way cross-fitted where `crossfit` has a generator's folds) and the
+    details rows of every generator and of the floor on one dataset."""
     train_p, test_p = per_class(training, scheme), per_class(test, scheme)
     subjects = {n: test.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
     train_subjects = {n: training.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
     battery = evaluate_battery(samples(train_p, train_subjects), samples(test_p, subjects),
                                {g: {n: sets[n].profiles for n in scheme.classes} for g, sets in synthetic.items()},
-                               test.fs, ev_cfg.battery, seed, progress)
+                               test.fs, ev_cfg.battery, seed, progress, crossfit=crossfit, people=people)
     floor = fidelity_floor(train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
     rows = {"floor": leaderboard.row(floor, None, None, None)}
     real_banks: dict = {}
@@ -81,18 +84,21 @@ def _num(v, digits: int = 2) -> str:
     return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{digits}f}"
 
 
-def way_cell(battery: dict, g: str, mode: str, labelled: bool = True) -> str:
-    """One way of one generator: its cell most clearly told apart (else its worst), ✗ where told apart;
-    `labelled`: led by the way's name (False where a column names it)."""
-    v = battery["generators"][g]["verdicts"][mode]
-    scores = battery["generators"][g]["scores"]
-    test, c = shown_cell(scores, battery["floor"], mode, list(battery["tests"]))
-    text = ((f"{'held-out' if mode == 'new_people' else 'training'} people: " if labelled else "")
-            + cell_text(scores, battery["floor"], mode, test, c, name_test=True))
-    if v["within"]:
-        text += " (within)"
-    else:
-        text += f" (told apart on {len(v['told_apart'])} of {len(scores) * len(battery['tests'])})"
+def way_cell(battery: dict, g: str, mode: str, labelled: bool = False) -> str:
+    """One way of one generator, compactly: within / ✗ told apart, cells told apart of cells judged,
+    its worst margin over the floor in floor spreads with that (test, class), its people folds where
+    fewer than the dataset's; `labelled`: led by the way's name."""
+    r = battery["generators"][g]
+    v = r["verdicts"][mode]
+    n = v.get("tested") or len(r["scores"]) * len(battery["tests"])
+    head = "within" if v["within"] else "✗ told apart"
+    worst = f"{v['worst'][0]} {v['worst'][1]}" if v.get("worst") else "?"
+    text = f"{head} · {len(v['told_apart'])}/{n} · worst {v['worst_excess']:+.1f} sd ({worst})"
+    folds = len(battery.get("people_folds", []))
+    if mode == "new_people" and r.get("folds") and len(r["folds"]) < folds:
+        text += f" · {len(r['folds'])} of {folds} people folds"
+    if labelled:
+        text = f"{SHORT_LABEL[mode]}: {text}"
     return text + (" ★" if battery["best"].get(mode) == g else "")
 
 
@@ -101,43 +107,59 @@ def _power(battery: dict, mode: str) -> str:
     if p is None:
         return "—"
     missed = [label for label, d in p["differences"].items() if not d["detected"]]
-    return f"enough ({p['n']} a side)" if not missed else f"too small to judge ({p['n']} a side; missed: {'; '.join(missed)})"
-
-
-def _cell(d: dict, g: str) -> str:
-    row = d["rows"].get(g)
-    if row is None:
-        return "—"
-    text = "; ".join(way_cell(d["battery"], g, m) for m in d["battery"]["modes"])
-    if not math.isnan(row.get("tstr_gap", float("nan"))):
-        text += (f"; TRTR − TSTR {row['tstr_gap']:+.1f} pts (TRTR {row['classes_trtr']:.0f} %, "
-                 f"majority {row['classes_majority']:.0f} %)")
-    return text
+    pooled = f", {p['folds']} people folds" if p.get("folds") else ""
+    return (f"enough ({p['n']} a side{pooled})" if not missed
+            else f"too small to judge ({p['n']} a side{pooled}; missed: {'; '.join(missed)})")
 
 
 Table = tuple[str, list[str], list[list[str]]]
 
 
-def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> list[Table]:
-    """The generator × dataset table first, then one leaderboard per dataset; generators in `order`
-    (evaluation.order, the study report's rows), the others after, by name."""
-    names = list(datasets)
+def _gens(datasets: dict[str, dict], order) -> list[str]:
     rank = {g: i for i, g in enumerate(order)}
-    gens = sorted({g for d in datasets.values() for g in d["rows"] if g != "floor"},
+    return sorted({g for d in datasets.values() for g in d["rows"] if g != "floor"},
                   key=lambda g: (rank.get(g, len(rank)), g))
-    head = [["generator", *[f"{n} ({datasets[n]['kind']})" for n in names]]]
-    rows = []
-    for g in gens:
-        cells = []
-        rows.append([g, *[_cell(datasets[n], g) for n in names]])
-    for mode, label in (("new_people", "held-out"), ("fitted", "training")):
-        rows.append([f"power, {label} people", *[_power(datasets[n]["battery"], mode) for n in names]])
-    out: list[Table] = [("Benchmark: each generator's worst test of the two-sample battery (classifiers: 0.5 = cannot be "
-                         "told apart; spread: abs log ratio of the duration SDs, 0 = same; mean [bootstrap 95 %]) against the held-out people and against the training people, beside "
-                         "that test's floor from the dataset's real people (mean [central 95 % of its draws]); ✗ told "
-                         "apart (interval wholly above the floor's range); ★ best of that way, only where separated "
-                         "from every other generator; TRTR − TSTR on the all-classes task where the scheme has one",
-                         head[0], rows)]
+
+
+def verdict_table(datasets: dict[str, dict], order: list[str] | tuple = ()) -> Table:
+    """The board's first table: per generator and (dataset, way) one short cell, then each way's power."""
+    cols = [(n, m) for n, d in datasets.items() for m in d["battery"]["modes"]]
+    rows = [[g, *[way_cell(datasets[n]["battery"], g, m) if g in datasets[n]["battery"]["generators"] else "—"
+                  for n, m in cols]] for g in _gens(datasets, order)]
+    rows.append(["power (a known 10 % stretch and added jerk)", *[_power(datasets[n]["battery"], m) for n, m in cols]])
+    return ("Verdict: within / ✗ told apart (an interval wholly above its floor's range), (test, class) cells told "
+            "apart / judged, the worst cell's margin over its floor in floor spreads (one scale for every test); "
+            "★ best of that way, only where separated from every other generator",
+            ["generator", *[f"{n} ({datasets[n]['kind']}): {SHORT_LABEL[m]}" for n, m in cols]], rows)
+
+
+def _task_line(d: dict) -> str:
+    """TRTR against the majority rate for new people (the real-trained classifier; one draw)."""
+    row = next((r for g, r in d["rows"].items() if g != "floor" and "classes_trtr" in r), None)
+    if row is None or d.get("task") is None:
+        return "no classification task (one class)"
+    gap = row["classes_trtr"] - row["classes_majority"]
+    return (f"TRTR {row['classes_trtr']:.0f} % against a majority of {row['classes_majority']:.0f} % on the "
+            f"{d['task']} task for new people ({gap:+.0f} points" + ("; at chance: the classes barely differ)" if gap < 5
+                                                                     else ")"))
+
+
+def effects_table(n: str, d: dict) -> Table:
+    """Is the property in the motion at all: the real trials' effect per property level."""
+    rows = [effect_cells(r) for r in d.get("effects", [])]
+    if not rows:
+        rows = [["—", "no ordered property with two levels", "—", "—", "—"]]
+    return (f"{n}: is the property in the people's motion? Median duration and median peak of each level over the "
+            f"first level's (95 % interval, bootstrap over people); {_task_line(d)}",
+            ["property", "levels (trials)", "duration ratio", "peak ratio", "visible in the motion"], rows)
+
+
+def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> list[Table]:
+    """The verdict table first, then per dataset the battery's tables, its details (one draw each, no
+    verdict of their own) and its data."""
+    names = list(datasets)
+    gens = _gens(datasets, order)
+    out: list[Table] = [verdict_table(datasets, order)]
     cols = [(k, label) for k, label, _, how in leaderboard.COLUMNS if how is not None or k in ("tstr_gap", "classes_tstr")]
     for n in names:
         d = datasets[n]
@@ -147,9 +169,11 @@ def board_tables(datasets: dict[str, dict], order: list[str] | tuple = ()) -> li
                              else _num(d["rows"][g].get(k, float("nan")), 3))
         table = [[g, *[cell(g, k) for k, _ in cols]]
                  for g in ["floor", *[g for g in gens if g in d["rows"]]]]
-        out.append((f"{n}: every headline metric (worst class, one draw each), {d['n_train']} training trials, {d['n_test']} "
-                    f"held-out trials of {', '.join(d['held_subjects'])}; speeds in {d['speed_unit']} at {d['fs']:g} Hz",
+        out.append((f"{n}: details (worst class, one draw each, no intervals: the battery is the verdict), "
+                    f"{d['n_train']} training trials, {d['n_test']} held-out trials of {', '.join(d['held_subjects'])}; "
+                    f"speeds in {d['speed_unit']} at {d['fs']:g} Hz; n/a: the task or number does not exist here",
                     ["generator", *[label for _, label in cols]], table))
+        out.append(effects_table(n, d))
         out.append((f"{n}: the data (outputs: {d['summary_file']})",
                     ["class", "kept", "dropped", "duration s (mean ± std)"],
                     [[c, str(s["kept"]), str(sum(s["dropped"].values())),
@@ -163,7 +187,14 @@ def board_lines(datasets: dict[str, dict]) -> list[str]:
         if d.get("best") is None:
             continue
         lines += [f"{n}: {t}" for t in battery_lines(d["battery"])]
-        lines.append(f"{n}: replayed on iCub: {d['best']} (its worst test sits least above its floor).")
+        lines.append(f"{n}: replayed on iCub: {d['best']} (its worst margin over its floor, in floor spreads, is the "
+                     "smallest in the worse of its ways).")
+        hidden = sorted({r["property"] for r in d.get("effects", [])} -
+                        {r["property"] for r in d.get("effects", []) if r["visible"]})
+        if hidden:
+            lines.append(f"{n}: {', '.join(hidden)}: no level's median duration or peak differs from the first "
+                         "level's beyond its interval (bootstrap over people); a property-aware generator has little "
+                         "of it to reproduce here.")
     if any(d["kind"] == "surrogate" for d in datasets.values()):
         lines.append(SURROGATE_CAVEAT)
     return lines
@@ -173,8 +204,14 @@ def write_board(datasets: dict[str, dict], folder: Path, order: list[str] | tupl
     """report.html (first screen: the generator × dataset table), report.md and metrics.json."""
     tables = board_tables(datasets, order)
     lines = board_lines(datasets)
-    parts = ["<h1>kinegen benchmark: every generator on every dataset, held-out people</h1>",
-             html_table(*tables[0]), "<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in lines) + "</ul>"]
+    parts = ["<h1>kinegen benchmark: every generator on every dataset, new people and training people</h1>",
+             html_table(*tables[0])]
+    for n, d in datasets.items():
+        for mode, file in d.get("forest", {}).items():
+            parts.append(f"<figure><img alt='{html.escape(n)} {html.escape(mode)} forest plot' src='{html.escape(file)}' "
+                         f"width='900'><figcaption>{html.escape(n)}: the battery {html.escape(MODE_LABEL[mode])}"
+                         "</figcaption></figure>")
+    parts.append("<ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in lines) + "</ul>")
     for t in tables[1:]:
         parts.append(html_table(*t))
     parts.append("<h2>Robot: one profile per dataset by its best generator</h2>")
@@ -190,10 +227,11 @@ def write_board(datasets: dict[str, dict], folder: Path, order: list[str] | tupl
                          f"<figcaption>{html.escape(n)}: mean ± std speed profile, held-out people (grey) beside each "
                          f"generator</figcaption></figure>")
     page = html_document("kinegen benchmark", parts)
-    md = ["# kinegen benchmark: every generator on every dataset, held-out people", ""]
+    md = ["# kinegen benchmark: every generator on every dataset, new people and training people", ""]
     for i, (title, header, rows) in enumerate(tables):
         md += markdown_table(title, header, rows) + [""]
         if i == 0:
+            md += [f"![{n} {m}]({f})" for n, d in datasets.items() for m, f in d.get("forest", {}).items()] + [""]
             md += [f"- {t}" for t in lines] + [""]
     atomic_write(folder / "report.html", page)
     atomic_write(folder / "report.md", "\n".join(md))

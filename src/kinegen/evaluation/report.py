@@ -77,15 +77,15 @@ Table = tuple[str, list[str], list[list[str]]]
 
 
 def leaderboard_table(board: dict) -> Table:
-    cols, best = board["columns"], board["best"]
+    """The one-draw metrics as details: no stars and no sentences of their own (the battery is the verdict)."""
+    cols = board["columns"]
     rows = []
     for g, r in board["rows"].items():
         name = "real vs real (floor)" if g == "floor" else g
-        rows.append([name] + [(floor_cell(k, r[k]) if g == "floor" else _num(r[k])) + (" ★" if best.get(k) == g else "")
-                              for k, _ in cols])
-    return ("Leaderboard: each generator against the held-out real set, the floor against the same set "
-            "(worst class per column; one draw each, no intervals: the battery above is the verdict; ★ lowest point "
-            "estimate)", ["generator"] + [label for _, label in cols], rows)
+        rows.append([name] + [floor_cell(k, r[k]) if g == "floor" else _num(r[k]) for k, _ in cols])
+    return ("Details: each generator against the held-out real set, the floor against the same set "
+            "(worst class per column; one draw each, no intervals, no verdict: the battery above is the verdict; "
+            "n/a: the task or number does not exist here)", ["generator"] + [label for _, label in cols], rows)
 
 
 def generator_tables(g: str, m: dict, floor: dict, unit: str = "m/s") -> list[Table]:
@@ -269,7 +269,6 @@ def header_lines(metrics: dict) -> list[str]:
              f"wall time {metrics['wall_s']:.0f} s."]
     if metrics.get("battery"):
         lines += [f"Battery: {v}" for v in battery_lines(metrics["battery"])]
-    lines += [f"Point estimates (one draw, the leaderboard), {v}" for v in metrics["leaderboard"]["verdicts"]]
     if not metrics.get("tasks"):
         lines.append(f"The property scheme ({metrics.get('scheme', {}).get('name', '?')}) has one class: there is no "
                      "classification task, so this report has fidelity only (no TSTR / TRTS tables).")
@@ -317,18 +316,25 @@ def _videos(metrics: dict) -> list[str]:
     return parts
 
 
+BATTERY_FIGURE = "battery_"  # the forest plots of the battery (stage evaluate): shown first, before the tables
+
+
+def _figure(folder: Path, title: str, file: str) -> str:
+    data = base64.b64encode((folder / file).read_bytes()).decode()
+    return (f"<figure><img alt='{html.escape(title)}' src='data:image/png;base64,{data}'>"
+            f"<figcaption>{html.escape(title)}</figcaption></figure>")
+
+
 def html_page(metrics: dict, figures: dict[str, str], folder: Path) -> str:
     parts = [f"<h1>kinegen evaluation report ({html.escape(metrics['profile'])}, seed {metrics['seed']})</h1>",
              "<h2>Summary</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in header_lines(metrics)) + "</ul>"]
+    parts += [_figure(folder, t, f) for t, f in figures.items() if f.startswith(BATTERY_FIGURE)]
     parts += [html_table(*t) for t in tables(metrics)]
     videos = _videos(metrics)
     if videos:
         parts += ["<h2>Robot videos</h2>", *videos]
     parts.append("<h2>Figures</h2>")
-    for title, file in figures.items():
-        data = base64.b64encode((folder / file).read_bytes()).decode()
-        parts.append(f"<figure><img alt='{html.escape(title)}' src='data:image/png;base64,{data}'>"
-                     f"<figcaption>{html.escape(title)}</figcaption></figure>")
+    parts += [_figure(folder, t, f) for t, f in figures.items() if not f.startswith(BATTERY_FIGURE)]
     return html_document("kinegen report", parts)
 
 

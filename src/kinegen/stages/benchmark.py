@@ -22,12 +22,15 @@ from omegaconf import DictConfig
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
 from kinegen.evaluation.battery import tracked
+from kinegen.data.prepare import class_profiles
+from kinegen.evaluation.effects import property_effects
+from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
 from kinegen.files import atomic_write, relative_to_root
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
-from kinegen.stages.common import atomic_folder, data_kind, scored_sets, sweep_parent
+from kinegen.stages.common import atomic_folder, crossfit_sets, data_kind, scored_sets, sweep_parent
 from kinegen.tracking.tracker import numeric_metrics
 
 log = logging.getLogger(__name__)
@@ -47,9 +50,12 @@ def benchmark_stage(cfg: DictConfig) -> dict:
     synthetic = {g: layout.load_synthetic(g, scheme, 2 * cfg.evaluation.classifier.folds if scheme.tasks else 2,
                                           parts.provenance(), cfg.evaluation.stale)
                  for g in generators}  # every missing set named before any work
-    log.info("benchmark %s: %s against %d held-out trials of %s", name, ", ".join(generators), len(test),
-             ", ".join(parts.holdout.held_subjects))
-    scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed))
+    crossfit, people = crossfit_sets(cfg, parts, generators)
+    log.info("benchmark %s: %s against %d held-out trials of %s; cross-fitted over %d people folds: %s", name,
+             ", ".join(generators), len(test), ", ".join(parts.holdout.held_subjects), len(people or [1]),
+             ", ".join(crossfit) or "none (stage=crossfit)")
+    scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed), crossfit=crossfit,
+                           people=people)
     dataset = parts.dataset
     root = Path(cfg.paths.benchmark)
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
@@ -60,7 +66,8 @@ def benchmark_stage(cfg: DictConfig) -> dict:
              "summary": {c: {k: s[k] for k in ("kept", "dropped", "duration_mean_s", "duration_std_s")}
                          for c, s in dataset.info.get("summary", {}).items()},
              "summary_file": relative_to_root(Path(cfg.data.processed).parent / "summary.md", Path(cfg.paths.root)),
-             "n_dropped": int(dataset.info.get("n_dropped", 0))}
+             "n_dropped": int(dataset.info.get("n_dropped", 0)),
+             "effects": property_effects(class_profiles(dataset, None, cfg.data.outliers, 1), scheme, seed=int(cfg.seed))}
     with atomic_folder(root / name) as out:
         best = scores["best"]
         first = scheme.classes[0]
@@ -70,6 +77,11 @@ def benchmark_stage(cfg: DictConfig) -> dict:
         fig.tight_layout(rect=(0, 0, 1, 0.93))
         save_figure(fig, out / "profiles.png")
         entry["figure"] = f"{name}/profiles.png"
+        entry["forest"] = {}
+        for mode in scores["battery"]["modes"]:
+            save_figure(forest_plot(scores["battery"], mode, name, list(cfg.evaluation.order or [])),
+                        out / f"forest_{mode}.png")
+            entry["forest"][mode] = f"{name}/forest_{mode}.png"
         if cfg.benchmark.robot:
             from kinegen.robot.clip import replay_clip
 
@@ -99,7 +111,8 @@ def benchmark_stage(cfg: DictConfig) -> dict:
 
 
 def _track(cfg: DictConfig, name: str, entry: dict) -> None:
-    """One MLflow run per dataset × generator: its leaderboard row beside the dataset's floor."""
+    """One MLflow run per dataset × generator: its details row beside the dataset's floor, its
+    battery metrics and the dataset's forest plots."""
     tracker = instantiate(cfg.logger)
     for g, row in entry["rows"].items():
         if g == "floor":
@@ -111,3 +124,5 @@ def _track(cfg: DictConfig, name: str, entry: dict) -> None:
                             "best": entry["best"] == g})
             run.log_metrics({**numeric_metrics({"benchmark": row}), **numeric_metrics({"floor": entry["rows"]["floor"]}),
                              **tracked(entry["battery"], g)})
+            for file in entry.get("forest", {}).values():
+                run.log_artifact(Path(cfg.paths.benchmark) / file)

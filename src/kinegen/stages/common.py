@@ -90,3 +90,17 @@ def scored_sets(cfg):
 def data_kind(cfg) -> str:
     """"surrogate" for the engineered data (not evidence), "real" for recordings of people."""
     return "surrogate" if cfg.data.get("surrogate") is not None else "real"
+
+
+def crossfit_sets(cfg, parts, generators) -> tuple[dict, list[list[str]] | None]:
+    """The cross-fitted synthetic sets (stage=crossfit) of the generators that have them, and the
+    people folds they were fitted over; ({}, None) where none was cross-fitted (the new-people way
+    then has the held-out split only)."""
+    from kinegen.layout import Layout
+
+    layout = Layout.of(cfg)
+    if not parts.holdout.enabled or not any((layout.crossfit_dir(g) / "crossfit.json").is_file() for g in generators):
+        return {}, None
+    people = parts.people_folds(int(cfg.evaluation.people_folds))
+    found = {g: layout.load_crossfit(g, parts.scheme, people, cfg.evaluation.stale) for g in generators}
+    return {g: sets for g, sets in found.items() if sets}, people

@@ -24,7 +24,8 @@ STAGES = {"prepare": "kinegen.stages.prepare:prepare", "train": "kinegen.stages.
           "legibility": "kinegen.stages.replay:legibility_stage", "sample": "kinegen.stages.sample:sample_stage",
           "benchmark": "kinegen.stages.benchmark:benchmark_stage",
           "ablation": "kinegen.stages.ablation:ablation_stage",
-          "generalise": "kinegen.stages.generalise:generalise_stage"}
+          "generalise": "kinegen.stages.generalise:generalise_stage",
+          "crossfit": "kinegen.stages.crossfit:crossfit_stage"}
 
 
 def check_inputs(cfg: DictConfig) -> None:
@@ -43,10 +44,15 @@ def check_inputs(cfg: DictConfig) -> None:
         scheme.chosen(wanted)
     parts = load_parts(cfg.data, cfg.evaluation)
     names = parts.scheme.chosen(wanted)  # levels from the data: checked now
+    if cfg.stage == "crossfit":
+        if not parts.holdout.enabled:
+            raise KinegenError("field 'evaluation.holdout': cross-fitting over people needs a held-out split "
+                               "(evaluation.holdout=subject)")
+        parts.people_folds(int(cfg.evaluation.people_folds))  # a folds count the people cannot make: before any work
     if cfg.stage == "train":
         for name in names:
             class_profiles(parts.training, name, cfg.data.outliers, cfg.data.min_trials)
-    if cfg.stage in ("train", "sample"):  # the generator's own settings, checked by its constructor
+    if cfg.stage in ("train", "sample", "crossfit"):  # the generator's own settings, checked by its constructor
         from kinegen.generators.base import build_generator
 
         build_generator(cfg.generator.model)
@@ -60,7 +66,8 @@ def describe(cfg: DictConfig) -> str:
              "legibility": f"{cfg.generator.name} seed {cfg.seed}", "evaluate": f"seed {cfg.seed}",
              "prepare": f"data {cfg.data.name}", "benchmark": f"data {cfg.data.name} seed {cfg.seed}",
              "ablation": f"data {cfg.data.name} seed {cfg.seed}",
-             "generalise": f"{cfg.generator.name} data {cfg.data.name} seed {cfg.seed}"}
+             "generalise": f"{cfg.generator.name} data {cfg.data.name} seed {cfg.seed}",
+             "crossfit": f"{cfg.generator.name} data {cfg.data.name} seed {cfg.seed}"}
     return f"stage {cfg.stage} ({parts.get(cfg.stage, '')}, profile {cfg.profile_name})"
 
 

@@ -23,7 +23,8 @@ from omegaconf import DictConfig, OmegaConf
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
-from kinegen.evaluation.battery import evaluate_battery, samples, tracked
+from kinegen.evaluation.battery import MODE_LABEL, evaluate_battery, samples, tracked
+from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
@@ -37,7 +38,7 @@ from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.scheme import Scheme, scheme_of
 from kinegen.files import atomic_write, relative_to_root
-from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
+from kinegen.stages.common import apply_threads, atomic_folder, crossfit_sets, ensure_writable, sweep_parent
 from kinegen.layout import Layout
 from kinegen.tracking.tracker import flatten, numeric_metrics
 
@@ -229,6 +230,7 @@ def evaluate(cfg: DictConfig) -> dict:
     synthetic = {g: layout.load_synthetic(g, scheme, 2 * ev.classifier.folds if scheme.tasks else 2,
                                           parts.provenance(), ev.stale)
                  for g in generators}  # every missing set named before any work starts
+    crossfit, people = crossfit_sets(cfg, parts, generators)
     fs = dataset.fs
     outputs = Path(cfg.paths.outputs)
     tracker = instantiate(cfg.logger)
@@ -255,7 +257,11 @@ def evaluate(cfg: DictConfig) -> dict:
             log.info("two-sample battery: floors from real people, the power check, every generator, both ways")
             battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects),
                                        {g: {n: synthetic[g][n].profiles for n in scheme.classes} for g in generators},
-                                       fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled)
+                                       fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled,
+                                       crossfit, people)
+            for mode in battery["modes"]:
+                figure(f"The battery {MODE_LABEL[mode]}: each test's interval beside its floor's range",
+                       f"battery_{mode}.png", forest_plot(battery, mode, str(cfg.data.name), generators))
             per_gen, rows = {}, {"floor": leaderboard.row(floor, None, None, floor_scores["discriminative"])}
             real_banks: dict = {}  # the real-trained TRTS classifiers, trained once for every generator
             for g in generators:
@@ -287,8 +293,7 @@ def evaluate(cfg: DictConfig) -> dict:
                                      **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")
                                                         if m[k]})})
                     per_gen[g] = m
-            board = {"rows": rows, "best": leaderboard.best(rows), "verdicts": leaderboard.verdicts(rows),
-                     "columns": [[k, label] for k, label, _, _ in leaderboard.COLUMNS]}
+            board = {"rows": rows, "columns": [[k, label] for k, label, _, _ in leaderboard.COLUMNS]}
             metrics = {"profile": cfg.profile_name, "seed": int(cfg.seed), "data": cfg.data.name,
                        "speed_unit": dataset.speed_unit, "fs": float(fs),
                        "scheme": scheme.to_dict(), "tasks": [t.name for t in scheme.tasks],

@@ -1,0 +1,88 @@
+"""Stage `crossfit`: one generator fitted once per people fold, without that fold's people.
+
+    python run.py stage=crossfit data=handovers generator=flow     (after stage=train; make benchmark runs it)
+
+The battery's new-people way (kinegen.evaluation.battery) compares what a generator makes with
+people it never saw. The held-out split alone gives that for a few people (2 handover pairs), too
+few to judge; cross-fitting gives it for everyone: the people are split into
+`evaluation.people_folds` folds (`Parts.people_folds`: fold 0 is the held-out split, whose
+generator is the trained one), and for each fold k >= 1 the generator is fitted on every other
+person's trials and sampled for each class, as many profiles as fold k has real trials of it
+(at most `evaluation.battery.max_per_side`). Writes outputs/.../crossfit/<profile>/<generator>/
+seed<k>/fold<k>.npz and crossfit.json (the folds, the training key, fit seconds); a rerun with the
+same key and folds reuses them. Fits take seconds for the baselines and about a minute for the
+flow and the diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
+at fold 0 and the report says so.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+
+import numpy as np
+from omegaconf import DictConfig
+from tqdm import tqdm
+
+from kinegen.data.prepare import class_profiles, config_hash
+from kinegen.data.profiles import ProfileSet
+from kinegen.files import atomic_write
+from kinegen.generators.base import Condition, FitContext, build_generator
+from kinegen.layout import Layout
+from kinegen.stages.common import atomic_folder, scored_sets
+from kinegen.stages.train import generator_class, training_config
+
+log = logging.getLogger(__name__)
+
+
+def crossfit_stage(cfg: DictConfig) -> dict:
+    started = time.perf_counter()
+    parts, _, _ = scored_sets(cfg)
+    scheme, seed, generator = parts.scheme, int(cfg.seed), str(cfg.generator.name)
+    people = parts.people_folds(int(cfg.evaluation.people_folds))
+    cls = generator_class(cfg)
+    layout = Layout.of(cfg)
+    folder = layout.crossfit_dir(generator)
+    key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance()})
+    stamp = folder / "crossfit.json"
+    if stamp.is_file() and not cfg.force:
+        stored = json.loads(stamp.read_text())
+        if stored.get("key") == key:
+            log.info("crossfit %s: already fitted over these %d people folds (%s); force=true refits",
+                     generator, len(people), folder)
+            return stored
+    cap = int(cfg.evaluation.battery.max_per_side)
+    subjects = parts.dataset.meta["subject"].astype(str)
+    fit_s: dict[str, float] = {}
+    with atomic_folder(folder) as out:
+        for k in tqdm(range(1, len(people)), desc=f"crossfit {generator}", unit="fold",
+                      disable=not cfg.trainer.enable_progress_bar):
+            held = np.isin(subjects, people[k])
+            others, own = parts.dataset.select(~held), parts.dataset.select(held)
+            rng = np.random.default_rng([seed, k])
+            t0 = time.perf_counter()
+            profiles, names = [], []
+            if cls.scope == "joint":
+                model = build_generator(cfg.generator.model).fit(class_profiles(others, None, cfg.data.outliers, 1),
+                                                                 scheme, seed=seed, context=FitContext())
+            for c in scheme.classes:
+                n = min(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
+                if n == 0:
+                    continue
+                if cls.scope != "joint":
+                    model = build_generator(cfg.generator.model).fit(
+                        class_profiles(others, c, cfg.data.outliers, 1), scheme, seed=seed, context=FitContext())
+                drawn = [p for p in model.sample(n, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+                profiles += drawn
+                names += [c] * len(drawn)
+            fit_s[str(k)] = time.perf_counter() - t0
+            ProfileSet(profiles, parts.dataset.fs, {"class_name": np.array(names, dtype=str)},
+                       {"generator": generator, "fold": k, "people": people[k]}).save(out / f"fold{k}.npz")
+            log.info("crossfit %s fold %d/%d (without %s): %d profiles in %.0f s", generator, k, len(people) - 1,
+                     ", ".join(people[k]), len(profiles), fit_s[str(k)])
+        entry = {"key": key, "generator": generator, "people": people, "fit_s": fit_s, **parts.provenance(),
+                 "wall_s": time.perf_counter() - started}
+        atomic_write(out / "crossfit.json", json.dumps(entry, indent=1))
+    log.info("crossfit %s: %d folds -> %s (%.0f s)", generator, len(people) - 1, folder, entry["wall_s"])
+    return entry
