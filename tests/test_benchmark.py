@@ -38,7 +38,7 @@ def subsets(tmp_path) -> dict[str, list[str]]:
             "handovers": ["data=handovers", f"data.reader.manifest={tmp_path / 'handovers.csv'}"]}
 
 
-def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
+def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg, stage_error):
     data = subsets(tmp_path)
     for name, overrides in data.items():
         for g in GENERATORS:
@@ -90,6 +90,9 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg):
     assert all("benchmark.auc_shape" in r.data.metrics and "floor.auc_shape" in r.data.metrics for r in runs)
     assert all("battery.new_people.worst_excess" in r.data.metrics and "battery.fitted.native" in r.data.metrics
                for r in runs)
+    other_folds = [o for o in SMALL if not o.startswith("evaluation.people_folds")] + ["evaluation.people_folds=4"]
+    line = stage_error(*data["handovers"], *other_folds, "logger=none", "stage=benchmark")  # before any work
+    assert "crossfit.json" in line and "people" in line and "stage=crossfit generator=promp" in line
 
 
 def test_the_benchmark_names_what_to_train_first(tmp_path, stage_error):
@@ -133,3 +136,9 @@ def test_benchmark_settings_do_not_change_what_a_training_run_depends_on(compose
     assert plain == training_config(compose_cfg("generator=promp", "ablation=grid", "generalise.n=10",
                                                 "paths.ablation=elsewhere", "paths.benchmark=elsewhere"))
     assert plain != training_config(compose_cfg("generator=promp", "evaluation.holdout_seed=1"))  # the split does
+
+
+def test_more_people_folds_than_people_is_refused_before_any_fit_with_what_to_set(tmp_path, stage_error):
+    line = stage_error(*subsets(tmp_path)["handovers"], *[o for o in SMALL if "people_folds" not in o], "logger=none",
+                       "stage=crossfit", "generator=promp", "evaluation.people_folds=50")
+    assert "evaluation.people_folds" in line and "set evaluation.people_folds=" in line

@@ -97,23 +97,26 @@ class Layout:
     def crossfit_dir(self, generator: str) -> Path:
         return self.outputs / "crossfit" / self.profile / generator / f"seed{self.seed}"
 
-    def load_crossfit(self, generator: str, scheme: Scheme, people: list[list[str]], stale: str = "error"
-                      ) -> dict[int, dict[str, list]]:
+    def load_crossfit(self, generator: str, scheme: Scheme, people: list[list[str]], expect: dict,
+                      stale: str = "error") -> dict[int, dict[str, list]]:
         """People fold k >= 1 -> class -> the profiles of `generator` fitted without that fold's people;
-        {} where stage=crossfit has not run. Sets cross-fitted over other folds (another split, other
-        people_folds) are refused (`stale="error"`) or left out with a warning."""
+        {} where stage=crossfit has not run. Sets cross-fitted over other folds or on other data (another
+        split, other people_folds; `expect`: `Parts.provenance()`) are refused (`stale="error"`) or left
+        out with a warning."""
         folder = self.crossfit_dir(generator)
         stamp = folder / "crossfit.json"
         if not stamp.is_file():
             return {}
         stored = json.loads(stamp.read_text())
-        if stored.get("people") != people:
-            msg = (f"{stamp}: cross-fitted over other people folds than this split's evaluation.people_folds="
-                   f"{len(people)}; rerun python run.py stage=crossfit generator={generator} profile={self.profile} "
-                   f"seed={self.seed}")
+        differs = [f"{k}: fitted on {stored.get(k, 'unrecorded')!r}, now {v!r}"
+                   for k, v in {**expect, "people": people}.items() if stored.get(k) != v]
+        if differs:
+            msg = (f"{stamp}: cross-fitted on other data or other people folds ({'; '.join(differs)}); rerun python "
+                   f"run.py stage=crossfit generator={generator} profile={self.profile} seed={self.seed}, or set "
+                   "evaluation.stale=warn to leave it out")
             if stale == "error":
                 raise KinegenError(msg)
-            log.warning("%s (left out)", msg)
+            log.warning("%s (left out: evaluation.stale=warn)", msg)
             return {}
         out = {}
         for k in range(1, len(people)):

@@ -146,24 +146,22 @@ def rng_for(seed: int, *names: str) -> np.random.Generator:
     return np.random.default_rng([int(seed), *[zlib.crc32(n.encode()) for n in names]])
 
 
-def check_tests(names) -> list[str]:
+def _known(names, known, what: str, field: str) -> list[str]:
     from kinegen.errors import located
 
     names = [str(n) for n in names]
-    unknown = [n for n in names if n not in TESTS]
+    unknown = [n for n in names if n not in known]
     if unknown or not names:
-        raise located(f"unknown test(s) {unknown}; the battery has {', '.join(TESTS)}", field="evaluation.battery.tests")
+        raise located(f"unknown {what}(s) {unknown}; the battery has {', '.join(known)}", field=field)
     return names
+
+
+def check_tests(names) -> list[str]:
+    return _known(names, TESTS, "test", "evaluation.battery.tests")
 
 
 def check_modes(names) -> list[str]:
-    from kinegen.errors import located
-
-    names = [str(n) for n in names]
-    unknown = [n for n in names if n not in ALL_MODES]
-    if unknown or not names:
-        raise located(f"unknown way(s) {unknown}; the battery has {', '.join(ALL_MODES)}", field="evaluation.battery.modes")
-    return names
+    return _known(names, ALL_MODES, "way", "evaluation.battery.modes")
 
 
 def run_tests(a: Sample, b: Sample, fs: float, cfg, seed: int, grouped: bool = True) -> dict[str, float]:
@@ -567,7 +565,8 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     shared = {c: {k: v for k, v in f.items() if k != "new_people_folds"} for c, f in floor.items()}
     return {"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
             "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
-            "people_folds": [list(f.people) for f in folds[classes[0]].values()] if classes else [],
+            "people_folds": ([list(g) for g in people] if people else
+                             [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
             "generators": gens, "best": best, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)}
 
 

@@ -18,6 +18,9 @@ from kinegen.evaluation.battery import MODE_LABEL, generator_floor  # noqa: E402
 from kinegen.evaluation.battery_report import shown_cell  # noqa: E402
 
 
+AXIS = {"spread": "|log SD ratio|", "dtw": "1-NN accuracy", "coverage": "1 − coverage", "precision": "1 − precision"}
+
+
 def forest_plot(result: dict, mode: str, title: str, order: list[str] | tuple = ()) -> plt.Figure:
     tests = list(result["tests"])
     rank = {g: i for i, g in enumerate(order)}
@@ -38,7 +41,7 @@ def forest_plot(result: dict, mode: str, title: str, order: list[str] | tuple = 
             ax.annotate(c, (s["hi"], y), xytext=(3, 3), textcoords="offset points", fontsize=7, color="0.3")
         ax.set_title(t, fontsize=10)
         ax.grid(axis="x", alpha=0.3)
-        ax.set_xlabel("|log SD ratio|" if t == "spread" else ("accuracy" if t == "dtw" else "AUC"), fontsize=8)
+        ax.set_xlabel(AXIS.get(t, "AUC"), fontsize=8)
     axes[0][0].set_yticks(range(len(gens)), gens)
     axes[0][0].invert_yaxis()
     fig.suptitle(f"{title}: {MODE_LABEL[mode]} (grey: the floor's range; red x: told apart)", fontsize=10)

@@ -102,5 +102,6 @@ def crossfit_sets(cfg, parts, generators) -> tuple[dict, list[list[str]] | None]
     if not parts.holdout.enabled or not any((layout.crossfit_dir(g) / "crossfit.json").is_file() for g in generators):
         return {}, None
     people = parts.people_folds(int(cfg.evaluation.people_folds))
-    found = {g: layout.load_crossfit(g, parts.scheme, people, cfg.evaluation.stale) for g in generators}
+    found = {g: layout.load_crossfit(g, parts.scheme, people, parts.provenance(), cfg.evaluation.stale)
+             for g in generators}
     return {g: sets for g, sets in found.items() if sets}, people
