@@ -8,7 +8,7 @@ defaults:
   - scheme: garello2021   # garello2021 (the study's W1/W2 x C/NC) | fill3 | size3 | grams | fill3_grams | none
   - data: surrogate
   - model: timegan
-  - generator: timegan   # timegan (paper) | timegan_lengths | minjerk
+  - generator: timegan   # timegan (paper) | timegan_lengths | minjerk | promp | fpca | flow | diffusion
   - trainer: default
   - logger: mlflow
   - evaluation: default
@@ -49,7 +49,7 @@ sample:
 # stage=benchmark (make benchmark): this dataset's generators against its held-out people, added to
 # the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
 benchmark:
-  generators: [timegan, minjerk, promp, flow, diffusion]
+  generators: [timegan, minjerk, promp, fpca, flow, diffusion]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order
   robot: true         # replay one profile of each dataset's best generator on iCub (robot.replay.index)
 

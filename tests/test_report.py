@@ -10,10 +10,10 @@ from mlflow.tracking import MlflowClient
 from tests import browser
 from tests.conftest import run_cli, write_manifest_dataset
 
-TABLES = ["Dataset: 48 trials kept, 0 dropped", "Leaderboard", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: all-classes task (4 classes) accuracy",
+TABLES = ["Dataset: 48 trials kept, 0 dropped", "Details: each generator", "timegan: Table I, TSTR", "timegan: Table II, TRTS", "timegan: TRTR", "timegan: all-classes task (4 classes) accuracy",
           "timegan: fidelity per class", "timegan: features, held-out real vs synthetic", "timegan: TimeGAN post-hoc scores"]
 FIGURES = ["timegan_mean_profiles.png", "timegan_durations.png", "timegan_embeddings.png", "timegan_tsne_all.png",
-           "timegan_confusion.png", "timegan_features.png"]
+           "timegan_confusion.png", "timegan_features.png", "battery_new_people.png", "battery_fitted.png"]
 
 
 def _table(md: str, title_start: str) -> list[list[str]]:
@@ -68,7 +68,9 @@ def test_smoke_study_writes_a_complete_report(smoke_study):
     assert len(re.findall(r"src='data:image/png;base64,", page)) == len(FIGURES) + 3  # keyframes, speed, legibility
     assert "97.40 ± 1.08" in md  # the paper's numbers stand beside ours
     assert "Held-out test set: subjects" in md
-    assert md.index("## Dataset:") < md.index("## Leaderboard")  # what the data was, before any score
+    assert md.index("## Dataset:") < md.index("## Details")  # what the data was, before any score
+    assert "Point estimates" not in md and "★ lowest" not in md  # one verdict: the battery's
+    assert page.index("The battery against") < page.index("<table")  # the battery's pictures before the tables
     metrics = json.loads((report / "metrics.json").read_text())
     assert list(metrics["leaderboard"]["rows"]) == ["floor", "timegan"]
     m = metrics["generators"]["timegan"]
@@ -83,7 +85,7 @@ def test_smoke_study_writes_a_complete_report(smoke_study):
         assert row[2].startswith(f"{cell['acc'][0]:.2f} ± {cell['acc'][1]:.2f}")
         assert row[3] == f"{cell['majority'][0]:.2f} ± {cell['majority'][1]:.2f}"
         assert ("⚠" in row[2]) == cell["at_majority"]
-    board = {r[0]: r[1:] for r in _table(md, "Leaderboard")}
+    board = {r[0]: r[1:] for r in _table(md, "Details")}
     assert board["timegan"][0].split()[0] == f"{metrics['leaderboard']['rows']['timegan']['auc_shape']:.3f}"
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
     exp = client.get_experiment_by_name("kinegen")

@@ -8,7 +8,7 @@ holdout_seed: 0
 people_folds: 5        # cross-fitting over people (stage=crossfit, the battery's new-people way): fold 0 is the held-out split, the training people spread over the other folds; 1: the held-out split only
 stale: error           # a synthetic set trained on other data or another split: error (refused) | warn (scored, with a warning)
 generators: all        # all (every generator under outputs/train/<profile>/) | a list of names
-order: [timegan, timegan_lengths, minjerk, promp, flow, diffusion]  # the report's row order; others after, by name
+order: [timegan, timegan_lengths, minjerk, promp, fpca, flow, diffusion]  # the report's row order; others after, by name
 classifier:            # the paper's: BiLSTM 64 units, two fully connected layers, softmax
   units: 64
   fc_units: 64
