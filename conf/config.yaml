@@ -43,6 +43,7 @@ sample:
   n: 5
   values: null        # e.g. {weight: 1.4, careful: 1} (generators conditioned on properties); null: class=
   duration_s: null    # a fixed movement duration (generators that take one, e.g. flow)
+  person: population  # population (the training people, in proportion to their trials) | new (a new person) | a training person's id (generators that model the person: fpca)
   seed: 0             # of the draw (the generator's training seed is `seed`)
   name: null          # folder under outputs/samples/...; default: the class or the values
 

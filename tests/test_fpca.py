@@ -54,3 +54,50 @@ def test_fpca_keeps_the_peoples_clusters_where_one_gaussian_blurs_them():
     assert v["fpca"]["within"] and not v["one"]["within"], v
     jerk = lambda ps: np.median([np.abs(np.diff(p, 2)).max() / p.max() for p in ps])
     assert jerk(fitted) < 2 * jerk(real.profiles)  # the spline through the grid adds no roughness
+
+
+def test_fpca_samples_as_one_person_or_as_a_new_person():
+    """As person k: closer (two-sample AUC lower) to person k's trials than to another person's. As a
+    new person: not as close to any one training person as that person's own other trials are."""
+    from kinegen.errors import KinegenError
+    from kinegen.evaluation.two_sample import classifier_auc, shape_features
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=8, per_person=40, seed=3)
+    model = FPCA().fit(real, scheme, seed=0)
+    cls = scheme.classes[0]
+    feats = lambda ps: shape_features(ps, FS)
+    own = {p: feats(real.select(real.meta["subject"] == p).profiles) for p in model.persons["names"]}
+    rng = np.random.default_rng(2)
+    as_p0 = feats(model.sample(40, Condition(scheme.levels_of(cls), cls, person="P0"), rng))
+    auc = {p: classifier_auc(as_p0, own[p], seed=0) for p in own}
+    assert auc["P0"] < min(v for p, v in auc.items() if p != "P0"), auc
+    new = feats(model.sample(40, Condition(scheme.levels_of(cls), cls, person="new"), rng))
+    halves = [classifier_auc(f[::2], f[1::2], seed=0) for f in own.values()]  # a person's own other trials
+    assert min(classifier_auc(new, f, seed=0) for f in own.values()) > max(halves), halves
+    try:
+        model.sample(2, Condition(scheme.levels_of(cls), cls, person="P99"), rng)
+    except KinegenError as exc:
+        assert "sample.person" in str(exc) and "P0" in str(exc)
+    else:
+        raise AssertionError("an unknown person was sampled")
+
+
+def test_a_person_asked_of_a_generator_that_does_not_model_people_is_located(compose_cfg):
+    from kinegen.errors import KinegenError
+    from kinegen.generators.promp import ProMP
+    from kinegen.stages.sample import requested
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=10)
+    cls = scheme.classes[0]
+    model = ProMP(n_basis=4).fit(real, scheme)
+    try:
+        model.sample(2, Condition(scheme.levels_of(cls), cls, person="new"), np.random.default_rng(0))
+    except KinegenError as exc:
+        assert "sample.person" in str(exc) and "fpca" in str(exc)
+    else:
+        raise AssertionError("promp took a person")
+    study = Scheme.from_config(compose_cfg().scheme)
+    assert requested(compose_cfg("class=W2-C", "sample.person=new"), study).person == "new"
+    assert requested(compose_cfg("class=W2-C"), study).person is None  # population, the default

@@ -37,6 +37,7 @@ class Condition:
     values: Mapping[str, Any]
     class_name: str | None = None
     duration_s: float | None = None  # a fixed movement duration, for generators with takes_duration
+    person: str | None = None  # None: the training people's population | "new": a new person | a training person's id
 
     @classmethod
     def of_class(cls, scheme: Scheme, name: str) -> "Condition":
@@ -81,6 +82,7 @@ class Generator(ABC):
     scope: ClassVar[str] = "class"
     conditions: ClassVar[str] = "class"
     takes_duration: ClassVar[bool] = False  # whether a Condition's duration_s can be honoured
+    takes_person: ClassVar[bool] = False  # whether a Condition's person (an id or "new") can be honoured
 
     scheme: Scheme | None = None
     fitted_class: str | None = None  # scope "class": the class it was fitted on
@@ -111,6 +113,10 @@ class Generator(ABC):
         if condition.duration_s is not None and not self.takes_duration:
             raise located(f"{type(self).__name__} draws each profile's duration itself and cannot be given one",
                           field="sample.duration_s")
+        if condition.person is not None and not self.takes_person:
+            raise located(f"{type(self).__name__} does not model the person; it samples the training people's "
+                          "population only (leave sample.person unset, or use a generator that models the person: fpca)",
+                          field="sample.person")
         if condition.duration_s is not None and not condition.duration_s > 0:
             raise located(f"must be a positive number of seconds, got {condition.duration_s!r}", field="sample.duration_s")
         if self.conditions == "class":

@@ -7,7 +7,11 @@ trial becomes [its scores, log duration, log peak], standardised; a Gaussian mix
 vectors is chosen by held-out log-likelihood on a random `holdout` share of the class's trials
 among: 1, 2, 4, ... components (full covariances, scikit-learn) and **one component per person**
 (each person's mean, the pooled within-person covariance, weights by trials: persons as mixture
-structure, so the people's own clusters are kept). A sample is drawn from the mixture, its shape
+structure, so the people's own clusters are kept). The person model is kept beside the chosen
+mixture whatever was chosen, so a sample can be asked as one training person (their component)
+or as a new person (a person mean drawn from a Gaussian over the training people's means, random
+effects, then the pooled within-person spread); by default it is the chosen mixture, the training
+people's population. A sample is drawn from the mixture, its shape
 rebuilt through the components, rendered at its own length by a cubic spline through the grid
 points (C2: no kink at a grid point, unlike the linear upsampling that gives promp away), scaled
 to its peak.
@@ -26,7 +30,7 @@ from scipy.stats import multivariate_normal
 from kinegen.config_checks import require
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.data.profiles import ProfileSet
-from kinegen.errors import KinegenError
+from kinegen.errors import KinegenError, located
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.scheme import Scheme
 
@@ -93,6 +97,7 @@ def gaussian_mixture(x: np.ndarray, k: int, ridge: float, seed: int) -> Mixture:
 class FPCA(Generator):
     scope = "class"
     conditions = "class"
+    takes_person = True
 
     variance: float = 0.9999  # of the peak-normalised shapes' variance the components keep
     max_components: int = 16
@@ -107,6 +112,7 @@ class FPCA(Generator):
     z_mean: list = field(default_factory=list)
     z_std: list = field(default_factory=list)
     mixture: dict = field(default_factory=dict)
+    persons: dict = field(default_factory=dict)  # names, their mixture, and the distribution of person means
 
     def __post_init__(self) -> None:
         require(0 < self.variance <= 1, "generator.model.variance", self.variance, "a share in (0, 1]")
@@ -137,7 +143,37 @@ class FPCA(Generator):
         persons = real.meta["subject"].astype(str) if "subject" in real.meta else np.full(len(real), "")
         self.chosen, mixture = self._choose(x, persons, seed)
         self.pca_mean, self.components, self.mixture = mean.tolist(), comps.tolist(), mixture.to_dict()
+        self.persons = self._person_model(x, persons)
         return self
+
+    def _person_model(self, x: np.ndarray, persons: np.ndarray) -> dict:
+        names = sorted(set(persons))
+        if len(names) < 2 or "" in names:
+            return {}
+        each = person_mixture(x, persons, self.ridge)
+        means = each.means
+        pooled = np.cov(x - means[[names.index(p) for p in persons]], rowvar=False) + self.ridge * np.eye(x.shape[1])
+        between = np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1])
+        return {"names": names, "mixture": each.to_dict(), "mean": means.mean(0).tolist(), "between": between.tolist(),
+                "within": pooled.tolist()}
+
+    def _draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
+        """Standardised trial vectors: the population (chosen mixture), one training person, or a new one."""
+        if person is None:
+            return Mixture.from_dict(self.mixture).draw(n, rng)
+        if not self.persons:
+            raise located("this fpca model was fitted without two or more named people: it cannot sample a person",
+                          field="sample.person")
+        if person == "new":
+            centre = rng.multivariate_normal(self.persons["mean"], self.persons["between"])
+            return rng.multivariate_normal(centre, self.persons["within"], n)
+        names = self.persons["names"]
+        if person not in names:
+            raise located(f"no training person {person!r} in this class (persons: {', '.join(names)}; or new, "
+                          "population)", field="sample.person")
+        each = Mixture.from_dict(self.persons["mixture"])
+        k = names.index(person)
+        return rng.multivariate_normal(each.means[k], each.covs[k], n)
 
     def _candidates(self, n_people: int, rows: int) -> list[str]:
         ks, k = [], 1
@@ -166,7 +202,7 @@ class FPCA(Generator):
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         self.check_condition(condition)
-        z = Mixture.from_dict(self.mixture).draw(int(n), rng) * np.asarray(self.z_std) + np.asarray(self.z_mean)
+        z = self._draw(int(n), condition.person, rng) * np.asarray(self.z_std) + np.asarray(self.z_mean)
         comps = np.asarray(self.components)
         k = len(comps)
         shapes = np.clip(np.asarray(self.pca_mean) + z[:, :k] @ comps, 0, None)
@@ -180,7 +216,7 @@ class FPCA(Generator):
     def state(self) -> dict:
         return {k: getattr(self, k) for k in ("variance", "max_components", "max_mixture", "holdout", "ridge", "fs",
                                               "chosen", "scores_held_out", "pca_mean", "components", "z_mean",
-                                              "z_std", "mixture")}
+                                              "z_std", "mixture", "persons")}
 
     def save(self, folder: Path) -> None:
         (Path(folder) / "model.json").write_text(json.dumps({**self.state(), **save_scheme(self)}, indent=1))

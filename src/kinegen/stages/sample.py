@@ -3,8 +3,11 @@
 As a robot controller or a colleague would ask: "five careful transports of a heavy glass"
 (`class=W2-C sample.n=5`), or, from a generator conditioned on properties, values between the
 levels ("sample.values={weight: 1.4, careful: 1}"), optionally with a fixed duration
-(`sample.duration_s=2.0`, where the generator takes one). The generator is loaded through its
-contract (kinegen.generators.base); a value it cannot take is one located error.
+(`sample.duration_s=2.0`, where the generator takes one), and, from a generator that models the
+person (fpca), as one training person (`sample.person=P03`), as a new person drawn from the
+fitted distribution of persons (`sample.person=new`) or as the training people's population (the
+default, `sample.person=population`). The generator is loaded through its contract
+(kinegen.generators.base); a value it cannot take is one located error.
 
 Writes outputs/samples/<profile>/<generator>/seed<k>/<name>/: profiles.csv (profile, t_s, speed),
 profiles.npz (a ProfileSet, m/s) and request.json.
@@ -50,7 +53,9 @@ def requested(cfg: DictConfig, scheme) -> Condition:
                       f"got {values!r}", field="sample.values")
     cond = Condition.of_class(scheme, str(wanted)) if values is None else Condition.of_values(scheme, values)
     duration = sc.get("duration_s")
-    return Condition(cond.values, cond.class_name, None if duration is None else float(duration))
+    person = sc.get("person")
+    person = None if person is None or str(person) == "population" else str(person)
+    return Condition(cond.values, cond.class_name, None if duration is None else float(duration), person)
 
 
 def sample_stage(cfg: DictConfig) -> dict:
@@ -75,7 +80,8 @@ def sample_stage(cfg: DictConfig) -> dict:
     fs = parts.dataset.fs
     request = {"generator": generator, "n": n, "values": {k: (v.item() if hasattr(v, "item") else v)
                                                           for k, v in cond.values.items()},
-               "class": cond.class_name, "duration_s": cond.duration_s, "seed": int(cfg.sample.seed),
+               "class": cond.class_name, "duration_s": cond.duration_s, "person": cond.person or "population",
+               "seed": int(cfg.sample.seed),
                "training_seed": int(cfg.seed), "fs": fs, "scheme": parts.scheme.name}
     final = layout.samples_dir(generator, name)
     with atomic_folder(final) as out:
