@@ -14,7 +14,10 @@ import argparse
 import dataclasses
 import itertools
 
+from pathlib import Path
+
 import numpy as np
+from omegaconf import OmegaConf
 
 from kinegen.data.preprocessing import Preprocessing
 from kinegen.data.readers import LastricoReader
@@ -26,7 +29,8 @@ def main() -> None:
     parser.add_argument("--root", default="outputs/data/surrogate/raw")
     parser.add_argument("--trials", type=int, default=200)
     args = parser.parse_args()
-    trials = [t for t in itertools.islice(LastricoReader(args.root), 4 * args.trials)
+    scheme = OmegaConf.load(Path(__file__).resolve().parents[1] / "conf" / "scheme" / "garello2021.yaml")
+    trials = [t for t in itertools.islice(LastricoReader(args.root, scheme=scheme), 4 * args.trials)
               if isinstance(t, Trial) and not np.isnan(t.values).any()][: args.trials]
     print(f"{len(trials)} surrogate trials without occlusions ({args.root})")
     print("| gap s | where | fill | profile rel. RMSE, median / 95th pct | PA rel. error, median / 95th pct |")

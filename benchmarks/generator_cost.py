@@ -31,6 +31,7 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 CANDIDATES = {
     "minjerk": ("minjerk", {}),
     "promp": ("promp", {}),
+    "fpca": ("fpca", {}),
     "flow, grid (first design)": ("flow", {"lengths": "grid", "durations": "kde", "ema": 0.0}),
     "flow (shipped settings)": ("flow", {}),
     "diffusion (shipped settings)": ("diffusion", {}),

@@ -142,3 +142,11 @@ def test_more_people_folds_than_people_is_refused_before_any_fit_with_what_to_se
     line = stage_error(*subsets(tmp_path)["handovers"], *[o for o in SMALL if "people_folds" not in o], "logger=none",
                        "stage=crossfit", "generator=promp", "evaluation.people_folds=50")
     assert "evaluation.people_folds" in line and "set evaluation.people_folds=" in line
+
+
+def test_too_few_training_people_for_the_classifier_folds_is_refused_before_any_work(tmp_path, stage_error):
+    line = stage_error(*subsets(tmp_path)["reach_size"], *[o for o in SMALL if "classifier.folds" not in o],
+                       "logger=none", "stage=evaluate", "evaluation.classifier.folds=7")
+    assert "evaluation.classifier.folds" in line and "set evaluation.classifier.folds=" in line
+    line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "logger=none", "stage=evaluate", "model.lr=-1")
+    assert "model.lr" in line

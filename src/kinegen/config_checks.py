@@ -67,6 +67,12 @@ def check_config(cfg: DictConfig) -> None:
     _number(c.epochs, "evaluation.classifier.epochs", integer=True, low=1)
     _number(c.lr, "evaluation.classifier.lr", low=0, low_open=True)
     _number(ev.two_sample.folds, "evaluation.two_sample.folds", integer=True, low=2)
+    _number(ev.people_folds, "evaluation.people_folds", integer=True, low=1)
+    b = ev.battery
+    for key in ("repeats", "floor_draws", "max_per_side", "folds", "rounds", "kernels", "nearest_k"):
+        _number(b[key], f"evaluation.battery.{key}", integer=True, low=1)
+    if cfg.get("model") is not None and "lr" in cfg.model:
+        _number(cfg.model.lr, "model.lr", low=0, low_open=True)
     _number(ev.two_sample.grid, "evaluation.two_sample.grid", integer=True, low=2)
     if cfg.stage == "sample":
         _number(cfg.sample.n, "sample.n", integer=True, low=1)
