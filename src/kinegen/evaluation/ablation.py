@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from kinegen.evaluation.battery import generator_floor
+from kinegen.evaluation.battery import SHORT_LABEL, generator_floor
 from kinegen.evaluation.battery_report import battery_lines, battery_tables, worst_cell
 from kinegen.evaluation.benchmark import way_cell
 from kinegen.evaluation.report import markdown_table
@@ -35,7 +35,7 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
         out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials"
                     + (f"; {d['note']}" if d.get("note") else "") + "): each setting's "
                     "most separated (test, class) per way beside its floor; ✗ told apart",
-                    ["setting", "settings", *[f"{'held-out' if m == 'new_people' else 'training'} people"
+                    ["setting", "settings", *[f"{SHORT_LABEL.get(m, m)}"
                                               for m in b["modes"]],
                      "duration spread (abs log SD ratio) vs training floor", "fit s", "sample 1000 ms"], rows))
     return out

@@ -41,11 +41,11 @@ from kinegen.evaluation.two_sample import (dtw_accuracy, grouped_auc, manifold_s
 
 MODES = ("new_people", "fitted")  # the default ways (evaluation.battery.modes)
 ALL_MODES = ("new_people", "fitted", "fitted_grouped")
-MODE_LABEL = {"new_people": "against new people (cross-fitted over people)",
+MODE_LABEL = {"new_people": "against new people (no fit saw them)",
               "fitted": "against the training people (trial-level folds)",
               "fitted_grouped": "against the training people (person-grouped folds)"}
 SHORT_LABEL = {"new_people": "new people", "fitted": "training people", "fitted_grouped": "training people, grouped"}
-FLOOR_LABEL = {"new_people": "the other folds' real people against each fold's, pooled",
+FLOOR_LABEL = {"new_people": "a random half of the other people against each people fold's, pooled over the folds",
                "fitted": "two random halves of the training trials",
                "fitted_grouped": "two random halves of the training trials"}
 GROUPED = {"new_people": True, "fitted": False, "fitted_grouped": True}  # folds keep a person's trials together

@@ -66,7 +66,10 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
             rows.append([g + star, *cells, *extra, verdict_text(v)])
         header = ["generator", *[result["tests"][t] for t in tests],
                   *(["copying ratio (≈ 1: new trials; ≪ 1: copies)"] if mode == "fitted" else []), "verdict"]
-        out.append((f"Battery {MODE_LABEL[mode]}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
+        folds = len(result.get("people_folds", []))
+        how = (f" ({folds} people folds, every person held out once)" if mode == "new_people" and folds > 1 else
+               " (the held-out split only)" if mode == "new_people" else "")
+        out.append((f"Battery {MODE_LABEL[mode]}{how}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
                     f"worst class per test, beside the floor ({FLOOR_LABEL[mode]}: mean [central 95 % of "
                     f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. ★ best, only where "
                     "its interval separates from every other generator's", header, rows))
@@ -79,7 +82,9 @@ def power_line(power: dict) -> str:
         seen = [t for t, v in d["tests"].items() if v["detected"]]
         parts.append(f"{label}: " + (f"detected by {', '.join(seen)}" if seen else "detected by no test"))
     mode = power.get("mode", "new_people")
-    pooled = f", pooled over {power['folds']} people folds" if power.get("folds") else ""
+    folds = power.get("folds")
+    pooled = ("" if folds is None else f", pooled over {folds} people folds" if folds > 1
+              else ", the held-out split only: stage=crossfit pools every person")
     head = (f"Power {MODE_LABEL[mode]} ({power['n']} per side{pooled}, class {power['class']}): " + "; ".join(parts) + ".")
     if not power["enough"]:
         head += (" Too small to judge this way (too few trials, or people who differ from each other more than "

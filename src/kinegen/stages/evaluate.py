@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
-from kinegen.evaluation.battery import MODE_LABEL, evaluate_battery, samples, tracked
+from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples, tracked
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
@@ -72,7 +72,7 @@ def benchmark_pointer(folder: Path, report: Path) -> str:
     where = os.path.relpath(folder / "report.html", report)
     if not board.is_file():
         return (f"Across datasets (the surrogate and two sets of real people): `make benchmark` writes {where}, "
-                "every generator against each dataset's held-out people.")
+                "every generator against new people (cross-fitted over people folds) and its training people.")
     datasets = json.loads(board.read_text()).get("datasets", {})
     best = "; ".join(f"{n}: {d['best']} ({_ways(d)})" for n, d in datasets.items() if d.get("best") and d.get("battery"))
     return f"Across datasets ({where}, `make benchmark`), the generator replayed per dataset: {best}."
@@ -80,8 +80,8 @@ def benchmark_pointer(folder: Path, report: Path) -> str:
 
 def _ways(d: dict) -> str:
     verdicts = d["battery"]["generators"][d["best"]]["verdicts"]
-    return ", ".join(f"{'held-out' if m == 'new_people' else 'training'} people: "
-                     f"{'within the floor' if v['within'] else 'told apart'}" for m, v in verdicts.items())
+    return ", ".join(f"{SHORT_LABEL.get(m, m)}: {'within the floor' if v['within'] else 'told apart'}"
+                     for m, v in verdicts.items())
 
 
 def _plain(value):
