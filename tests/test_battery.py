@@ -254,3 +254,18 @@ def test_a_generator_collapsed_to_the_mean_person_loses_coverage_of_new_people_n
     same = manifold_scores(x[:40], x[40:])
     assert same["coverage"] > 0.7 and same["precision"] > 0.7
     assert manifold_scores(x[:40] * 0.05, x[40:])["coverage"] < 0.3
+
+
+def test_precision_and_coverage_agree_with_prdc():
+    """Our one-thread k-NN balls give prdc's numbers (the reference implementation, MIT)."""
+    from prdc import compute_prdc
+
+    from kinegen.evaluation.two_sample import manifold_scores
+
+    rng = np.random.default_rng(5)
+    real, fake = rng.normal(size=(60, 4)), rng.normal(0.3, 1.2, size=(50, 4))
+    mu, sd = real.mean(0), real.std(0) + 1e-9
+    ref = compute_prdc((real - mu) / sd, (fake - mu) / sd, 5)
+    ours = manifold_scores(fake, real, 5)
+    assert ours["precision"] == pytest.approx(ref["precision"]) and ours["coverage"] == pytest.approx(ref["coverage"])
+    assert 0 < ours["coverage"] < 1 and 0 < ours["precision"] < 1

@@ -205,21 +205,20 @@ MIN_FOLD_ROWS = 2  # a people fold with fewer trials of a class a side cannot be
 
 @dataclass
 class Fold:
-    """One people fold of one class: that fold's people, everyone else, and the rows a side."""
+    """One people fold of one class: that fold's people and everyone else (its rows a side are
+    `Sizes.folds[k]`)."""
 
     people: tuple[str, ...]
     real: Sample
     others: Sample
-    n: int = 0
 
 
 def people_folds_of(train: Sample, test: Sample, people: list[list[str]] | None) -> dict[int, Fold]:
     """The folds of one class. Fold 0 is the held-out split (test against train); fold k > 0 holds
     out `people[k]` from all the real trials. A fold whose people have no trial of this class is left out."""
-    groups = [sorted(set(test.subjects))] + [list(g) for g in (people or [])[1:]]
-    everyone = train + test
     out = {}
-    for k, group in enumerate(groups):
+    everyone = train + test if people and len(people) > 1 else None
+    for k, group in enumerate([sorted(set(test.subjects))] + [list(g) for g in (people or [])[1:]]):
         fold = (Fold(tuple(group), test, train) if k == 0
                 else Fold(tuple(group), everyone.of_people(group), everyone.without_people(group)))
         if len(fold.real) >= MIN_FOLD_ROWS and len(fold.others) >= 2 * MIN_FOLD_ROWS:
@@ -251,11 +250,8 @@ def sizes(n_synthetic: int, train: Sample, folds: dict[int, Fold], cap: int,
           fold_synthetic: dict[int, int] | None = None) -> Sizes:
     """fold_synthetic: the fewest synthetic profiles any generator has for each fold (fold 0: n_synthetic)."""
     have = {0: n_synthetic, **(fold_synthetic or {})}
-    per_fold = {}
-    for k, f in folds.items():
-        if k in have:
-            f.n = int(min(have[k], len(f.real), len(f.others) // 2, cap))  # the floor draws from half the others
-            per_fold[k] = f.n
+    per_fold = {k: int(min(have[k], len(f.real), len(f.others) // 2, cap))  # the floor draws from half the others
+                for k, f in folds.items() if k in have}
     return Sizes(fitted=int(min(n_synthetic, len(train) // 2, cap)), folds=per_fold)
 
 
@@ -290,23 +286,32 @@ def half_of_people(x: Sample, n: int, rng: np.random.Generator) -> Sample:
     return x.of_people(names[:take])
 
 
-def _fold_draws(folds: dict[int, Fold], fs: float, cfg, seed: int, draws: int, names: tuple[str, ...],
-                side: Callable[[int, Fold, np.random.Generator], Sample], change=None) -> dict[int, list[dict]]:
-    """Per fold, `draws` runs of the grouped tests: `side(k, fold, rng)` against that fold's people.
-    The floor's side is a random half of the other people (`half_of_people`), without their names, as a synthetic set has none:
-    folds group the fold's own people alike, and a DTW neighbour of the same person counts on the
-    side where a generator's own near-duplicates would."""
+Side = Callable[[int, Fold, int, np.random.Generator], Sample]  # (fold, its people, rows a side, rng) -> the other set
+
+
+def other_people(k: int, f: Fold, n: int, rng: np.random.Generator) -> Sample:
+    """The floor's side of a people fold: a random half of the other people (`half_of_people`),
+    without their names, as a synthetic set has none: folds group the fold's own people alike, and
+    a DTW neighbour of the same person counts on the side where a generator's near-duplicates would."""
+    return half_of_people(f.others, n, rng).anonymous()
+
+
+def _fold_draws(folds: dict[int, Fold], size: Sizes, fs: float, cfg, seed: int, draws: int, names: tuple[str, ...],
+                side: Side, change=None) -> dict[int, list[dict]]:
+    """Per fold with rows (`size.folds`), `draws` runs of the grouped tests: `side(...)` against that
+    fold's people, `change` applied to the side's profiles where given (the power check)."""
     out = {}
     for k, f in folds.items():
-        if not f.n:
+        n = size.folds.get(k, 0)
+        if not n:
             continue
         rng = rng_for(seed, *names, f"fold{k}")
         out[k] = []
         for d in range(draws):
-            a = _subsample(side(k, f, rng), f.n, rng)
+            a = _subsample(side(k, f, n, rng), n, rng)
             if change is not None:
                 a = Sample([change(p, rng) for p in a.profiles], a.subjects)
-            out[k].append(run_tests(a, _subsample(f.real, f.n, rng), fs, cfg, seed + d, grouped=True))
+            out[k].append(run_tests(a, _subsample(f.real, n, rng), fs, cfg, seed + d, grouped=True))
     return out
 
 
@@ -326,7 +331,7 @@ def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, s
     draws = int(cfg.floor_draws)
     for mode in modes:
         if mode == "new_people":
-            per_fold = _fold_draws(folds, fs, cfg, seed, draws, (name, mode, "floor"), lambda k, f, rng: half_of_people(f.others, f.n, rng).anonymous())
+            per_fold = _fold_draws(folds, size, fs, cfg, seed, draws, (name, mode, "floor"), other_people)
             out["new_people_folds"] = per_fold
             out[mode] = _collect(pooled(per_fold, size.folds, per_fold), floor_interval)
             continue
@@ -376,9 +381,9 @@ def score(synthetic: dict[int, Sample], train: Sample, folds: dict[int, Fold], s
     repeats = int(cfg.repeats)
     for mode in modes:
         if mode == "new_people":
-            mine = {k: f for k, f in folds.items() if k in synthetic and f.n}
-            per_fold = _fold_draws(mine, fs, cfg, seed, repeats, (name, mode, generator),
-                                   lambda k, f, rng: synthetic[k])
+            mine = {k: f for k, f in folds.items() if k in synthetic}
+            per_fold = _fold_draws(mine, size, fs, cfg, seed, repeats, (name, mode, generator),
+                                   lambda k, f, n, rng: synthetic[k])
             out[mode] = _collect(pooled(per_fold, size.folds, per_fold), lambda v: mean_interval(v, seed))
             out["folds"] = sorted(per_fold)
             continue
@@ -424,8 +429,7 @@ def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[
     draws_n = int(cfg.power.draws)
     for label, change in known_differences(cfg).items():
         if mode == "new_people":
-            per_fold = _fold_draws(folds, fs, cfg, seed, draws_n, (name, "power", label), lambda k, f, rng: half_of_people(f.others, f.n, rng).anonymous(),
-                                   change)
+            per_fold = _fold_draws(folds, size, fs, cfg, seed, draws_n, (name, "power", label), other_people, change)
             draws = pooled(per_fold, size.folds, per_fold)
         else:
             rng = rng_for(seed, name, "power", label)

@@ -15,7 +15,7 @@ recognising a person it saw in training.
   profiles;
 - 1-NN two-sample accuracy with DTW (leave-one-out on the union, optionally inside a warping
   window; 0.5 ideal, 1 separable);
-- precision and coverage (k-nearest-neighbour balls, prdc) in the shape features: does the other
+- precision and coverage (k-nearest-neighbour balls, as prdc) in the shape features: does the other
   set reach every real trial's neighbourhood (coverage), and stay inside the real ones (precision);
 - memorisation ratio: median distance of each synthetic profile to its nearest training trial
   over the same for the held-out trials; below 1 the generator sits closer to its training data
@@ -168,18 +168,19 @@ def dtw_accuracy(a: list[np.ndarray], b: list[np.ndarray], groups_a=None, groups
 
 
 def manifold_scores(candidate: np.ndarray, real: np.ndarray, k: int = 5) -> dict[str, float]:
-    """Precision and coverage (Naeem et al. 2020, prdc's k-nearest-neighbour balls, MIT) of `real` by
-    `candidate` in features standardised by the real side: precision, the share of candidates inside
-    some real trial's ball (its k-th real neighbour's distance); coverage, the share of real trials
-    whose ball holds a candidate. A generator that collapses to the mean person keeps its precision
-    and loses coverage."""
-    from prdc.prdc import compute_pairwise_distance
+    """Precision and coverage (Naeem et al. 2020) of `real` by `candidate`, in features standardised
+    by the real side: precision, the share of candidates inside some real trial's ball (the distance
+    to its k-th real neighbour); coverage, the share of real trials whose ball holds a candidate. A
+    generator that collapses to the mean person keeps its precision and loses coverage. The same
+    balls as `prdc` (MIT; tests/test_battery.py checks both agree), on one thread: prdc's own
+    distances ask joblib for 8 jobs, half of a draw's time on 150 rows a side."""
+    from sklearn.metrics import pairwise_distances
 
     mu, sd = real.mean(0), real.std(0) + 1e-9
     r, c = (real - mu) / sd, (candidate - mu) / sd
     k = int(max(1, min(k, len(r) - 1)))  # on a tiny side, its farthest other trial
-    radius = np.sort(compute_pairwise_distance(r), axis=1)[:, k]  # column 0 is each trial itself
-    d = compute_pairwise_distance(r, c)
+    radius = np.sort(pairwise_distances(r, metric="euclidean"), axis=1)[:, k]  # column 0 is each trial itself
+    d = pairwise_distances(r, c, metric="euclidean")
     return {"precision": float((d < radius[:, None]).any(0).mean()), "coverage": float((d.min(1) < radius).mean())}
 
 
