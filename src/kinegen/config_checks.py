@@ -78,3 +78,12 @@ def check_config(cfg: DictConfig) -> None:
         _number(cfg.sample.n, "sample.n", integer=True, low=1)
         _number(cfg.sample.seed, "sample.seed", integer=True, low=0)
         _number(cfg.sample.duration_s, "sample.duration_s", low=0, low_open=True, none=True)
+
+
+def check_subject_folds(n_subjects: int, folds: int) -> None:
+    """Subject-grouped folds need a subject per fold: refused with what to set (the evaluate and
+    benchmark stages ask before any work, the classifier protocol where it splits)."""
+    if n_subjects < folds:
+        raise located(f"{n_subjects} subjects in the training part cannot make {folds} subject-grouped folds; set "
+                      f"evaluation.classifier.folds={max(2, n_subjects)} (or evaluation.classifier.folds_by=trial)",
+                      field="evaluation.classifier.folds")

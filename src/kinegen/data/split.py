@@ -117,20 +117,17 @@ class Parts:
     test: ProfileSet
 
     def people_folds(self, k: int) -> list[list[str]]:
-        """The people split into `k` folds for cross-fitting (evaluation.people_folds): fold 0 is the
-        held-out split, the training people are spread over folds 1..k-1 by a seeded draw (the split's
-        own seed), so every person is held out once and the held-out people stay fold 0."""
-        held = list(self.holdout.held_subjects)
+        """The people split into `k` folds for cross-fitting (evaluation.people_folds, at least 1 by
+        kinegen.config_checks): fold 0 is the held-out split, the training people are spread over
+        folds 1..k-1 by a draw seeded by the split itself, so every person is held out once and the
+        held-out people stay fold 0."""
         names = sorted(set(self.training.meta["subject"].astype(str)))
-        if k < 1:
-            raise located(f"must be at least 1 (1: the held-out split only), got {k}", field="evaluation.people_folds")
         if k - 1 > len(names):
             raise located(f"{len(names)} training subjects cannot make {k - 1} more people folds beside the held-out "
                           f"one; set evaluation.people_folds={len(names) + 1} or fewer", field="evaluation.people_folds")
-        key = int(self.holdout.key[:8], 16) if self.holdout.key else 0
-        order = [names[i] for i in np.random.default_rng(key).permutation(len(names))]
-        return [held] + [sorted(map(str, g)) for g in np.array_split(np.array(order, dtype=object), k - 1)] \
-            if k > 1 else [held]
+        order = np.random.default_rng(int(self.holdout.key[:8] or "0", 16)).permutation(names)
+        groups = np.array_split(order, k - 1) if k > 1 else []
+        return [list(self.holdout.held_subjects)] + [sorted(map(str, g)) for g in groups]
 
     def provenance(self) -> dict:
         """What a generator trained on: recorded in its summary.json, checked by every stage that

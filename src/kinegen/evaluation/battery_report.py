@@ -42,11 +42,22 @@ def verdict_text(v: dict) -> str:
     return f"told apart by {len(apart)}{of}: " + ", ".join(apart[:4]) + (" …" if len(apart) > 4 else "")
 
 
+def ordered(names, order=()) -> list[str]:
+    """Generators in `order` (evaluation.order, the report's rows), the others after, by name."""
+    rank = {str(g): i for i, g in enumerate(order or ())}
+    return sorted(names, key=lambda g: (rank.get(g, len(rank)), g))
+
+
+def folds_note(result: dict, g: str) -> str:
+    """"k of K people folds" where generator g was cross-fitted over fewer folds than the dataset has."""
+    mine, every = result["generators"][g].get("folds"), len(result.get("people_folds", []))
+    return f"{len(mine)} of {every} people folds" if mine and len(mine) < every else ""
+
+
 def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
-    """One table per way (held-out people, training people): generator × test, worst class."""
+    """One table per way (new people, training people): generator × test, worst class."""
     tests = list(result["tests"])
-    rank = {g: i for i, g in enumerate(order)}
-    gens = sorted(result["generators"], key=lambda g: (rank.get(g, len(rank)), g))
+    gens = ordered(result["generators"], order)
     out: list[Table] = []
     for mode in result.get("modes", MODES):
         rows = []
@@ -56,8 +67,8 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
             cells = [worst_cell(r["scores"], floor, mode, t) for t in tests]
             v = r["verdicts"][mode]
             star = " ★" if result["best"].get(mode) == g else ""
-            if mode == "new_people" and r.get("folds") and len(r["folds"]) < len(result.get("people_folds", [])):
-                star += f" ({len(r['folds'])} of {len(result['people_folds'])} people folds)"
+            if mode == "new_people" and folds_note(result, g):
+                star += f" ({folds_note(result, g)})"
             extra = []
             if mode == "fitted":
                 c = min(r["scores"], key=lambda k: r["scores"][k]["copying"]["mean"])

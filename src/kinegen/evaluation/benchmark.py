@@ -22,7 +22,7 @@ from tqdm import tqdm
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
 from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples
-from kinegen.evaluation.battery_report import battery_lines, battery_tables
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, folds_note, ordered
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.effects import effect_cells
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
@@ -94,9 +94,8 @@ def way_cell(battery: dict, g: str, mode: str, labelled: bool = False) -> str:
     head = "within" if v["within"] else "✗ told apart"
     worst = f"{v['worst'][0]} {v['worst'][1]}" if v.get("worst") else "?"
     text = f"{head} · {len(v['told_apart'])}/{n} · worst {v['worst_excess']:+.1f} sd ({worst})"
-    folds = len(battery.get("people_folds", []))
-    if mode == "new_people" and r.get("folds") and len(r["folds"]) < folds:
-        text += f" · {len(r['folds'])} of {folds} people folds"
+    if mode == "new_people" and folds_note(battery, g):
+        text += f" · {folds_note(battery, g)}"
     if labelled:
         text = f"{SHORT_LABEL[mode]}: {text}"
     return text + (" ★" if battery["best"].get(mode) == g else "")
@@ -116,9 +115,7 @@ Table = tuple[str, list[str], list[list[str]]]
 
 
 def _gens(datasets: dict[str, dict], order) -> list[str]:
-    rank = {g: i for i, g in enumerate(order)}
-    return sorted({g for d in datasets.values() for g in d["rows"] if g != "floor"},
-                  key=lambda g: (rank.get(g, len(rank)), g))
+    return ordered({g for d in datasets.values() for g in d["rows"] if g != "floor"}, order)
 
 
 def verdict_table(datasets: dict[str, dict], order: list[str] | tuple = ()) -> Table:

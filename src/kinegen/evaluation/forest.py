@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from kinegen.evaluation.battery import MODE_LABEL, generator_floor  # noqa: E402
-from kinegen.evaluation.battery_report import shown_cell  # noqa: E402
+from kinegen.evaluation.battery_report import ordered, shown_cell  # noqa: E402
 
 
 AXIS = {"spread": "|log SD ratio|", "dtw": "1-NN accuracy", "coverage": "1 − coverage", "precision": "1 − precision"}
@@ -23,8 +23,7 @@ AXIS = {"spread": "|log SD ratio|", "dtw": "1-NN accuracy", "coverage": "1 − c
 
 def forest_plot(result: dict, mode: str, title: str, order: list[str] | tuple = ()) -> plt.Figure:
     tests = list(result["tests"])
-    rank = {g: i for i, g in enumerate(order)}
-    gens = sorted(result["generators"], key=lambda g: (rank.get(g, len(rank)), g))
+    gens = ordered(result["generators"], order)
     fig, axes = plt.subplots(1, len(tests), figsize=(2.6 * len(tests) + 1.2, 0.45 * len(gens) + 1.6), sharey=True,
                              squeeze=False)
     for ax, t in zip(axes[0], tests):

@@ -22,6 +22,7 @@ from sklearn.model_selection import StratifiedGroupKFold, StratifiedKFold
 
 from kinegen.data.preprocessing import pad_to_longest
 from kinegen.data.profiles import ProfileSet
+from kinegen.config_checks import check_subject_folds
 from kinegen.errors import located
 from kinegen.scheme import Scheme
 
@@ -97,11 +98,7 @@ class Job:
 def _splitter(folds: int, seed: int, groups: np.ndarray | None, labels: np.ndarray):
     if groups is None:
         return StratifiedKFold(folds, shuffle=True, random_state=seed).split(labels, labels)
-    n_groups = len(set(groups))
-    if n_groups < folds:
-        raise located(f"{n_groups} subjects in the training part cannot make {folds} subject-grouped folds; "
-                      "lower evaluation.classifier.folds or set evaluation.classifier.folds_by=trial",
-                      field="evaluation.classifier.folds")
+    check_subject_folds(len(set(groups)), folds)
     return StratifiedGroupKFold(folds, shuffle=True, random_state=seed).split(labels, labels, groups)
 
 

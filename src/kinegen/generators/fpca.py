@@ -37,6 +37,8 @@ from kinegen.scheme import Scheme
 GRID = 64
 PHASE = (np.arange(GRID) + 0.5) / GRID
 PERSONS = "persons"
+STATE = ("variance", "max_components", "max_mixture", "holdout", "ridge", "fs", "chosen", "scores_held_out",
+         "pca_mean", "components", "z_mean", "z_std", "mixture", "persons")  # what save writes and load reads
 
 
 @dataclass
@@ -68,13 +70,18 @@ class Mixture:
         return cls(np.asarray(d["weights"], float), np.asarray(d["means"], float), np.asarray(d["covs"], float))
 
 
+def within_person(x: np.ndarray, persons: np.ndarray) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """The persons (sorted), each one's mean, and every trial's offset from its person's mean."""
+    names = sorted(set(persons))
+    means = np.array([x[persons == p].mean(0) for p in names])
+    return names, means, x - means[[names.index(p) for p in persons]]
+
+
 def person_mixture(x: np.ndarray, persons: np.ndarray, ridge: float) -> Mixture:
     """One component per person: their mean, and their own covariance shrunk towards the pooled
     within-person one (as much weight as dims + 2 trials: a person with few trials gets mostly the
     pooled spread), ridge added; weights by trials."""
-    names = sorted(set(persons))
-    means = np.array([x[persons == p].mean(0) for p in names])
-    within = x - means[[names.index(p) for p in persons]]
+    names, means, within = within_person(x, persons)
     pooled = np.cov(within, rowvar=False)
     prior = x.shape[1] + 2
     covs = []
@@ -141,21 +148,24 @@ class FPCA(Generator):
         self.z_mean, self.z_std = z.mean(0).tolist(), (z.std(0) + 1e-9).tolist()
         x = (z - self.z_mean) / self.z_std
         persons = real.meta["subject"].astype(str) if "subject" in real.meta else np.full(len(real), "")
-        self.chosen, mixture = self._choose(x, persons, seed)
+        self.persons, each = self._person_model(x, persons)
+        self.chosen, mixture = self._choose(x, persons, seed, each)
         self.pca_mean, self.components, self.mixture = mean.tolist(), comps.tolist(), mixture.to_dict()
-        self.persons = self._person_model(x, persons)
         return self
 
-    def _person_model(self, x: np.ndarray, persons: np.ndarray) -> dict:
+    def _person_model(self, x: np.ndarray, persons: np.ndarray) -> tuple[dict, Mixture | None]:
+        """The person model kept for sample.person (and its mixture, the `persons` candidate fitted on
+        every trial); ({}, None) without two named persons."""
         names = sorted(set(persons))
         if len(names) < 2 or "" in names:
-            return {}
+            return {}, None
         each = person_mixture(x, persons, self.ridge)
-        means = each.means
-        pooled = np.cov(x - means[[names.index(p) for p in persons]], rowvar=False) + self.ridge * np.eye(x.shape[1])
-        between = np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1])
-        return {"names": names, "mixture": each.to_dict(), "mean": means.mean(0).tolist(), "between": between.tolist(),
-                "within": pooled.tolist()}
+        _, means, within = within_person(x, persons)
+        ridge = self.ridge * np.eye(x.shape[1])
+        model = {"names": names, "mixture": each.to_dict(), "mean": means.mean(0).tolist(),
+                 "between": (np.cov(means, rowvar=False) + ridge).tolist(),
+                 "within": (np.cov(within, rowvar=False) + ridge).tolist()}
+        return model, each
 
     def _draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
         """Standardised trial vectors: the population (chosen mixture), one training person, or a new one."""
@@ -186,8 +196,9 @@ class FPCA(Generator):
         return person_mixture(x, persons, self.ridge) if which == PERSONS else gaussian_mixture(x, int(which),
                                                                                                 self.ridge, seed)
 
-    def _choose(self, x: np.ndarray, persons: np.ndarray, seed: int) -> tuple[str, Mixture]:
-        """The candidate with the highest mean log-likelihood of a random share of the trials, refitted on all."""
+    def _choose(self, x: np.ndarray, persons: np.ndarray, seed: int, each: Mixture | None) -> tuple[str, Mixture]:
+        """The candidate with the highest mean log-likelihood of a random share of the trials, refitted on
+        all (`each`: the persons candidate on all trials, already fitted for the person model)."""
         rng = np.random.default_rng(seed)
         held = np.zeros(len(x), bool)
         held[rng.choice(len(x), max(2, int(round(self.holdout * len(x)))), replace=False)] = True
@@ -198,7 +209,7 @@ class FPCA(Generator):
         self.scores_held_out = {c: self._build(c, x[keep], persons[keep], seed).log_likelihood(x[held])
                                 for c in candidates}
         best = max(self.scores_held_out, key=lambda c: (self.scores_held_out[c], c == PERSONS))
-        return best, self._build(best, x, persons, seed)
+        return best, each if best == PERSONS and each is not None else self._build(best, x, persons, seed)
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         self.check_condition(condition)
@@ -214,9 +225,7 @@ class FPCA(Generator):
         return out
 
     def state(self) -> dict:
-        return {k: getattr(self, k) for k in ("variance", "max_components", "max_mixture", "holdout", "ridge", "fs",
-                                              "chosen", "scores_held_out", "pca_mean", "components", "z_mean",
-                                              "z_std", "mixture", "persons")}
+        return {k: getattr(self, k) for k in STATE}
 
     def save(self, folder: Path) -> None:
         (Path(folder) / "model.json").write_text(json.dumps({**self.state(), **save_scheme(self)}, indent=1))
@@ -224,6 +233,6 @@ class FPCA(Generator):
     @classmethod
     def load(cls, folder: Path) -> "FPCA":
         stored = json.loads((Path(folder) / "model.json").read_text())
-        gen = cls(**{k: stored[k] for k in cls().state()})
+        gen = cls(**{k: stored[k] for k in STATE})
         load_scheme(gen, stored)
         return gen

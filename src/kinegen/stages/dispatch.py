@@ -46,12 +46,10 @@ def check_inputs(cfg: DictConfig) -> None:
     names = parts.scheme.chosen(wanted)  # levels from the data: checked now
     if (cfg.stage in ("evaluate", "benchmark") and parts.holdout.enabled and parts.scheme.tasks
             and cfg.evaluation.classifier.folds_by == "subject"):
-        n = len(set(parts.training.meta["subject"].astype(str)))
-        folds = int(cfg.evaluation.classifier.folds)
-        if n < folds:  # known now, not after a minute of battery
-            raise KinegenError(f"field 'evaluation.classifier.folds': {n} subjects in the training part cannot make "
-                               f"{folds} subject-grouped folds; set evaluation.classifier.folds={max(2, n)} (or "
-                               "evaluation.classifier.folds_by=trial)")
+        from kinegen.config_checks import check_subject_folds
+
+        # known now, not after a minute of battery
+        check_subject_folds(len(set(parts.training.meta["subject"].astype(str))), int(cfg.evaluation.classifier.folds))
     if cfg.stage == "crossfit":
         if not parts.holdout.enabled:
             raise KinegenError("field 'evaluation.holdout': cross-fitting over people needs a held-out split "

@@ -31,7 +31,8 @@ from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.data.split import load_parts
 from kinegen.evaluation.interpolation import interpolate
 from kinegen.evaluation.protocol import build_pool
-from kinegen.evaluation.report import write_report
+from kinegen.evaluation.battery_report import ordered
+from kinegen.evaluation.report import BATTERY_FIGURE, write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.evaluation.seeds import load_and_combine
 from kinegen.nn.allocator import retain_freed_memory
@@ -51,8 +52,7 @@ def generators_to_evaluate(cfg: DictConfig, scheme: Scheme) -> list[str]:
     if wanted != "all":
         return [str(g) for g in (wanted if not isinstance(wanted, str) else [wanted])]
     found = Layout.of(cfg).trained_generators(scheme)
-    order = {str(g): i for i, g in enumerate(cfg.evaluation.get("order") or [])}  # the report's rows, then by name
-    return sorted(found, key=lambda g: (order.get(g, len(order)), g)) or [str(cfg.generator.name)]
+    return ordered(found, cfg.evaluation.get("order")) or [str(cfg.generator.name)]
 
 
 def seed_hashes(cfg: DictConfig, generator: str, dataset: ProfileSet, holdout) -> dict[str, str]:
@@ -261,7 +261,7 @@ def evaluate(cfg: DictConfig) -> dict:
                                        crossfit, people)
             for mode in battery["modes"]:
                 figure(f"The battery {MODE_LABEL[mode]}: each test's interval beside its floor's range",
-                       f"battery_{mode}.png", forest_plot(battery, mode, str(cfg.data.name), generators))
+                       f"{BATTERY_FIGURE}{mode}.png", forest_plot(battery, mode, str(cfg.data.name), generators))
             per_gen, rows = {}, {"floor": leaderboard.row(floor, None, None, floor_scores["discriminative"])}
             real_banks: dict = {}  # the real-trained TRTS classifiers, trained once for every generator
             for g in generators:
