@@ -150,3 +150,16 @@ def test_too_few_training_people_for_the_classifier_folds_is_refused_before_any_
     assert "evaluation.classifier.folds" in line and "set evaluation.classifier.folds=" in line
     line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "logger=none", "stage=evaluate", "model.lr=-1")
     assert "model.lr" in line
+
+
+def test_people_folds_do_not_move_with_the_project_folder(tmp_path, compose_cfg):
+    """The split's key hashes the data config, paths included; the people folds are drawn from the
+    split's seed, so the same data in another folder gets the same folds."""
+    from kinegen.data.split import load_parts
+
+    folds = []
+    for where in ("a", "b"):
+        cfg = compose_cfg(*subsets(tmp_path)["handovers"], *SMALL, f"paths.root={tmp_path / where}")
+        parts = load_parts(cfg.data, cfg.evaluation)
+        folds.append(parts.people_folds(3))
+    assert folds[0] == folds[1] and len(folds[0]) == 3

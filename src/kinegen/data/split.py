@@ -35,6 +35,7 @@ class Holdout:
     mode: str
     held_subjects: tuple[str, ...]
     key: str  # hash of the dataset and the split settings: part of every downstream hash
+    seed: int = 0  # evaluation.holdout_seed: the draw of the held-out people and of the people folds
 
     @property
     def enabled(self) -> bool:
@@ -84,14 +85,14 @@ def holdout_split(data_cfg: DictConfig, ev_cfg: DictConfig, dataset: ProfileSet)
                 "dataset": dataset.info.get("config_hash", "")}
     key = config_hash(settings)
     if mode == "none":
-        return Holdout(mode, (), key)
+        return Holdout(mode, (), key, settings["seed"])
     if "subject" not in dataset.meta:
         raise located("the dataset has no subject column to hold out by", field="evaluation.holdout")
     path = Path(data_cfg.processed).with_name("holdout.json")
     if path.is_file():
         stored = json.loads(path.read_text())
         if stored.get("key") == key:
-            return Holdout(mode, tuple(stored["held_subjects"]), key)
+            return Holdout(mode, tuple(stored["held_subjects"]), key, settings["seed"])
     held = choose_subjects(dataset.meta["subject"], dataset.meta["class_name"], settings["fraction"],
                            settings["min_subjects"], settings["seed"])
     mask = np.isin(dataset.meta["subject"].astype(str), held)
@@ -102,7 +103,7 @@ def holdout_split(data_cfg: DictConfig, ev_cfg: DictConfig, dataset: ProfileSet)
                                   indent=1))
     log.info("held-out test set: subjects %s (%d of %d trials) -> %s", ", ".join(held), int(mask.sum()),
              len(mask), path)
-    return Holdout(mode, tuple(held), key)
+    return Holdout(mode, tuple(held), key, settings["seed"])
 
 
 @dataclass(frozen=True)
@@ -119,13 +120,14 @@ class Parts:
     def people_folds(self, k: int) -> list[list[str]]:
         """The people split into `k` folds for cross-fitting (evaluation.people_folds, at least 1 by
         kinegen.config_checks): fold 0 is the held-out split, the training people are spread over
-        folds 1..k-1 by a draw seeded by the split itself, so every person is held out once and the
-        held-out people stay fold 0."""
+        folds 1..k-1 by a draw seeded like the split (evaluation.holdout_seed), so every person is held
+        out once, the held-out people stay fold 0, and the folds do not move with the project folder
+        (the split's key hashes the data config, paths included)."""
         names = sorted(set(self.training.meta["subject"].astype(str)))
         if k - 1 > len(names):
             raise located(f"{len(names)} training subjects cannot make {k - 1} more people folds beside the held-out "
                           f"one; set evaluation.people_folds={len(names) + 1} or fewer", field="evaluation.people_folds")
-        order = np.random.default_rng(int(self.holdout.key[:8] or "0", 16)).permutation(names)
+        order = np.random.default_rng([self.holdout.seed, len(names)]).permutation(names)
         groups = np.array_split(order, k - 1) if k > 1 else []
         return [list(self.holdout.held_subjects)] + [sorted(map(str, g)) for g in groups]
 
