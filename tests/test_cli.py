@@ -165,9 +165,11 @@ def test_unknown_class_and_unwritable_outputs(tmp_path):
 
 @pytest.mark.slow  # end to end: make test-all
 def test_failure_during_training_marks_run_failed_and_leaves_no_outputs(tmp_path, manifest):
-    # an impossible optimiser setting fails inside the run, after MLflow has opened it
-    res = run_cli(*SMALL, f"data.manifest={manifest}", "model.lr=-1", root=tmp_path)
+    # a step size that passes the checks before work but makes the losses blow up: it fails inside
+    # the run, after MLflow has opened it, with what to change (not a model of empty samples)
+    res = run_cli(*SMALL, f"data.manifest={manifest}", "model.lr=1e30", root=tmp_path)
     assert res.returncode != 0
+    assert "training diverged; lower model.lr" in res.stderr and "Traceback" not in res.stderr, res.stderr[-2000:]
     (run,) = _runs(tmp_path)
     assert run.info.status == "FAILED"
     assert not _leftovers(tmp_path)
@@ -191,11 +193,11 @@ def test_same_seed_same_config_gives_the_same_bytes(tmp_path, manifest):
 
 @pytest.mark.slow  # end to end: make test-all
 def test_a_failed_job_is_marked_failed_and_the_sweep_goes_on(tmp_path, manifest):
-    res = run_cli("-m", "model.lr=-1,0.001", *SMALL, f"data.manifest={manifest}", root=tmp_path)
+    res = run_cli("-m", "model.lr=1e30,0.001", *SMALL, f"data.manifest={manifest}", root=tmp_path)
     assert res.returncode != 0
     runs = _runs(tmp_path)
     children = {r.data.params.get("model.lr"): r.info.status for r in runs if "mlflow.parentRunId" in r.data.tags}
-    assert children == {"-1": "FAILED", "0.001": "FINISHED"}
+    assert children == {"1e+30": "FAILED", "0.001": "FINISHED"}
     (parent,) = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     assert parent.info.status == "FAILED"
     assert (tmp_path / "outputs" / "train" / "smoke" / "timegan" / "W1-NC" / "seed0" / "synthetic.npz").is_file()

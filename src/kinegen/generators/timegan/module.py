@@ -14,6 +14,7 @@ from __future__ import annotations
 import lightning as L
 import torch
 
+from kinegen.errors import KinegenError
 from kinegen.generators.timegan import losses
 from kinegen.nn.recurrent import RecurrentNet
 
@@ -70,7 +71,12 @@ class TimeGAN(L.LightningModule):
                 adam(self.generator, self.supervisor), adam(self.embedder, self.recovery),
                 adam(self.discriminator)]
 
-    def _step(self, optimizer, loss: torch.Tensor) -> None:
+    def _step(self, optimizer, loss: torch.Tensor, phase: str) -> None:
+        """One solver's update; a loss gone non-finite stops the run with what to change, instead of
+        training on to a model whose every sample is empty (lr=1e30 did that without a word)."""
+        if not torch.isfinite(loss.detach()).all():
+            raise KinegenError(f"field 'model.lr': the {phase} loss became {float(loss.detach()):g} at step "
+                               f"{self.global_step}: training diverged; lower model.lr (now {self.hparams.lr:g})")
         optimizer.zero_grad()
         self.manual_backward(loss)
         optimizer.step()
@@ -113,7 +119,7 @@ class TimeGAN(L.LightningModule):
             x, lengths = xs[0], ls[0]
             # The reference runs only E0_solver here: no supervisor pass.
             e_loss0, _ = self.embedder_losses(x, self._mask(x, lengths), supervised=False)
-            self._step(opt_e0, e_loss0)
+            self._step(opt_e0, e_loss0, phase)
             self.log("embedding/e_loss_t0", (e_loss0 / 10) ** 2, prog_bar=True)
         elif phase == "supervised":
             x, lengths = xs[0], ls[0]
@@ -121,21 +127,21 @@ class TimeGAN(L.LightningModule):
             with torch.no_grad():
                 h = self.embedder(x)
             g_loss_s = losses.supervised_loss(h, self.supervisor(h), mask)
-            self._step(opt_gs, g_loss_s)
+            self._step(opt_gs, g_loss_s, phase)
             self.log("supervised/g_loss_s", g_loss_s, prog_bar=True)
         else:
             for k in range(p.generator_steps):
                 x, lengths = xs[k], ls[k]
                 mask = self._mask(x, lengths)
                 g_loss, parts = self.generator_loss(x, lengths, mask)
-                self._step(opt_g, g_loss)
+                self._step(opt_g, g_loss, phase)
                 e_loss0, g_loss_s = self.embedder_losses(x, mask)
-                self._step(opt_e, e_loss0 + p.embedder_supervised_weight * g_loss_s)
+                self._step(opt_e, e_loss0 + p.embedder_supervised_weight * g_loss_s, phase)
             x, lengths = xs[-1], ls[-1]
             mask = self._mask(x, lengths)
             d_loss = self.discriminator_loss(x, lengths, mask)
             if d_loss.item() > p.d_threshold:
-                self._step(opt_d, d_loss)
+                self._step(opt_d, d_loss, phase)
             self.log_dict({"joint/d_loss": d_loss.detach(), "joint/g_loss_u": parts["g_loss_u"].detach()},
                           prog_bar=True)
             self.log_dict({"joint/g_loss_s": parts["g_loss_s"].detach(), "joint/g_loss_v": parts["g_loss_v"].detach(),
