@@ -18,7 +18,6 @@ import numpy as np
 from filelock import FileLock
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
 from kinegen.data.preprocessing import flag_duration_outliers
 from kinegen.data.profiles import ProfileSet
@@ -27,6 +26,7 @@ from kinegen.errors import KinegenError, located
 from kinegen.files import atomic_write
 from kinegen.kinematics import movement_duration
 from kinegen.scheme import Scheme, scheme_of
+from kinegen.progress import bar
 
 # Metadata columns every processed dataset has; a property cannot take one of these names.
 RESERVED_COLUMNS = {"trial_id", "subject", "class_name", "direction", "source", "duration", "outlier", "seed"}
@@ -69,7 +69,7 @@ def build_profiles(data_cfg: DictConfig) -> ProfileSet:
     reader = instantiate(data_cfg.reader, _partial_=True)(scheme=scheme)  # a Scheme is no config value
     pre = instantiate(data_cfg.preprocessing)
     profiles, rows, dropped, trials = [], [], [], []
-    for trial in tqdm(reader, desc="preprocessing trials", unit="trial", leave=False):
+    for trial in bar(reader, desc="preprocessing trials", unit="trial", leave=False):
         # class_name is filled in once the scheme is bound (levels may come from the data); _levels is then dropped
         entry = {"trial": trial.trial_id, "subject": trial.subject, "class_name": "", "_levels": trial.levels}
         try:

@@ -34,10 +34,10 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from tqdm import tqdm
 
 from kinegen.evaluation.two_sample import (dtw_accuracy, grouped_auc, manifold_scores, native_features,
                                            nearest_distances, sequence_auc, shape_features)
+from kinegen.progress import bar
 
 MODES = ("new_people", "fitted")  # the default ways (evaluation.battery.modes)
 ALL_MODES = ("new_people", "fitted", "fitted_grouped")
@@ -337,7 +337,7 @@ def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, s
             continue
         rng = rng_for(seed, name, mode, "floor")
         values = []
-        for k in tqdm(range(draws), desc=f"floor {name} {mode}", leave=False, disable=not progress):
+        for k in bar(range(draws), desc=f"floor {name} {mode}", leave=False, disable=not progress):
             a, b = real_pairs(mode, train, size, rng)
             values.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(values, floor_interval)
@@ -389,7 +389,7 @@ def score(synthetic: dict[int, Sample], train: Sample, folds: dict[int, Fold], s
             continue
         rng = rng_for(seed, name, mode, generator)
         draws = []
-        for k in tqdm(range(repeats), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
+        for k in bar(range(repeats), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
             a, b = _subsample(synthetic[0], size.fitted, rng), _subsample(train, size.fitted, rng)
             draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(draws, lambda v: mean_interval(v, seed))
@@ -434,7 +434,7 @@ def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[
         else:
             rng = rng_for(seed, name, "power", label)
             draws = []
-            for k in tqdm(range(draws_n), desc=f"power {label}", leave=False, disable=not progress):
+            for k in bar(range(draws_n), desc=f"power {label}", leave=False, disable=not progress):
                 a, b = real_pairs(mode, train, size, rng)
                 a = Sample([change(p, rng) for p in a.profiles], a.subjects)
                 draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
@@ -553,7 +553,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                                   smallest, progress, mode)
     gens: dict[str, dict] = {}
     judged: dict[str, dict[str, Verdict]] = {}
-    for g, sets in tqdm(synthetic.items(), desc="battery", unit="generator", leave=False, disable=not progress):
+    for g, sets in bar(synthetic.items(), desc="battery", unit="generator", leave=False, disable=not progress):
         scores, mine = {}, {}
         for c in classes:
             per_fold = {0: Sample.synthetic(sets[c]),

@@ -17,7 +17,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
@@ -30,6 +29,7 @@ from kinegen.evaluation.protocol import build_pool
 from kinegen.evaluation.report import SHAPE_FAMILY, floor_cell, html_document, html_table, markdown_table
 from kinegen.files import atomic_write
 from kinegen.scheme import Scheme
+from kinegen.progress import bar
 
 SURROGATE_CAVEAT = (f"On the surrogate, {SHAPE_FAMILY}: a ranking of generators on it is not evidence. The real "
                     "sets (handovers, reach_size) are.")
@@ -63,7 +63,7 @@ def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, d
     floor = fidelity_floor(train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
     rows = {"floor": leaderboard.row(floor, None, None, None)}
     real_banks: dict = {}
-    for g, sets in tqdm(synthetic.items(), desc="benchmark generators", unit="generator", leave=False):
+    for g, sets in bar(synthetic.items(), desc="benchmark generators", unit="generator", leave=False):
         synth_p = {n: sets[n].profiles for n in scheme.classes}
         fid = fidelity(synth_p, train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
         row = leaderboard.row(fid, None, None, None)

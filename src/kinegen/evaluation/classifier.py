@@ -12,10 +12,10 @@ import lightning as L
 import numpy as np
 import torch
 import torch.nn.functional as F
-from lightning.pytorch.callbacks import TQDMProgressBar
 from torch.utils.data import DataLoader, IterableDataset
 
 from kinegen.evaluation.bank import LinearBank, RecurrentBank
+from kinegen.nn.lightning_bar import LightningBar
 
 
 class BankClassifier(L.LightningModule):
@@ -110,18 +110,6 @@ class BankBatches(IterableDataset):
                    "lengths": torch.as_tensor(lengths), "y": torch.as_tensor(self.labels[np.arange(len(idx))[:, None], idx])}
 
 
-class DescribedProgressBar(TQDMProgressBar):
-    """Lightning's bar with a description of what is being trained instead of 'Epoch 0'."""
-
-    def __init__(self, description: str) -> None:
-        super().__init__()
-        self.description = description
-
-    def on_train_epoch_start(self, trainer, *args) -> None:
-        super().on_train_epoch_start(trainer, *args)
-        self.train_progress_bar.set_description(self.description)
-
-
 def fit_bank(module: L.LightningModule, batches: "BankBatches", description: str, progress: bool = True,
              accelerator: str = "cpu") -> L.LightningModule:
     """Train a bank for one pass over its scheduled steps, with a described progress bar."""
@@ -129,6 +117,6 @@ def fit_bank(module: L.LightningModule, batches: "BankBatches", description: str
         module.set_input_scale(batches.x, batches.lengths, batches.train)
     trainer = L.Trainer(max_epochs=1, accelerator=accelerator, devices=1, logger=False, enable_checkpointing=False,
                         enable_model_summary=False, num_sanity_val_steps=0, enable_progress_bar=progress,
-                        callbacks=[DescribedProgressBar(description)] if progress else [])
+                        callbacks=[LightningBar(description)] if progress else [])
     trainer.fit(module, DataLoader(batches, batch_size=None))
     return module.cpu()

@@ -21,7 +21,6 @@ import numpy as np
 from filelock import FileLock
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
@@ -29,6 +28,7 @@ from kinegen.evaluation.battery import class_samples, evaluate_battery, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
 from kinegen.stages.common import data_kind, scored_sets, sweep_parent
+from kinegen.progress import bar
 
 log = logging.getLogger(__name__)
 SCORES = "scores.json"
@@ -71,7 +71,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
     for node in nodes.values():  # every row's settings checked before any fit
         build_generator(node)
     synthetic, cost = {}, {}
-    for r, node in tqdm(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
+    for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
         t0 = time.perf_counter()
         models = fit_row(node, training, scheme, seed)
         fit_s = time.perf_counter() - t0

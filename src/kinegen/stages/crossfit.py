@@ -23,7 +23,6 @@ import time
 
 import numpy as np
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
@@ -32,6 +31,7 @@ from kinegen.generators.base import Condition, FitContext, build_generator
 from kinegen.layout import Layout
 from kinegen.stages.common import atomic_folder, scored_sets
 from kinegen.stages.train import generator_class, training_config
+from kinegen.progress import bar
 
 log = logging.getLogger(__name__)
 
@@ -56,7 +56,7 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     subjects = parts.dataset.meta["subject"].astype(str)
     fit_s: dict[str, float] = {}
     with atomic_folder(folder) as out:
-        for k in tqdm(range(1, len(people)), desc=f"crossfit {generator}", unit="fold",
+        for k in bar(range(1, len(people)), desc=f"crossfit {generator}", unit="fold",
                       disable=not cfg.trainer.enable_progress_bar):
             held = np.isin(subjects, people[k])
             others, own = parts.dataset.select(~held), parts.dataset.select(held)

@@ -18,7 +18,6 @@ import time
 import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
 from kinegen.data.prepare import class_profiles
 from kinegen.data.profiles import ProfileSet
@@ -29,6 +28,7 @@ from kinegen.layout import Layout
 from kinegen.plots import save_figure
 from kinegen.stages.common import apply_threads, atomic_folder, ensure_writable, sweep_parent
 from kinegen.tracking.tracker import flatten, numeric_metrics
+from kinegen.progress import bar
 
 log = logging.getLogger(__name__)
 
@@ -150,7 +150,7 @@ def legibility_stage(cfg: DictConfig) -> dict:
             ik = GlassIK(scene, rc.ik)
             shelves = [p for p in scene.places if p != "scale"]
             pick = rng.choice(len(synthetic[name]), size=min(int(lc.per_class), len(synthetic[name])), replace=False)
-            for i in tqdm(pick, desc=f"replays {name}", disable=not cfg.trainer.enable_progress_bar):
+            for i in bar(pick, desc=f"replays {name}", disable=not cfg.trainer.enable_progress_bar):
                 shelf, to_scale = shelves[rng.integers(len(shelves))], bool(rng.integers(2))
                 start, goal = (shelf, "scale") if to_scale else ("scale", shelf)
                 rp = replay(scene, rc, synthetic[name].profiles[i], dataset.fs, start, goal, ik=ik)

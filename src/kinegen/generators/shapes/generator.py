@@ -29,6 +29,7 @@ from kinegen.generators.shapes import representation as rep
 from kinegen.generators.shapes.durations import SMOOTHINGS, DurationModel
 from kinegen.generators.shapes.module import ShapeModule
 from kinegen.kinematics import movement_duration
+from kinegen.nn.lightning_bar import LightningBar
 from kinegen.scheme import Scheme
 
 
@@ -123,7 +124,7 @@ class ShapeGenerator(Generator):
         progress = self.progress if context is None else context.progress
         trainer = L.Trainer(max_steps=self.settings["steps"], max_epochs=-1, accelerator="auto", devices=1, logger=False,
                             enable_checkpointing=False, enable_model_summary=False, enable_progress_bar=progress,
-                            num_sanity_val_steps=0)
+                            num_sanity_val_steps=0, callbacks=[LightningBar()] if progress else [])
         trainer.fit(self.module, loader)
         self.module.cpu().eval()
         return self

@@ -27,6 +27,7 @@ from kinegen.generators.base import Condition, FitContext, Generator, load_schem
 from kinegen.generators.timegan.checkpointing import PhaseCheckpoint, load_checkpoint
 from kinegen.generators.timegan.module import TimeGAN
 from kinegen.generators.timegan.sampling import generate_profiles, sample_lengths
+from kinegen.nn.lightning_bar import LightningBar
 from kinegen.scheme import Scheme
 
 
@@ -72,6 +73,8 @@ class TimeGANGenerator(Generator):
             context.on_resume(state)
         callbacks = ([PhaseCheckpoint(context.checkpoint, context.key, schedule.checkpoint_every, start, state,
                                       context.run_id)] if context.checkpoint else [])
+        if self.trainer.get("enable_progress_bar", True):
+            callbacks.append(LightningBar())
         kwargs = {"logger": context.logger if context.logger is not None else False, "callbacks": callbacks}
         if context.checkpoint:
             kwargs["default_root_dir"] = str(context.checkpoint.parent)
