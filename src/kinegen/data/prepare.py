@@ -139,7 +139,8 @@ def dataset_summary(dataset: ProfileSet) -> dict:
                      "recorded_s": _mean([t.get("recorded_s") for t in kept]),
                      "kept_s": _mean([t.get("kept_s") for t in kept]),
                      "motion_cut_trials": int(sum(t.get("moving_cut_s", 0.0) > 0 for t in kept)),
-                     "motion_cut_s": _mean([t.get("moving_cut_s") for t in kept])}
+                     "motion_cut_s": _mean([t.get("moving_cut_s") for t in kept]),
+                     "cut_by_recording": int(sum(bool(t.get("cut_by_recording")) for t in kept))}
     return out
 
 
@@ -153,12 +154,14 @@ def summary_table(summary: dict) -> tuple[list[str], list[list[str]]]:
     reasons = sorted({r for row in summary.values() for r in row["dropped"]})
     header = ["class", "kept", *[f"dropped: {r}" for r in reasons], "duration s (mean ± std, ddof 1)", "padded length",
               "trials with a gap filled", "longest gap filled s", "samples removed as jumps",
-              "recorded s (mean)", "kept s (mean)", "trials with motion cut", "motion cut s (mean)"]
+              "recorded s (mean)", "kept s (mean)", "trials with motion cut", "motion cut s (mean)",
+              "cut by the recording"]
     rows = [[name, str(row["kept"]), *[str(row["dropped"].get(r, 0)) for r in reasons],
              f"{row['duration_mean_s']:.3f} ± {row['duration_std_s']:.3f}", str(row["padded_length"]),
              str(row["gaps_filled"]), f"{row['longest_gap_s']:.3f}", str(row["jump_samples"]),
              *[f"{row.get(k, float('nan')):.3f}" for k in ("recorded_s", "kept_s")],
-             str(row.get("motion_cut_trials", 0)), f"{row.get('motion_cut_s', float('nan')):.3f}"]
+             str(row.get("motion_cut_trials", 0)), f"{row.get('motion_cut_s', float('nan')):.3f}",
+             str(row.get("cut_by_recording", 0))]
             for name, row in summary.items()]
     return header, rows
 
@@ -178,6 +181,13 @@ def summary_markdown(dataset: ProfileSet) -> str:
                  "events": "(the main movement inside each file's event window, data.reader.events); motion cut = "
                            "time above the threshold outside it"}.get(segment, "")]
     kept = [t for t in dataset.info["trials"] if t["status"] == "kept"]
+    cut = Counter(t.get("cut_by_recording") for t in kept if t.get("cut_by_recording"))
+    if cut:
+        lines += ["", f"**{sum(cut.values())} of {len(kept)} trials kept are cut by the recording** (the speed is above "
+                  f"the threshold at the recording's {', '.join(f'{k}: {n}' for k, n in sorted(cut.items()))}): they "
+                  "began or ended mid-movement, so their profiles lack the rise or the fall. "
+                  "`data.preprocessing.cut_by_recording=drop` drops them; where the speed never falls to the "
+                  "threshold (noise or drift above it: `both`), `data.preprocessing.noise_floor=5` raises it."]
     extra = {"stray time rows dropped": sum(t.get("time_rows_dropped", 0) for t in kept),
              "trials with a held tail trimmed": sum("held_tail_s" in t for t in kept),
              "long gaps outside the movement (bridged)": sum(t.get("long_gaps_outside", 0) for t in kept)}
@@ -198,7 +208,7 @@ def write_summary(dataset: ProfileSet, folder: Path) -> Path:
     atomic_write(path, summary_markdown(dataset))
     columns = ["trial", "subject", "class_name", "status", "reason", "longest_gap_s", "jump_samples", "time",
                "duration_s", "recorded_s", "kept_s", "moving_cut_s", "time_rows_dropped", "held_tail_s",
-               "long_gaps_outside"]
+               "long_gaps_outside", "cut_by_recording"]
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, extrasaction="ignore")
     writer.writeheader()

@@ -201,26 +201,46 @@ def resample(signal: np.ndarray, fs_in: float, fs_out: float) -> np.ndarray:
     return np.interp(np.arange(n_out) / fs_out, np.arange(len(signal)) / fs_in, signal)
 
 
-def segment_at_peak_fraction(speed: np.ndarray, fraction: float = 0.05) -> slice:
-    """The contiguous run around the global peak where speed stays at or above fraction * peak."""
-    peak = int(np.argmax(speed))
-    above = speed >= fraction * speed[peak]
-    start = peak
+def run_around(above: np.ndarray, at: int) -> slice:
+    """The contiguous run of True in `above` that holds index `at`."""
+    start = at
     while start > 0 and above[start - 1]:
         start -= 1
-    stop = peak + 1
-    while stop < len(speed) and above[stop]:
+    stop = at + 1
+    while stop < len(above) and above[stop]:
         stop += 1
     return slice(start, stop)
 
 
+def segment_at_peak_fraction(speed: np.ndarray, fraction: float = 0.05) -> slice:
+    """The contiguous run around the global peak where speed stays at or above fraction * peak."""
+    peak = int(np.argmax(speed))
+    return run_around(speed >= fraction * speed[peak], peak)
+
+
 SEGMENTS = ("main", "whole", "events")
+CUT_BY_RECORDING = ("keep", "drop")
 
 
-def segment_whole(speed: np.ndarray, fraction: float = 0.05) -> slice:
-    """From the first to the last sample at or above fraction * peak: everything that moved."""
-    above = np.flatnonzero(speed >= fraction * speed.max())
-    return slice(int(above[0]), int(above[-1]) + 1)
+def stillest_level(speed: np.ndarray, fs: float, window_s: float = 0.5) -> float:
+    """The recording's own noise floor: the lowest median speed over `window_s` windows (0 for a
+    recording too short to hold two windows: no rest to measure)."""
+    w = max(2, int(round(window_s * fs)))
+    if len(speed) < 2 * w:
+        return 0.0
+    return float(np.median(np.lib.stride_tricks.sliding_window_view(speed, w), axis=1).min())
+
+
+def extend_while_falling(speed: np.ndarray, kept: slice, floor: float) -> slice:
+    """Widen a movement found above a raised threshold down its flanks while the speed keeps
+    falling and stays at or above `floor`: where the movement itself starts and ends, not where
+    the noise does."""
+    start, stop = kept.start, kept.stop
+    while start > 0 and floor <= speed[start - 1] < speed[start]:
+        start -= 1
+    while stop < len(speed) and floor <= speed[stop] < speed[stop - 1]:
+        stop += 1
+    return slice(start, stop)
 
 
 def window_indices(window: tuple[float, float], t0: float, fs: float, n: int, source: str) -> slice:
@@ -234,18 +254,45 @@ def window_indices(window: tuple[float, float], t0: float, fs: float, n: int, so
     return slice(first, last + 1)
 
 
-def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None = None) -> slice:
-    """The samples kept as the movement: `main` (the run around the largest peak between its
-    threshold crossings: the study's reading), `whole` (first to last crossing), or `events` (the
-    main movement inside the event window)."""
-    if mode == "main":
-        return segment_at_peak_fraction(speed, fraction)
+def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None = None, fs: float = 1.0,
+            noise_floor: float = 0.0, still_window_s: float = 0.5) -> tuple[slice, float]:
+    """The samples kept as the movement, and the speed threshold that bounds them.
+
+    `main` keeps the run around the largest peak between its threshold crossings (the study's
+    reading), `whole` first to last crossing, `events` the main movement inside the event window.
+    The threshold is `fraction` of the peak (the study's 5 %); with `noise_floor` > 0 it is raised
+    to that multiple of the recording's stillest stretch where that is higher (noise or drift above
+    5 % of the peak keeps a recording "moving" for seconds), and the movement found above it is
+    then widened down its falling flanks to `fraction` of its rise above that stretch's speed.
+    """
+    if mode not in SEGMENTS:
+        raise ValueError(f"unknown segment {mode!r} ({' | '.join(SEGMENTS)})")
+    lo, hi = (window.start, window.stop) if mode == "events" else (0, len(speed))
+    part = speed[lo:hi]
+    peak = float(part.max())
+    floor = level = fraction * peak
+    if noise_floor > 0:
+        base = stillest_level(speed, fs, still_window_s)
+        level = max(floor, noise_floor * base)
+        floor = max(floor, base + fraction * (peak - base))  # 5 % of the rise above the recording's floor
     if mode == "whole":
-        return segment_whole(speed, fraction)
-    if mode == "events":
-        inner = segment_at_peak_fraction(speed[window], fraction)
-        return slice(window.start + inner.start, window.start + inner.stop)
-    raise ValueError(f"unknown segment {mode!r} ({' | '.join(SEGMENTS)})")
+        above = np.flatnonzero(part >= level)
+        kept = slice(int(above[0]), int(above[-1]) + 1)
+    else:
+        kept = run_around(part >= level, int(np.argmax(part)))
+    if level > floor:
+        kept = extend_while_falling(part, kept, floor)
+    return slice(lo + kept.start, lo + kept.stop), level
+
+
+def cut_by_recording(speed: np.ndarray, kept: slice, level: float, lo: int = 0, hi: int | None = None) -> str:
+    """Where the kept movement runs into the edge of what was searched (the recording, or the event
+    window) while still above the threshold: 'start', 'end', 'both' or '' (the recording began
+    or ended mid-movement, so the profile lacks its rise or its fall)."""
+    hi = len(speed) if hi is None else hi
+    start = kept.start == lo and speed[lo] >= level
+    end = kept.stop == hi and speed[hi - 1] >= level
+    return {(True, True): "both", (True, False): "start", (False, True): "end"}.get((start, end), "")
 
 
 def restore_length(profile: np.ndarray, threshold: float = 0.005) -> np.ndarray:
@@ -309,10 +356,20 @@ class Preprocessing:
     hold_tail: str = "keep"       # keep | trim: rows at the end that only repeat the last position
     time_rows: str = "reject"     # reject | drop: rows whose time stamp repeats or goes back
     max_time_rows: float = 0.05   # time_rows=drop: more than this fraction of rows rejects the trial
+    noise_floor: float = 0.0      # > 0: threshold at least this multiple of the stillest stretch's speed (0: the study's)
+    still_window_s: float = 0.5   # the stretch over which the stillest speed is measured
+    cut_by_recording: str = "keep"  # keep | drop: trials whose movement runs into the recording's start or end
 
     def __post_init__(self) -> None:
+        if not (isinstance(self.noise_floor, (int, float)) and self.noise_floor >= 0):
+            raise KinegenError(f"field 'data.preprocessing.noise_floor': must be a number >= 0 (0: off), "
+                               f"got {self.noise_floor!r}")
+        if not (isinstance(self.still_window_s, (int, float)) and self.still_window_s > 0):
+            raise KinegenError(f"field 'data.preprocessing.still_window_s': must be a number > 0 (seconds), "
+                               f"got {self.still_window_s!r}")
         for name, value, allowed in (("segment", self.segment, SEGMENTS), ("hold_tail", self.hold_tail, ("keep", "trim")),
-                                     ("time_rows", self.time_rows, ("reject", "drop"))):
+                                     ("time_rows", self.time_rows, ("reject", "drop")),
+                                     ("cut_by_recording", self.cut_by_recording, CUT_BY_RECORDING)):
             if value not in allowed:
                 raise KinegenError(f"field 'data.preprocessing.{name}': must be one of {' | '.join(allowed)}, "
                                    f"got {value!r}")
@@ -363,7 +420,15 @@ class Preprocessing:
                 raise TrialRejected(f"{trial.source}: no row for this file in the events table "
                                     "(data.reader.events), needed by data.preprocessing.segment=events", "no event window")
             window = window_indices(trial.window, float(time[0]), self.fs, len(speed), trial.source)
-        kept = segment(speed, self.peak_fraction, self.segment, window)
+        kept, level = segment(speed, self.peak_fraction, self.segment, window, self.fs, self.noise_floor,
+                              self.still_window_s)
+        lo, hi = (window.start, window.stop) if window is not None else (0, len(speed))
+        cut = cut_by_recording(speed, kept, level, lo, hi)
+        if cut and self.cut_by_recording == "drop":
+            where = {"start": "began", "end": "ended", "both": "began and ended"}[cut]
+            raise TrialRejected(f"{trial.source}: the recording {where} mid-movement (speed above the threshold at "
+                                f"its {'edges' if cut == 'both' else cut}; data.preprocessing.cut_by_recording=drop)",
+                                "cut by the recording")
         start_s, stop_s = time[0] + kept.start / self.fs, time[0] + (kept.stop - 1) / self.fs
         for gap in long_gaps:
             if gap.overlaps(start_s, stop_s):
@@ -375,10 +440,11 @@ class Preprocessing:
         if len(profile) < self.min_length:
             raise TrialRejected(f"{trial.source}: only {len(profile)} samples after segmentation "
                                 f"(minimum {self.min_length})", "too short after segmentation")
-        moving = speed >= self.peak_fraction * profile.max()
+        moving = speed >= level
         moving[kept] = False
         notes.update(longest_gap_s=longest, jump_samples=jumps, recorded_s=float(time[-1] - time[0]),
-                     moving_cut_s=float(moving.sum() / self.fs), long_gaps_outside=len(long_gaps))
+                     moving_cut_s=float(moving.sum() / self.fs), long_gaps_outside=len(long_gaps),
+                     cut_by_recording=cut)
         return profile, notes
 
     def velocity_profile(self, trial: Trial) -> np.ndarray:
