@@ -60,6 +60,8 @@ render:                        # headless MP4 + keyframe strip (MUJOCO_GL=egl)
   width: 480
   height: 360
   fps: 20
+  shadows: true                # false: about half the time per frame in software OpenGL (the smoke profile)
+  reflections: true
   keyframes: 6
   lookat: [0.18, -0.05, 0.62]  # front right of the robot: shelves, scale and glass in view
   distance: 1.2

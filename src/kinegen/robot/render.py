@@ -30,6 +30,9 @@ def frames(scene: Scene, qpos: np.ndarray, cfg) -> list[np.ndarray]:
             d.qpos[:] = q
             mujoco.mj_kinematics(m, d)
             renderer.update_scene(d, cam)
+            # software OpenGL (no GPU) spends half of each frame on shadows: cfg.shadows=false halves it
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(cfg.get("shadows", True))
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = bool(cfg.get("reflections", True))
             out.append(renderer.render().copy())
     return out
 
