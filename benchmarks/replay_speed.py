@@ -36,15 +36,23 @@ def min_jerk(duration: float, fs: float = 22.0) -> np.ndarray:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--tiny", action="store_true", help="one class, a 2 fps render: that the script runs")
+    parser.add_argument("--no-shadows", action="store_true", help="render without shadows and reflections "
+                        "(the smoke profile's; about half the time per frame in software OpenGL)")
     args = parser.parse_args()
     cfg = OmegaConf.load(CONF)
+    durations = dict(list(DURATIONS.items())[:1]) if args.tiny else DURATIONS
+    if args.tiny:
+        cfg.render.fps = 2
+    if args.no_shadows:
+        cfg.render.shadows = cfg.render.reflections = False
     OmegaConf.update(cfg, "render.control_rate", cfg.control_rate)
     started = time.perf_counter()
     scene = build_scene(cfg, filled=True)
     build_ms = 1000 * (time.perf_counter() - started)
     ik = GlassIK(scene, cfg.ik)
     rows = []
-    for name, duration in DURATIONS.items():
+    for name, duration in durations.items():
         profile = min_jerk(duration)
         rp = replay(scene, cfg, profile, 22.0, "A-lower-left", "scale", ik=ik)
         ms = median_ms(lambda: replay(scene, cfg, profile, 22.0, "A-lower-left", "scale", ik=ik), args.repeats, 1)
@@ -54,7 +62,7 @@ def main() -> None:
         rows.append((name, duration, len(rp.t), ms, ms / len(rp.t), 100 * rp.summary["speed_rel_rmse"],
                      len(frames), render_s))
     print(f"{machine()}; scene build {build_ms:.0f} ms; render {cfg.render.width}x{cfg.render.height} "
-          f"at {cfg.render.fps} fps")
+          f"at {cfg.render.fps} fps{'' if cfg.render.shadows else ', no shadows or reflections'}")
     print(table(rows, ("class", "MD s", "steps", "replay ms", "ms/step", "speed err %", "frames", "render s")))
 
 

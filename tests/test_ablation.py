@@ -20,6 +20,7 @@ def _stage(cfg):
     return run_stage(cfg)
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
     cfg = compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation", "ablation.n=30")
     with open_dict(cfg):

@@ -61,6 +61,7 @@ def surrogate_class(dataset, name: str = "W1-NC"):
     return cls.select(~held), cls.select(held)
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_promps_upsampling_kinks_are_caught_by_the_battery_though_the_shape_auc_misses_them(surrogate_dataset):
     """ProMP fits weights on a 64-point phase grid and resamples linearly to the native length: a kink
     at every grid point. The 32-point shape AUC puts it within its floor; the native-rate test does not."""
@@ -92,6 +93,7 @@ def test_a_set_that_copies_training_trials_is_flagged(population):
     assert any("Copying" in line and "copy on c" in line for line in battery_lines(result))
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_the_floor_of_two_halves_of_one_distribution_contains_half_and_new_people_sit_within_theirs():
     """Training-people ways: two halves of one population read 0.5. New-people way: its floor (the
     other people against the held-out ones, person-grouped) need not contain 0.5 (a few people
@@ -111,6 +113,7 @@ def test_the_floor_of_two_halves_of_one_distribution_contains_half_and_new_peopl
     assert result["generators"]["people"]["verdicts"]["new_people"]["within"], result["generators"]["people"]["verdicts"]
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_the_power_check_fails_on_a_tiny_held_out_set_and_passes_at_the_surrogates_size(surrogate_dataset):
     cfg = settings(floor_draws=6)
     tiny_train, tiny_test = split(people(4, 2, seed=4), held=2)
@@ -129,6 +132,7 @@ def test_the_power_check_fails_on_a_tiny_held_out_set_and_passes_at_the_surrogat
     assert enough["n"] >= 40 and enough["enough"], enough
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_draws_do_not_depend_on_which_generator_came_first(population):
     train, test = population
     a, b = people(9, 20, seed=5).profiles, people(9, 20, seed=6).profiles
@@ -202,6 +206,7 @@ def test_a_generator_that_blurs_the_people_into_one_population_is_told_apart_tri
     assert f["lo"] <= 0.5 <= f["hi"], f
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_cross_fitting_pools_every_fold_and_a_generator_with_fewer_folds_gets_the_floor_of_those():
     """Folds 1..k-1 hold out the training people in turn; the pooled size is their sum; a
     generator cross-fitted on every fold is judged on all, one with fold 0 only on fold 0's floor;

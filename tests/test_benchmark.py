@@ -38,6 +38,7 @@ def subsets(tmp_path) -> dict[str, list[str]]:
             "handovers": ["data=handovers", f"data.reader.manifest={tmp_path / 'handovers.csv'}"]}
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg, stage_error):
     data = subsets(tmp_path)
     for name, overrides in data.items():

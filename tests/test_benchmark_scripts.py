@@ -1,13 +1,45 @@
-"""Scripts in benchmarks/ that read the project's data keep running when its APIs change."""
+"""Every script in benchmarks/ keeps running when the project's APIs change: each runs here at a
+tiny size (its figures are not checked, only that it runs to its table). A script added to
+benchmarks/ without a line here fails the first test."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
 import pytest
 
 from tests.conftest import ROOT
+
+# script -> (arguments for a tiny run, a piece of what it prints when it ran to the end)
+TINY = {
+    "battery_cost.py": (["--repeats", "1"], "ms"),
+    "classifier_speed.py": (["--repeats", "1"], "ms"),
+    "generation_latency.py": (["--repeats", "2"], "ms"),
+    "generator_cost.py": (["--data", "reach_size", "--steps", "3", "--repeats", "1", "--only", "flow", "fpca"],
+                          "sample 1000 ms"),
+    "replay_speed.py": (["--repeats", "1", "--tiny"], "ms"),
+    "rnn_speed.py": (["--repeats", "1"], "ms"),
+    "timegan_sines.py": (["--iterations", "2", "2", "2", "--n", "64"], "discriminative"),
+    "make_time.py": (["--target", "setup"], "make setup:"),
+}
+
+
+def test_every_benchmark_script_has_a_tiny_run():
+    scripts = {p.name for p in (ROOT / "benchmarks").glob("*.py")} - {"common.py", "gap_fill_error.py"}
+    assert scripts == set(TINY), f"add a tiny run of {sorted(scripts - set(TINY))} to TINY"
+
+
+@pytest.mark.slow  # a subprocess per script: make test-slow
+@pytest.mark.parametrize("script", sorted(TINY))
+def test_benchmark_script_runs_at_a_tiny_size(script, tmp_path):
+    args, printed = TINY[script]
+    env = {**os.environ, "KINEGEN_ROOT": str(tmp_path)}
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args], capture_output=True, text=True,
+                         timeout=600, env=env, cwd=tmp_path)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-3000:]
+    assert printed in res.stdout, res.stdout[-2000:]
 
 
 @pytest.mark.slow  # writes the whole surrogate (~30 s): make test-slow

@@ -31,6 +31,7 @@ def _leftovers(root: Path) -> list[Path]:
     return [p for p in train.rglob("*") if p.is_file()] if train.exists() else []
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_smoke_training_writes_a_synthetic_set_in_physical_units(tmp_path, manifest):
     res = run_cli(*SMALL, f"data.manifest={manifest}", "class=W2-C", "generation.n=9", root=tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
@@ -123,6 +124,7 @@ def test_a_bad_file_fails_the_real_entry_point_in_one_line(tmp_path, manifest):
     _one_line_error(res, "w1c1_0.csv", "file not found")
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_nan_beyond_gap_limit_and_non_increasing_time(tmp_path, manifest, stage_error):
     def nan_gap(t):
         t.loc[40:80, ["x", "y", "z"]] = ""

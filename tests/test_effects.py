@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from kinegen.evaluation.effects import effect_cells, property_effects
 from kinegen.scheme import scheme_of
 
 
+@pytest.mark.slow  # the whole surrogate written and read (~30 s): make test-slow
 def test_careful_transports_are_longer_and_a_shuffled_label_shows_no_effect(surrogate_dataset):
     scheme = scheme_of(surrogate_dataset)
     effects = {r["property"]: r for r in property_effects(surrogate_dataset, scheme, resamples=200)}

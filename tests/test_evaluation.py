@@ -216,3 +216,14 @@ def test_real_trained_classifiers_are_trained_once_and_shared_by_every_generator
     for task in a["tables"]:  # the same real-trained models on the same held-out people
         assert a["tables"][task]["TRTR"] == b["tables"][task]["TRTR"]
     assert any(a["tables"][t]["TRTS"]["test"]["acc"] != b["tables"][t]["TRTS"]["test"]["acc"] for t in a["tables"])
+
+
+def test_a_one_property_scheme_gets_its_tstr_gap_from_the_all_classes_task():
+    # its one property task is the all-classes task, so the property tables are empty
+    from kinegen.evaluation import leaderboard
+
+    per_class = {c: {k: 0.5 for k, _, _, how in leaderboard.COLUMNS if how in ("worst", "min")} for c in ("A", "B")}
+    task = {"TSTR": {"acc": [0.70, 0.6, 0.8]}, "TRTR": {"acc": [0.82, 0.7, 0.9]}}
+    row = leaderboard.row(per_class, {}, task, None)
+    assert row["tstr_gap"] == pytest.approx(0.12) and row["classes_tstr"] == pytest.approx(0.70)
+    assert np.isnan(leaderboard.row(per_class, None, None, None)["tstr_gap"])

@@ -64,10 +64,12 @@ def assert_learns_mean_profile_and_duration(data, untrained, model) -> None:
         assert np.mean([len(p) / FS for p in learnt]) == pytest.approx(DURATION[name], rel=0.08)
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(trained_flow):
     assert_learns_mean_profile_and_duration(*trained_flow)
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
     """Classifier-free guidance (v_null + w (v_cond - v_null)): above 1 the careful and not-careful
     shapes (peak-normalised, durations fixed so only the flow network answers) move further apart."""
@@ -89,6 +91,7 @@ def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
     assert guided > 1.1 * plain, (plain, guided)
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_flow_interpolates_between_classes_and_refuses_values_outside(trained_flow, tmp_path):
     from kinegen.evaluation.interpolation import interpolate
 
@@ -151,6 +154,7 @@ def trained_diffusion():
     return data, untrained, model
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_diffusion_at_own_lengths_learns_the_mean_profile_an_untrained_one_misses(trained_diffusion, tmp_path):
     data, untrained, model = trained_diffusion
     assert_learns_mean_profile_and_duration(data, untrained, model)

@@ -4,6 +4,7 @@ import io
 import time
 
 import lightning as L
+import pytest
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
@@ -83,6 +84,7 @@ def test_lightning_bar_in_a_log_is_throttled_over_many_short_epochs(monkeypatch,
     assert lines[-1].startswith("tiny fit") and "4/4" in lines[-1]
 
 
+@pytest.mark.slow  # a subprocess: make test-slow (CI runs it)
 def test_a_training_run_logged_to_a_file_has_no_redraws(tmp_path):
     manifest = write_manifest_dataset(tmp_path / "rec")
     res = run_cli("profile=smoke", "data=manifest", "data.min_trials=2", "trainer.accelerator=cpu",

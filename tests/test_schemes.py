@@ -44,6 +44,7 @@ COMMON = ["profile=smoke", "data=manifest", "data.min_trials=2", "logger=none", 
           "evaluation.classifier.folds_by=trial", "evaluation.classifier.folds=2", "evaluation.two_sample.folds=2"]
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_one_condition_runs_prepare_train_evaluate_with_fidelity_only(tmp_path, compose_cfg):
     manifest = write_fill_export(tmp_path / "lab", weights=(300,))
     table = pd.read_csv(manifest).drop(columns=["fill", "weight"])  # one condition: no property column at all
@@ -117,6 +118,7 @@ def test_a_property_column_the_manifest_lacks_and_a_weight_outside_the_range_are
     assert "manifest.csv:5 field 'weight'" in line and "outside the scheme's range [50, 2000] g" in line, line
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_a_synthetic_set_trained_on_another_split_is_refused_by_name(tmp_path, compose_cfg, stage_error):
     """Trained with holdout=none (it saw every person), evaluated against held-out people: not a test."""
     manifest = write_fill_export(tmp_path / "lab", weights=(300,))

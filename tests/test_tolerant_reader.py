@@ -213,6 +213,7 @@ def test_a_marker_swap_becomes_a_gap_and_the_rest_is_untouched():
     np.testing.assert_array_equal(np.delete(out, range(40, 44), axis=0), np.delete(x, range(40, 44), axis=0))
 
 
+@pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_a_messy_lab_export_is_prepared_with_every_drop_counted(tmp_path):
     manifest = write_lab_export(tmp_path / "lab")
     res = run_cli("stage=prepare", "data=manifest", f"data.manifest={manifest}", "data.reader.rate_hz=120",

@@ -35,9 +35,11 @@ def _off(value: float, ideal: float, key: str) -> float:
     return abs(value - ideal)
 
 
-def row(per_class: dict[str, dict[str, float]], tables: dict | None, all_classes: float | None,
+def row(per_class: dict[str, dict[str, float]], tables: dict | None, all_classes: dict | None,
         discriminative: dict | None) -> dict[str, float]:
-    """One leaderboard row from per-class fidelity metrics (the 'pooled' entry is ignored here)."""
+    """One leaderboard row from per-class fidelity metrics (the 'pooled' entry is ignored here).
+    `all_classes`: the all-classes task's TSTR and TRTR (kinegen.evaluation.discrimination); its
+    gap stands in for the property tasks' where the scheme has none apart from it (one property)."""
     classes = [c for c in per_class if c != "pooled"]
     out = {}
     for key, _, ideal, how in COLUMNS:
@@ -46,8 +48,12 @@ def row(per_class: dict[str, dict[str, float]], tables: dict | None, all_classes
             out[key] = max(vals) if ideal == 0.5 else max(vals, key=lambda v: _off(v, ideal, key))
         elif how == "min":
             out[key] = min(per_class[c][key] for c in classes)
-    out["tstr_gap"] = (float(np.mean([t["TRTR"]["acc"][0] - t["TSTR"]["test"]["acc"][0] for t in tables.values()]))
-                       if tables else float("nan"))
-    out["classes_tstr"] = all_classes if all_classes is not None else float("nan")
+    if tables:
+        out["tstr_gap"] = float(np.mean([t["TRTR"]["acc"][0] - t["TSTR"]["test"]["acc"][0] for t in tables.values()]))
+    elif all_classes is not None:  # one property: its task is the all-classes task
+        out["tstr_gap"] = float(all_classes["TRTR"]["acc"][0] - all_classes["TSTR"]["acc"][0])
+    else:
+        out["tstr_gap"] = float("nan")
+    out["classes_tstr"] = float(all_classes["TSTR"]["acc"][0]) if all_classes is not None else float("nan")
     out["discriminative"] = float(np.mean([v[0] for v in discriminative.values()])) if discriminative else float("nan")
     return out

@@ -286,8 +286,7 @@ def evaluate(cfg: DictConfig) -> dict:
                     m["seeds_left_out"] = left_out
                     disc = m["discrimination"]
                     rows[g] = leaderboard.row(m["fidelity"], disc["tables"] if disc else None,
-                                              disc["all_classes"]["TSTR"]["acc"][0] if disc else None,
-                                              m["scores"]["discriminative"])
+                                              disc["all_classes"] if disc else None, m["scores"]["discriminative"])
                     run.log_params({"generator": g, "profile_name": cfg.profile_name, "seed": cfg.seed})
                     run.log_metrics({**numeric_metrics({"leaderboard": rows[g]}), **tracked(battery, g),
                                      **numeric_metrics({k: m[k] for k in ("discrimination", "fidelity", "scores")
