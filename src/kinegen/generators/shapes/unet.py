@@ -41,6 +41,14 @@ class FiLMBlock(nn.Module):
         return nn.functional.silu(self.norm2(h) + self.skip(x))
 
 
+def halve(x: torch.Tensor) -> torch.Tensor:
+    """Average pooling by 2 along time: avg_pool1d's values, without its slow 2-D path on CPU (a
+    tenth of the flow's sampling time went to it)."""
+    if x.shape[-1] % 2:
+        return nn.functional.avg_pool1d(x, 2)
+    return x.unflatten(-1, (x.shape[-1] // 2, 2)).mean(-1)
+
+
 class UNet1D(nn.Module):
     """Two resolutions down and up (G, G/2, G/4), skip connections, FiLM in every block."""
 
@@ -60,8 +68,8 @@ class UNet1D(nn.Module):
     def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
         e = self.cond(torch.cat([time_embedding(t, self.embed_dim), cond], dim=-1))
         h0 = self.down1(self.inp(x), e)                                   # G
-        h1 = self.down2(nn.functional.avg_pool1d(h0, 2), e)               # G/2
-        m = self.mid(nn.functional.avg_pool1d(h1, 2), e)                  # G/4
+        h1 = self.down2(halve(h0), e)               # G/2
+        m = self.mid(halve(h1), e)                  # G/4
         u1 = self.up2(torch.cat([nn.functional.interpolate(m, scale_factor=2), h1], dim=1), e)
         u0 = self.up1(torch.cat([nn.functional.interpolate(u1, scale_factor=2), h0], dim=1), e)
         return self.out(u0)
