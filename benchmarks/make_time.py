@@ -57,11 +57,16 @@ def main() -> None:
     target = TARGETS_S.get(args.target)
     verdict = "" if target is None else f" (target {target} s: {'met' if projected <= target else 'MISSED'})"
     print(f"machine: {os.cpu_count()} cores, single-core sgemm {before:.0f} / {after:.0f} GFLOP/s (before / after)")
+    log = run.stdout + run.stderr
     print(*steps, *tail, sep="\n")
+    print(f"log: {len(log.encode()) / 1000:.0f} kB, {len(log.splitlines())} lines, the longest "
+          f"{max((len(line) for line in log.splitlines()), default=0)} characters, {log.count(chr(13))} carriage returns")
     print(f"make {args.target}: {took:.0f} s here; projected to {REFERENCE_GFLOPS:.0f} GFLOP/s: {projected:.0f} s"
           f"{verdict}; exit status {run.returncode}")
     if run.returncode:
         print(run.stderr[-3000:], file=sys.stderr)
+    if args.keep:
+        (clone / "make.log").write_text(log)
     if not args.keep:
         subprocess.run(["rm", "-rf", str(clone)], check=False)
     else:

@@ -24,7 +24,7 @@ from kinegen.generators.timegan.module import TimeGAN  # noqa: E402
 B, T, LAYERS, UNITS = 15, 131, 3, 28
 
 
-def rnn_ops(repeats: int) -> list[tuple]:
+def rnn_ops(repeats: int, warmup: int = 3) -> list[tuple]:
     rows = []
     torch.manual_seed(0)
     for cls, label in ((nn.GRU, "GRU 3x28"), (nn.LSTM, "LSTM 3x28")):
@@ -32,13 +32,13 @@ def rnn_ops(repeats: int) -> list[tuple]:
         x = torch.rand(B, T, 1)
         ms = paired_ms({("fwd", "stock"): lambda: m(x)[0], ("fwd", "fused"): lambda: fused_forward(m, x),
                         ("fwd+bwd", "stock"): lambda: m(x)[0].sum().backward(),
-                        ("fwd+bwd", "fused"): lambda: fused_forward(m, x).sum().backward()}, repeats)
+                        ("fwd+bwd", "fused"): lambda: fused_forward(m, x).sum().backward()}, repeats, warmup)
         rows += [(f"{label} {op}", ms[(op, "stock")], ms[(op, "fused")], ms[(op, "stock")] / ms[(op, "fused")])
                  for op in ("fwd", "fwd+bwd")]
     return rows
 
 
-def timegan_phases(repeats: int) -> list[tuple]:
+def timegan_phases(repeats: int, warmup: int = 3) -> list[tuple]:
     rows = []
     x = torch.rand(3, B, T, 1)
     lengths = torch.full((3, B), T)
@@ -50,7 +50,7 @@ def timegan_phases(repeats: int) -> list[tuple]:
         batch = {"phase": phase, "x": x[:k], "lengths": lengths[:k]}
         # Stock and fused steps interleaved (see paired_ms).
         ms = paired_ms({impl: (lambda m=m: m.training_step(batch, 0)) for impl, m in models.items()},
-                       repeats if phase != "joint" else max(5, repeats // 3))
+                       repeats if phase != "joint" else min(repeats, max(5, repeats // 3)), warmup)
         rows.append((f"TimeGAN {phase} iteration", ms["stock"], ms["fused"], ms["stock"] / ms["fused"]))
     return rows
 
@@ -58,8 +58,9 @@ def timegan_phases(repeats: int) -> list[tuple]:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--warmup", type=int, default=3, help="untimed calls first (0: that the script runs)")
     args = parser.parse_args()
-    rows = rnn_ops(args.repeats) + timegan_phases(args.repeats)
+    rows = rnn_ops(args.repeats, args.warmup) + timegan_phases(args.repeats, args.warmup)
     print(f"# batch {B}, length {T}, {LAYERS} layers x {UNITS} units; {machine()}; median of {args.repeats}")
     print(table(rows, ("operation", "stock ms", "fused ms", "speed-up")))
 

@@ -65,6 +65,7 @@ def main() -> None:
                         help="embedding, supervised, joint iterations")
     parser.add_argument("--n", type=int, default=2000, help="real sequences (the reference: 10000)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--score-iterations", type=int, default=2000, help="the post-hoc classifier's (reference: 2000)")
     args = parser.parse_args()
     real = sines(args.n, seed=args.seed)
     L.seed_everything(args.seed, verbose=False)
@@ -77,9 +78,9 @@ def main() -> None:
     trainer.fit(model, DataLoader(batches, batch_size=None))
     train_s = time.perf_counter() - started
     fake = model.generate(torch.full((args.n,), real.shape[1]), real.shape[1]).float()
-    rows = [("TimeGAN synthetic vs real", discriminative_score(real, fake, args.seed)),
-            ("real vs another real sample (floor)", discriminative_score(real, sines(args.n, seed=args.seed + 1), args.seed)),
-            ("U(0, 1) noise vs real (untrained)", discriminative_score(real, torch.rand_like(real), args.seed))]
+    rows = [("TimeGAN synthetic vs real", discriminative_score(real, fake, args.seed, args.score_iterations)),
+            ("real vs another real sample (floor)", discriminative_score(real, sines(args.n, seed=args.seed + 1), args.seed, args.score_iterations)),
+            ("U(0, 1) noise vs real (untrained)", discriminative_score(real, torch.rand_like(real), args.seed, args.score_iterations))]
     print(f"# Sines (5 x 24, n = {args.n}); TimeGAN 3 x 24 GRU, batch 128, iterations "
           f"{'/'.join(map(str, args.iterations))} ({train_s:.0f} s training); {machine()}")
     print(table(rows, ("discriminative score (|acc - 0.5|, lower is better)", "score")))

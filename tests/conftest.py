@@ -87,14 +87,20 @@ def stage_error(compose_cfg, capsys):
 
 
 @pytest.fixture(scope="session")
-def surrogate_dataset(tmp_path_factory):
-    """The full embedded surrogate, written to files and read back through the real chain (~30 s)."""
-    from kinegen.data.prepare import prepare_dataset
-
+def surrogate_config(tmp_path_factory):
+    """The default (surrogate) data config with its project root in a session folder."""
     root = tmp_path_factory.mktemp("surrogate")
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"paths.root={root}"])
-    return prepare_dataset(cfg.data)
+        return compose(config_name="config", overrides=[f"paths.root={root}"])
+
+
+@pytest.fixture(scope="session")
+def surrogate_dataset(surrogate_config):
+    """The full embedded surrogate, written to files and read back through the real chain (~30 s);
+    its recordings stay in surrogate_config.data.root for the tests that read them as files."""
+    from kinegen.data.prepare import prepare_dataset
+
+    return prepare_dataset(surrogate_config.data)
 
 
 def run_cli(*args: str, root: Path, timeout: int = 300) -> subprocess.CompletedProcess:

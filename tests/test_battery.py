@@ -140,6 +140,16 @@ def test_draws_do_not_depend_on_which_generator_came_first(population):
     one = B.evaluate_battery({"c": train}, {"c": test}, {"a": {"c": a}, "b": {"c": b}}, FS, cfg, seed=0)
     two = B.evaluate_battery({"c": train}, {"c": test}, {"b": {"c": b}, "a": {"c": a}}, FS, cfg, seed=0)
     assert one["generators"]["a"]["scores"] == two["generators"]["a"]["scores"]
+    # the same numbers from two worker processes as from one (every floor and score its own seeded job)
+    parallel = B.evaluate_battery({"c": train}, {"c": test}, {"a": {"c": a}, "b": {"c": b}}, FS, cfg, seed=0, jobs=2)
+    assert parallel == one
+
+
+def test_the_battery_uses_every_core_unless_the_run_is_pinned_to_one_thread():
+    import os
+
+    assert B.battery_jobs("auto", None) == max(1, min(4, os.cpu_count() or 1))
+    assert B.battery_jobs("auto", 1) == 1 and B.battery_jobs(3, 1) == 3 and B.battery_jobs(None, None) >= 1
 
 
 def test_folds_keep_a_persons_trials_together_and_an_unknown_test_is_located():

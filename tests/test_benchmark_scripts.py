@@ -20,8 +20,8 @@ TINY = {
     "generator_cost.py": (["--data", "reach_size", "--steps", "3", "--repeats", "1", "--only", "flow", "fpca"],
                           "sample 1000 ms"),
     "replay_speed.py": (["--repeats", "1", "--tiny"], "ms"),
-    "rnn_speed.py": (["--repeats", "1"], "ms"),
-    "timegan_sines.py": (["--iterations", "2", "2", "2", "--n", "64"], "discriminative"),
+    "rnn_speed.py": (["--repeats", "1", "--warmup", "0"], "ms"),
+    "timegan_sines.py": (["--iterations", "2", "2", "2", "--n", "64", "--score-iterations", "5"], "discriminative"),
     "make_time.py": (["--target", "setup"], "make setup:"),
 }
 
@@ -35,6 +35,7 @@ def test_every_benchmark_script_has_a_tiny_run():
 @pytest.mark.parametrize("script", sorted(TINY))
 def test_benchmark_script_runs_at_a_tiny_size(script, tmp_path):
     args, printed = TINY[script]
+    (tmp_path / "data").symlink_to(ROOT / "data")  # the embedded public sets; outputs stay under tmp_path
     env = {**os.environ, "KINEGEN_ROOT": str(tmp_path)}
     res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args], capture_output=True, text=True,
                          timeout=600, env=env, cwd=tmp_path)
@@ -42,13 +43,10 @@ def test_benchmark_script_runs_at_a_tiny_size(script, tmp_path):
     assert printed in res.stdout, res.stdout[-2000:]
 
 
-@pytest.mark.slow  # writes the whole surrogate (~30 s): make test-slow
-def test_gap_fill_error_runs_on_a_small_surrogate(tmp_path, compose_cfg):
-    from kinegen.data.prepare import ensure_surrogate
-
-    cfg = compose_cfg(f"paths.root={tmp_path}")
-    ensure_surrogate(cfg.data)
-    res = subprocess.run([sys.executable, str(ROOT / "benchmarks/gap_fill_error.py"), "--root", str(cfg.data.root),
+@pytest.mark.slow  # reads the whole surrogate (written once a session, ~30 s): make test-slow
+def test_gap_fill_error_runs_on_a_small_surrogate(surrogate_config, surrogate_dataset):
+    # the surrogate's recordings as the session wrote them (the battery's slow tests read them too)
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks/gap_fill_error.py"), "--root", str(surrogate_config.data.root),
                           "--trials", "3"], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "3 surrogate trials without occlusions" in res.stdout and "| 0.3 | peak speed | cubic |" in res.stdout

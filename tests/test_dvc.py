@@ -31,7 +31,8 @@ def test_dvc_repro_builds_skips_and_rebuilds_only_what_changed(tmp_path):
         assert f"Running stage '{stage}'" in first
     assert (repo / "outputs" / "report" / "report.html").is_file()
     assert (repo / "outputs" / "replay" / "smoke" / "timegan" / "seed0" / "W2-C" / "replay.mp4").is_file()
-    assert "didn't change" in _dvc("repro", cwd=repo) and "Running stage" not in _dvc("repro", cwd=repo)
+    second = _dvc("repro", cwd=repo)
+    assert "didn't change" in second and "Running stage" not in second
     with open(repo / "conf" / "generator" / "minjerk.yaml", "a") as fh:
         fh.write("# changed\n")
     third = _dvc("repro", cwd=repo)

@@ -27,11 +27,16 @@ def smoke_study(tmp_path_factory):
     """Four classes trained, one replay, the legibility loop and the report: once for this module."""
     tmp_path = tmp_path_factory.mktemp("study")
     manifest = write_manifest_dataset(tmp_path / "rec", per_class=12)
-    common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2"]
+    # progress bars on, as in make run: the output is a log here (not a terminal)
+    common = ["profile=smoke", "data=manifest", f"data.manifest={manifest}", "data.min_trials=2",
+              "trainer.enable_progress_bar=true"]
+    logs = []
     res = run_cli("-m", "class=W1-NC,W2-NC,W1-C,W2-C", *common, root=tmp_path)
+    logs.append(res.stdout + res.stderr)
     assert res.returncode == 0, res.stderr[-3000:]
     res = run_cli("stage=replay", "class=W2-C", "robot.render.fps=5", "robot.render.width=160",
                   "robot.render.height=120", *common, root=tmp_path)
+    logs.append(res.stdout + res.stderr)
     assert res.returncode == 0, res.stderr[-3000:]
     replay = tmp_path / "outputs" / "replay" / "smoke" / "timegan" / "seed0" / "W2-C"
     assert {p.name for p in replay.iterdir()} == {
@@ -40,14 +45,25 @@ def smoke_study(tmp_path_factory):
     summary = json.loads((replay / "summary.json").read_text())
     assert summary["synthetic"]["speed_rel_rmse"] < 0.05 and summary["real"]["speed_rel_rmse"] < 0.05
     res = run_cli("stage=legibility", "robot.legibility.per_class=3", *common, root=tmp_path)
+    logs.append(res.stdout + res.stderr)
     assert res.returncode == 0, res.stderr[-3000:]
     legibility = json.loads((tmp_path / "outputs" / "legibility" / "smoke" / "timegan" / "seed0" /
                              "legibility.json").read_text())
     assert legibility["robot"]["n"] == 12 and len(legibility["robot"]["confusion"]) == 4
     assert legibility["synthetic_profiles_through_the_data_chain"]["n"] == 12
     res = run_cli("stage=evaluate", *common, root=tmp_path)
+    logs.append(res.stdout + res.stderr)
     assert res.returncode == 0, res.stderr[-3000:]
+    (tmp_path / "study.log").write_text("\n".join(logs))
     return tmp_path
+
+
+@pytest.mark.slow  # end to end: make test-all
+def test_the_study_logged_to_a_file_has_progress_lines_and_no_redraws(smoke_study):
+    log = (smoke_study / "study.log").read_text()
+    assert "\r" not in log and max(len(line) for line in log.splitlines()) < 400
+    assert len(log.encode()) < 100_000, len(log.encode())
+    assert "it/s" in log or "s/it" in log  # the training bars' ends are there
 
 
 @pytest.mark.slow  # end to end: make test-all

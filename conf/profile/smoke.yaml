@@ -16,7 +16,7 @@ evaluation:
   tsne: {perplexity: 5}
   battery: {repeats: 2, floor_draws: 3, kernels: 84, rounds: 25, folds: 3, power: {draws: 1}}
 robot:
-  render: {fps: 10, shadows: false, reflections: false}  # a short clip that still shows the replay
+  render: {fps: 5, shadows: false, reflections: false}  # a short clip that still shows the replay
   legibility: {per_class: 4}
 budget:
   flow_steps: 20

@@ -71,6 +71,8 @@ def check_config(cfg: DictConfig) -> None:
     b = ev.battery
     for key in ("repeats", "floor_draws", "max_per_side", "folds", "rounds", "kernels", "nearest_k"):
         _number(b[key], f"evaluation.battery.{key}", integer=True, low=1)
+    if b.get("jobs") not in (None, "auto"):
+        _number(b.get("jobs"), "evaluation.battery.jobs", integer=True, low=1)
     if cfg.get("model") is not None and "lr" in cfg.model:
         _number(cfg.model.lr, "model.lr", low=0, low_open=True)
     _number(ev.two_sample.grid, "evaluation.two_sample.grid", integer=True, low=2)

@@ -29,6 +29,7 @@ is noisy (two sets of ~46 give an AUC standard error near 0.06). So every verdic
 
 from __future__ import annotations
 
+import os
 import zlib
 from dataclasses import dataclass, field
 from typing import Callable
@@ -519,10 +520,34 @@ def best_separated(verdicts: dict[str, Verdict]) -> str | None:
 
 # ---------------------------------------------------------------------------- one dataset
 
+def battery_jobs(setting, threads) -> int:
+    """Worker processes for the battery: `evaluation.battery.jobs`, or with `auto` one per core (at
+    most 4) where the run is not pinned to one thread (`threads=1`: a job of a parallel sweep,
+    whose siblings hold the other cores)."""
+    if setting not in (None, "auto"):
+        return max(1, int(setting))
+    if threads is not None:
+        return 1
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+def run_jobs(work: dict, jobs: int, desc: str, progress: bool) -> dict:
+    """{key: fn(*args)} for {key: (fn, args)}, in `jobs` worker processes (in order on one), with
+    one progress bar over the jobs."""
+    keys = list(work)
+    if jobs <= 1 or len(keys) <= 1:
+        return {k: work[k][0](*work[k][1]) for k in bar(keys, desc=desc, unit="job", leave=False, disable=not progress)}
+    from joblib import Parallel, delayed
+
+    with Parallel(n_jobs=min(jobs, len(keys)), return_as="generator") as parallel:
+        results = parallel(delayed(work[k][0])(*work[k][1]) for k in keys)
+        return dict(zip(keys, bar(results, total=len(keys), desc=desc, unit="job", leave=False, disable=not progress)))
+
+
 def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], synthetic: dict[str, dict[str, list]],
                      fs: float, cfg, seed: int, progress: bool = False, held_out: bool = True,
                      crossfit: dict[str, dict[int, dict[str, list]]] | None = None,
-                     people: list[list[str]] | None = None) -> dict:
+                     people: list[list[str]] | None = None, jobs: int = 1) -> dict:
     """The battery of every generator on every class of one dataset, beside floors drawn once.
 
     train / test: class -> real Sample; synthetic: generator -> class -> profiles (fitted on the
@@ -533,6 +558,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     the power check of each way (on its class with the fewest trials a side), and per generator its
     scores, the floors it is judged against, verdicts per way and copied classes.
     held_out False (evaluation.holdout=none: the test set is the training set): no new-people way.
+    jobs: worker processes (kinegen.evaluation.battery.battery_jobs); the results do not depend on it.
     """
     modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
@@ -545,20 +571,28 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
         have = {k: min(len(crossfit[g][k][c]) for g in crossfit if k in crossfit[g])
                 for k in folds[c] if k > 0 and any(k in crossfit[g] for g in crossfit)}
         size[c] = sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], folds[c], cap, have)
-    floor = {c: floors(train[c], folds[c], size[c], fs, cfg, seed, c, progress, modes) for c in classes}
-    power = {}
-    for mode in modes:  # each way's power at its own size, on its smallest class
-        smallest = min(classes, key=lambda c: (getattr(size[c], mode), c))
-        power[mode] = power_check(train[smallest], folds[smallest], size[smallest], floor[smallest], fs, cfg, seed,
-                                  smallest, progress, mode)
-    gens: dict[str, dict] = {}
-    judged: dict[str, dict[str, Verdict]] = {}
-    for g, sets in bar(synthetic.items(), desc="battery", unit="generator", leave=False, disable=not progress):
-        scores, mine = {}, {}
+    # every floor and every (generator, class) score is its own seeded job: the same numbers on one
+    # worker or several (the tests run on one thread each; `jobs` workers share the cores)
+    work = {("floor", c): (floors, (train[c], folds[c], size[c], fs, cfg, seed, c, False, modes)) for c in classes}
+    for g, sets in synthetic.items():
         for c in classes:
             per_fold = {0: Sample.synthetic(sets[c]),
                         **{k: Sample.synthetic(v[c]) for k, v in crossfit.get(g, {}).items() if k in folds[c]}}
-            scores[c] = score(per_fold, train[c], folds[c], size[c], fs, cfg, seed, c, g, progress, modes)
+            work[("score", g, c)] = (score, (per_fold, train[c], folds[c], size[c], fs, cfg, seed, c, g, False, modes))
+    done = run_jobs(work, jobs, "battery", progress)
+    floor = {c: done[("floor", c)] for c in classes}
+    power_work = {}
+    for mode in modes:  # each way's power at its own size, on its smallest class
+        smallest = min(classes, key=lambda c: (getattr(size[c], mode), c))
+        power_work[mode] = (power_check, (train[smallest], folds[smallest], size[smallest], floor[smallest], fs, cfg,
+                                          seed, smallest, False, mode))
+    power = run_jobs(power_work, jobs, "battery power check", progress)
+    gens: dict[str, dict] = {}
+    judged: dict[str, dict[str, Verdict]] = {}
+    for g in synthetic:
+        scores, mine = {}, {}
+        for c in classes:
+            scores[c] = done[("score", g, c)]
             mine[c] = {m: floor_for(floor[c], m, scores[c].get("folds", []), size[c]) for m in modes}
             mine[c]["copying"] = floor[c]["copying"]
         judged[g] = {m: verdict(scores, mine, m) for m in modes}
