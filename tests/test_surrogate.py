@@ -2,6 +2,8 @@
 
 import hashlib
 
+import numpy as np
+
 import pytest
 
 from tests.conftest import CLASS_NAMES
@@ -73,3 +75,16 @@ def test_deterministic_for_a_seed(tmp_path):
     c = SurrogateRecordings(seed=4, n_subjects=2, targets=small).write(tmp_path / "c")
     assert _digest(a) == _digest(b) != _digest(c)
     assert len(list(a.glob("P*/trial_*.csv"))) == 24
+
+
+def test_the_fast_csv_writer_writes_what_pandas_writes():
+    import pandas as pd
+
+    from kinegen.data.surrogate import csv_text
+
+    rng = np.random.default_rng(0)
+    n = 50
+    columns = {"ID": np.arange(n), "timestamp_yarp": 1.7e9 + np.cumsum(rng.uniform(0, 0.02, n)),
+               "mkr1_x": rng.normal(0, 500, n) * (rng.random(n) > 0.2), "mkr1_visibility": (rng.random(n) < 0.2).astype(int)}
+    columns["mkr1_x"][:2] = [-0.0, -0.0004]  # negative zeros print as pandas prints them
+    assert csv_text(columns) == pd.DataFrame(columns).to_csv(index=False, float_format="%.3f")

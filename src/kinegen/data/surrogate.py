@@ -53,6 +53,18 @@ def _default_targets() -> dict:
                    "peak_at": peak_at, "skew": skew} for name, (peak_at, skew) in _SHAPES.items()}
 
 
+
+def csv_text(columns: dict[str, np.ndarray], float_format: str = "%.3f") -> str:
+    """The text pandas' `DataFrame(columns).to_csv(index=False, float_format=...)` writes (the same
+    bytes, tested), one `%` per row instead of one Python call per value: writing the surrogate's
+    1001 recordings took most of `stage=prepare`. Integer columns as integers, no missing values."""
+    names = list(columns)
+    fmt = ",".join("%d" if np.issubdtype(np.asarray(v).dtype, np.integer) else float_format
+                   for v in columns.values()) + "\n"
+    rows = zip(*(np.asarray(v).tolist() for v in columns.values()))
+    return ",".join(names) + "\n" + "".join(fmt % row for row in rows)
+
+
 @dataclass
 class SurrogateRecordings:
     """Deterministic (per seed) simulator of the study's recordings; see the module docstring."""
@@ -99,8 +111,7 @@ class SurrogateRecordings:
                 for k, idx in enumerate(order):
                     trial = trials[idx]
                     stem = f"trial_{k + 1:03d}"
-                    self._marker_table(trial, subjects[s], rng).to_csv(folder / f"{stem}.csv", index=False,
-                                                                       float_format="%.3f")
+                    (folder / f"{stem}.csv").write_text(csv_text(self._marker_table(trial, subjects[s], rng)))
                     rows.append({"trial": stem, "weight": trial["weight"], "carefulness": int(trial["careful"]),
                                  "direction": int(trial["to_scale"]), "shelf": trial["shelf"],
                                  "level": trial["level"], "position": trial["place"]})
@@ -213,7 +224,7 @@ class SurrogateRecordings:
         u = np.interp(s, arc, u_fine)
         return time, self._path(trial, subject, u)
 
-    def _marker_table(self, trial: dict, subject: dict, rng: np.random.Generator) -> pd.DataFrame:
+    def _marker_table(self, trial: dict, subject: dict, rng: np.random.Generator) -> dict[str, np.ndarray]:
         time, hand = self.hand_trajectory(trial, subject, rng)
         n = len(time)
         stamps = 1.7e9 + rng.uniform(0, 1e5) + time + rng.normal(0, self.timestamp_jitter_s, size=n)
@@ -231,5 +242,5 @@ class SurrogateRecordings:
             for a, axis in enumerate("xyz"):
                 columns[f"mkr{k + 1}_{axis}"] = xyz[:, a]
             columns[f"mkr{k + 1}_visibility"] = vis.astype(int)
-        return pd.DataFrame(columns)
+        return columns
 
