@@ -35,14 +35,14 @@ TIMED = t0=$$(date +%s); $(2) && echo "make run: $(1) took $$(( $$(date +%s) - t
 # First the data and one class of a closed-form baseline (its figure in seconds); then every
 # generator's four classes, two jobs at a time with one thread each (the flow's first job fits its
 # one model for all classes while the other worker trains TimeGANs; its other jobs reuse the
-# model); the iCub replays each class with the paper's TimeGAN, the legibility loop runs, and the
-# report gathers everything: the dataset, then the leaderboard of all generators against the
-# held-out real set.
+# model); the iCub replays each class with the paper's TimeGAN in one process while the legibility
+# loop runs its generators one after another in another (one core each: two Hydra worker pools
+# cost more in start-up than the replays themselves), and the report gathers everything: the
+# dataset, then the leaderboard of all generators against the held-out real set.
 run: $(STAMP)
 	@$(call TIMED,data + first class (promp $(FIRST_CLASS) - outputs/train/$(PROFILE)/promp/$(FIRST_CLASS)/seed$(FIRST_SEED)/profiles.png),$(PY) run.py generator=promp class=$(FIRST_CLASS) seed=$(FIRST_SEED) profile=$(PROFILE))
 	@$(call TIMED,training $(GENERATORS) x $(CLASSES),$(PY) run.py -m class=$(CLASSES) generator=$(GENERATORS) seed=$(SEEDS) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
-	@$(call TIMED,robot replays,$(PY) run.py -m stage=replay class=$(CLASSES) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
-	@$(call TIMED,legibility loop,$(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1)
+	@$(call TIMED,robot replays beside the legibility loop,$(PY) run.py stage=replay profile=$(PROFILE) threads=1 & replays=$$!; $(PY) run.py -m stage=legibility generator=$(LEGIBILITY) profile=$(PROFILE) threads=1 && wait $$replays)
 	@$(if $(EXTRA_SEEDS),$(call TIMED,evaluation of seeds $(EXTRA_SEEDS),$(PY) run.py -m stage=evaluate profile=$(PROFILE) seed=$(EXTRA_SEEDS)))
 	@$(call TIMED,evaluation and report - outputs/report/report.html,$(PY) run.py stage=evaluate profile=$(PROFILE))
 

@@ -28,9 +28,9 @@ def test_log_lines_hold_back_lines_within_the_interval_and_write_the_last_at_the
     lines = progress.LogLines(buf, every=3600)
     for k in range(100):
         lines.write(f"\rstep {k}")
-    assert buf.getvalue() == "step 0\n"
+    assert buf.getvalue() == ""  # within the first interval: nothing yet
     lines.write_pending()
-    assert buf.getvalue() == "step 0\nstep 99\n"
+    assert buf.getvalue() == "step 99\n"
 
 
 def test_a_bar_in_a_file_writes_a_line_per_interval_and_its_end(monkeypatch):
@@ -80,7 +80,7 @@ def test_lightning_bar_in_a_log_is_throttled_over_many_short_epochs(monkeypatch,
     out = capsys.readouterr().out
     lines = [line for line in out.splitlines() if line.strip()]
     assert "\r" not in out
-    assert len(lines) <= 3, lines  # the first line, the last one
+    assert len(lines) == 1, lines  # a fit done within the interval: its end only
     assert lines[-1].startswith("tiny fit") and "4/4" in lines[-1]
 
 

@@ -34,11 +34,13 @@ def interactive(stream: TextIO | None = None) -> bool:
 class LogLines:
     """A file-like stream for tqdm that turns each redraw into one plain line (no carriage returns,
     no cursor moves, no blank clears, no repeat of the line before). With `every`, at most one line
-    in that many seconds; the latest held back is written by `write_pending` (at the bar's end)."""
+    in that many seconds, the first after that long (a bar done sooner writes only its end); the
+    latest held back is written by `write_pending` (at the bar's end)."""
 
     def __init__(self, stream: TextIO, every: float | None = None) -> None:
         self.stream, self.every = stream, every
-        self.last, self.pending, self.shown = "", "", -float("inf")
+        self.last, self.pending = "", ""
+        self.shown = -float("inf") if every is None else time.monotonic()
 
     def write(self, text: str) -> int:
         for part in re.split(r"[\r\n]", _CONTROL.sub("", text)):
