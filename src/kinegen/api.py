@@ -11,18 +11,16 @@ loaded through the generator contract (kinegen.generators.base), so every genera
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from hydra.utils import get_class
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError, located
 from kinegen.generators.base import Condition, Generator
-from kinegen.layout import JOINT
+from kinegen.layout import JOINT, load_model
 from kinegen.scheme import Scheme
 
 
@@ -88,40 +86,20 @@ def load(path: str | Path, seed: int = 0) -> Model:
     if not folder.is_dir():
         raise KinegenError(f"{folder}: no such folder (a trained generator's: outputs/train/<profile>/<generator>)")
     if (folder / "fit.json").is_file():  # a joint model's own folder
-        joint = get_class(_json(folder / "fit.json")["target"]).load(folder)
+        joint = load_model(folder)
         return Model(folder, *_rate(folder.parent.parent, folder.name, joint), joint=joint)
-    if (folder / "summary.json").is_file():  # one class's folder
-        summary = _json(folder / "summary.json")
-        model = _class_folder_model(folder, summary)
-        return Model(folder, *_rate(folder.parent.parent, folder.name, model), per_class={summary["class"]: model})
+    if (folder / "summary.json").is_file():  # one class's folder (<class>/seed<k>)
+        model = load_model(folder)
+        return Model(folder, *_rate(folder.parent.parent, folder.name, model), per_class={folder.parent.name: model})
     joint_dir = folder / JOINT / f"seed{seed}"
     if (joint_dir / "fit.json").is_file():
-        joint = get_class(_json(joint_dir / "fit.json")["target"]).load(joint_dir)
+        joint = load_model(joint_dir)
         return Model(folder, *_rate(folder, f"seed{seed}", joint), joint=joint)
-    per_class = {}
-    for summary_path in sorted(folder.glob(f"*/seed{seed}/summary.json")):
-        summary = _json(summary_path)
-        per_class[summary["class"]] = _class_folder_model(summary_path.parent, summary)
+    per_class = {p.parent.parent.name: load_model(p.parent) for p in sorted(folder.glob(f"*/seed{seed}/summary.json"))}
     if not per_class:
         raise KinegenError(f"{folder}: no trained model of seed {seed} here (train one: python run.py "
                            f"generator=<name>; then load outputs/train/<profile>/<generator>)")
     return Model(folder, *_rate(folder, f"seed{seed}", next(iter(per_class.values()))), per_class=per_class)
-
-
-def _json(path: Path) -> dict:
-    try:
-        return json.loads(path.read_text())
-    except ValueError as exc:
-        raise KinegenError(f"{path}: not readable JSON ({exc}); retrain that model") from None
-
-
-def _class_folder_model(folder: Path, summary: dict) -> Generator:
-    if summary.get("scope") == "joint":
-        joint_dir = folder.parent.parent / JOINT / folder.name
-        return get_class(_json(joint_dir / "fit.json")["target"]).load(joint_dir)
-    if not summary.get("target"):
-        raise KinegenError(f"{folder}: trained before the generator contract recorded its class; retrain it")
-    return get_class(summary["target"]).load(folder)
 
 
 def _rate(generator_dir: Path, seed_dir: str, model: Generator) -> tuple[float, str]:

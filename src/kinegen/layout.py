@@ -36,6 +36,23 @@ log = logging.getLogger(__name__)
 JOINT = "_model"  # folder of a joint generator's one model, beside the class folders
 
 
+def load_model(folder: Path):
+    """The fitted generator saved in one model folder: a joint model's (its fit.json names the
+    class) or a class's (its summary.json does; a joint generator's class folder points to the
+    joint model beside it). Asked by Layout's loaders and by kinegen.api."""
+    folder = Path(folder)
+    stamp = folder / "fit.json"
+    if stamp.is_file():
+        return get_class(json.loads(stamp.read_text())["target"]).load(folder)
+    summary = json.loads((folder / "summary.json").read_text())
+    if summary.get("scope") == "joint":
+        return load_model(folder.parent.parent / JOINT / folder.name)
+    if not summary.get("target"):
+        raise KinegenError(f"{folder}: trained before the generator contract recorded its class; retrain "
+                           f"(python run.py generator={folder.parent.parent.name} force=true)")
+    return get_class(summary["target"]).load(folder)
+
+
 @dataclass(frozen=True)
 class Layout:
     outputs: Path
@@ -150,13 +167,8 @@ class Layout:
     def load_generator(self, generator: str, class_name: str):
         """The fitted generator (kinegen.generators.base.Generator) behind one class's synthetic set: from the
         class folder, or the joint model's folder (the run's summary.json says which)."""
-        summary = self.train_summary(generator, class_name)
-        folder = self.joint_dir(generator) if summary.get("scope") == "joint" else self.train_dir(generator, class_name)
-        target = summary.get("target")
-        if not target:
-            raise KinegenError(f"{folder}: trained before the generator contract recorded its class; retrain "
-                               f"(python run.py generator={generator} force=true)")
-        return get_class(target).load(folder)
+        self.train_summary(generator, class_name)  # a located error where there is no finished run
+        return load_model(self.train_dir(generator, class_name))
 
     def load_joint(self, generator: str):
         """The one fitted model of a joint generator (its class is recorded in fit.json)."""
@@ -165,7 +177,7 @@ class Layout:
         if not stamp.is_file():
             raise KinegenError(f"{folder}: no fitted joint model of {generator} here; train it first "
                                f"(python run.py generator={generator} profile={self.profile} seed={self.seed})")
-        return get_class(json.loads(stamp.read_text())["target"]).load(folder)
+        return load_model(folder)
 
     # ---- robot, evaluation, samples
     def robot_dir(self, stage: str, generator: str) -> Path:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import butter, filtfilt
 
+from kinegen.config_checks import require
 from kinegen.data.trial import Trial, TrialRejected
 from kinegen.errors import KinegenError
 
@@ -254,6 +255,11 @@ def window_indices(window: tuple[float, float], t0: float, fs: float, n: int, so
     return slice(first, last + 1)
 
 
+def searched(n: int, window: slice | None) -> tuple[int, int]:
+    """The samples a movement is looked for in: the event window's, or the whole recording's."""
+    return (window.start, window.stop) if window is not None else (0, n)
+
+
 def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None = None, fs: float = 1.0,
             noise_floor: float = 0.0, still_window_s: float = 0.5) -> tuple[slice, float]:
     """The samples kept as the movement, and the speed threshold that bounds them.
@@ -267,7 +273,7 @@ def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None 
     """
     if mode not in SEGMENTS:
         raise ValueError(f"unknown segment {mode!r} ({' | '.join(SEGMENTS)})")
-    lo, hi = (window.start, window.stop) if mode == "events" else (0, len(speed))
+    lo, hi = searched(len(speed), window if mode == "events" else None)
     part = speed[lo:hi]
     peak = float(part.max())
     floor = level = fraction * peak
@@ -285,11 +291,11 @@ def segment(speed: np.ndarray, fraction: float, mode: str, window: slice | None 
     return slice(lo + kept.start, lo + kept.stop), level
 
 
-def cut_by_recording(speed: np.ndarray, kept: slice, level: float, lo: int = 0, hi: int | None = None) -> str:
+def cut_by_recording(speed: np.ndarray, kept: slice, level: float, window: slice | None = None) -> str:
     """Where the kept movement runs into the edge of what was searched (the recording, or the event
     window) while still above the threshold: 'start', 'end', 'both' or '' (the recording began
     or ended mid-movement, so the profile lacks its rise or its fall)."""
-    hi = len(speed) if hi is None else hi
+    lo, hi = searched(len(speed), window)
     start = kept.start == lo and speed[lo] >= level
     end = kept.stop == hi and speed[hi - 1] >= level
     return {(True, True): "both", (True, False): "start", (False, True): "end"}.get((start, end), "")
@@ -361,12 +367,10 @@ class Preprocessing:
     cut_by_recording: str = "keep"  # keep | drop: trials whose movement runs into the recording's start or end
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.noise_floor, (int, float)) and self.noise_floor >= 0):
-            raise KinegenError(f"field 'data.preprocessing.noise_floor': must be a number >= 0 (0: off), "
-                               f"got {self.noise_floor!r}")
-        if not (isinstance(self.still_window_s, (int, float)) and self.still_window_s > 0):
-            raise KinegenError(f"field 'data.preprocessing.still_window_s': must be a number > 0 (seconds), "
-                               f"got {self.still_window_s!r}")
+        require(isinstance(self.noise_floor, (int, float)) and self.noise_floor >= 0, "data.preprocessing.noise_floor",
+                self.noise_floor, "a number >= 0 (0: off)")
+        require(isinstance(self.still_window_s, (int, float)) and self.still_window_s > 0,
+                "data.preprocessing.still_window_s", self.still_window_s, "a number > 0 (seconds)")
         for name, value, allowed in (("segment", self.segment, SEGMENTS), ("hold_tail", self.hold_tail, ("keep", "trim")),
                                      ("time_rows", self.time_rows, ("reject", "drop")),
                                      ("cut_by_recording", self.cut_by_recording, CUT_BY_RECORDING)):
@@ -422,8 +426,7 @@ class Preprocessing:
             window = window_indices(trial.window, float(time[0]), self.fs, len(speed), trial.source)
         kept, level = segment(speed, self.peak_fraction, self.segment, window, self.fs, self.noise_floor,
                               self.still_window_s)
-        lo, hi = (window.start, window.stop) if window is not None else (0, len(speed))
-        cut = cut_by_recording(speed, kept, level, lo, hi)
+        cut = cut_by_recording(speed, kept, level, window)
         if cut and self.cut_by_recording == "drop":
             where = {"start": "began", "end": "ended", "both": "began and ended"}[cut]
             raise TrialRejected(f"{trial.source}: the recording {where} mid-movement (speed above the threshold at "

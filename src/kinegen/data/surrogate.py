@@ -53,7 +53,6 @@ def _default_targets() -> dict:
                    "peak_at": peak_at, "skew": skew} for name, (peak_at, skew) in _SHAPES.items()}
 
 
-
 def csv_text(columns: dict[str, np.ndarray], float_format: str = "%.3f") -> str:
     """The text pandas' `DataFrame(columns).to_csv(index=False, float_format=...)` writes (the same
     bytes, tested), one `%` per row instead of one Python call per value: writing the surrogate's

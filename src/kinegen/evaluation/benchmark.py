@@ -66,15 +66,14 @@ def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, d
     for g, sets in bar(synthetic.items(), desc="benchmark generators", unit="generator", leave=False):
         synth_p = {n: sets[n].profiles for n in scheme.classes}
         fid = fidelity(synth_p, train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)
-        row = leaderboard.row(fid, None, None, None)
+        task = None
         if scheme.class_task is not None:
             pool = build_pool(training, test, sets, scheme)
-            disc = discriminating_power(pool, ev_cfg.classifier, seed, progress, real_banks, tasks="classes")
-            task = disc["all_classes"]
-            row["classes_tstr"] = task["TSTR"]["acc"][0]
+            task = discriminating_power(pool, ev_cfg.classifier, seed, progress, real_banks, tasks="classes")["all_classes"]
+        row = leaderboard.row(fid, None, task, None)  # its TSTR and gap from the all-classes task
+        if task is not None:
             row["classes_trtr"] = task["TRTR"]["acc"][0]
             row["classes_majority"] = task["TRTR"]["majority"][0]
-            row["tstr_gap"] = task["TRTR"]["acc"][0] - task["TSTR"]["acc"][0]
         rows[g] = row
     return {"rows": rows, "battery": battery, "best": best_generator(battery),
             "task": scheme.class_task.name if scheme.class_task is not None else None}

@@ -26,13 +26,13 @@ def frames(scene: Scene, qpos: np.ndarray, cfg) -> list[np.ndarray]:
     cam = camera(cfg)
     out = []
     with mujoco.Renderer(m, int(cfg.height), int(cfg.width)) as renderer:
+        # software OpenGL (no GPU) spends half of each frame on shadows: cfg.shadows=false halves it
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(cfg.get("shadows", True))
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = bool(cfg.get("reflections", True))
         for q in qpos[::step]:
             d.qpos[:] = q
             mujoco.mj_kinematics(m, d)
             renderer.update_scene(d, cam)
-            # software OpenGL (no GPU) spends half of each frame on shadows: cfg.shadows=false halves it
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(cfg.get("shadows", True))
-            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = bool(cfg.get("reflections", True))
             out.append(renderer.render().copy())
     return out
 

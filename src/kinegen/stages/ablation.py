@@ -24,10 +24,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import battery_jobs, class_samples, evaluate_battery, tracked
+from kinegen.evaluation.battery import class_samples, evaluate_battery, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
-from kinegen.stages.common import data_kind, scored_sets, sweep_parent
+from kinegen.stages.common import battery_workers, data_kind, scored_sets, sweep_parent
 from kinegen.progress import bar
 
 log = logging.getLogger(__name__)
@@ -82,7 +82,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
         log.info("ablation %s: %s fitted in %.0f s", name, r, fit_s)
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
-                               jobs=battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads")))
+                               jobs=battery_workers(cfg))
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,

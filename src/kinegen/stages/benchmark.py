@@ -21,7 +21,7 @@ from omegaconf import DictConfig
 
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
-from kinegen.evaluation.battery import battery_jobs, tracked
+from kinegen.evaluation.battery import tracked
 from kinegen.data.prepare import class_profiles
 from kinegen.evaluation.effects import property_effects
 from kinegen.evaluation.forest import forest_plot
@@ -30,7 +30,7 @@ from kinegen.files import atomic_write, relative_to_root
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
-from kinegen.stages.common import atomic_folder, crossfit_sets, data_kind, scored_sets, sweep_parent
+from kinegen.stages.common import atomic_folder, battery_workers, crossfit_sets, data_kind, scored_sets, sweep_parent
 from kinegen.tracking.tracker import numeric_metrics
 
 log = logging.getLogger(__name__)
@@ -55,7 +55,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
              ", ".join(generators), len(test), ", ".join(parts.holdout.held_subjects), len(people or [1]),
              ", ".join(crossfit) or "none (stage=crossfit)")
     scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed), crossfit=crossfit,
-                           people=people, jobs=battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads")))
+                           people=people, jobs=battery_workers(cfg))
     dataset = parts.dataset
     root = Path(cfg.paths.benchmark)
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,

@@ -1,4 +1,5 @@
-"""What every stage needs: a writable output folder, the run's MLflow parent, atomic folders."""
+"""What every stage needs: a writable output folder, the run's MLflow parent, atomic folders, the
+battery's workers."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import warnings
 
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
+from omegaconf import DictConfig
 
 from kinegen.errors import located
 from kinegen.tracking.sweep import parent_run_id
@@ -105,3 +107,11 @@ def crossfit_sets(cfg, parts, generators) -> tuple[dict, list[list[str]] | None]
     found = {g: layout.load_crossfit(g, parts.scheme, people, parts.provenance(), cfg.evaluation.stale)
              for g in generators}
     return {g: sets for g, sets in found.items() if sets}, people
+
+
+def battery_workers(cfg: DictConfig) -> int:
+    """The battery's worker processes for this run (kinegen.evaluation.battery.battery_jobs of
+    evaluation.battery.jobs and threads)."""
+    from kinegen.evaluation.battery import battery_jobs
+
+    return battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads"))

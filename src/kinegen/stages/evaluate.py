@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
-from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, battery_jobs, evaluate_battery, samples, tracked
+from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples, tracked
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
@@ -39,7 +39,7 @@ from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.scheme import Scheme, scheme_of
 from kinegen.files import atomic_write, relative_to_root
-from kinegen.stages.common import apply_threads, atomic_folder, crossfit_sets, ensure_writable, sweep_parent
+from kinegen.stages.common import apply_threads, atomic_folder, battery_workers, crossfit_sets, ensure_writable, sweep_parent
 from kinegen.layout import Layout
 from kinegen.tracking.tracker import flatten, numeric_metrics
 
@@ -258,7 +258,7 @@ def evaluate(cfg: DictConfig) -> dict:
             battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects),
                                        {g: {n: synthetic[g][n].profiles for n in scheme.classes} for g in generators},
                                        fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled,
-                                       crossfit, people, battery_jobs(ev.battery.get("jobs"), cfg.get("threads")))
+                                       crossfit, people, battery_workers(cfg))
             for mode in battery["modes"]:
                 figure(f"The battery {MODE_LABEL[mode]}: each test's interval beside its floor's range",
                        f"{BATTERY_FIGURE}{mode}.png", forest_plot(battery, mode, str(cfg.data.name), generators))

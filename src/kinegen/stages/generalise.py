@@ -26,11 +26,11 @@ from omegaconf import DictConfig
 
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import battery_jobs, class_samples, evaluate_battery
+from kinegen.evaluation.battery import class_samples, evaluate_battery
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, build_generator
 from kinegen.scheme import Scheme
-from kinegen.stages.common import data_kind, scored_sets
+from kinegen.stages.common import battery_workers, data_kind, scored_sets
 
 log = logging.getLogger(__name__)
 SCORES = "scores.json"
@@ -94,7 +94,7 @@ def generalise_stage(cfg: DictConfig) -> dict:
         battery = evaluate_battery(
             class_samples(training, held), class_samples(test, held),
             {generator: synthetic, base_name: baseline}, test.fs, cfg.evaluation.battery, seed, progress=True,
-            held_out=parts.holdout.enabled, jobs=battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads")))
+            held_out=parts.holdout.enabled, jobs=battery_workers(cfg))
         key = f"{name} without {prop} {label} ({generator})"
         results[key] = {"kind": data_kind(cfg),
                         "note": f"{generator} fitted on {len(seen)} trials of the other levels",

@@ -116,8 +116,7 @@ def _fit_joint(cfg: DictConfig, layout: Layout, parts: Parts) -> tuple[Generator
         with atomic_folder(folder) as out:
             model.save(out)
             (out / "fit.json").write_text(json.dumps({"key": key, "train_s": train_s, "target": cfg.generator.model._target_,
-                                                     "n_train": len(data), "fs": float(data.fs),
-                                                     "speed_unit": data.speed_unit}, indent=1))
+                                                     "n_train": len(data)}, indent=1))
         log.info("%s: fitted on %d profiles of every class in %.1f s -> %s", name, len(data), train_s, folder)
         return model, train_s
 
