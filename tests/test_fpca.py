@@ -4,12 +4,15 @@ likelihood, the people's own clusters kept."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from omegaconf import OmegaConf
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import battery as B
 from kinegen.generators.base import Condition
 from kinegen.generators.fpca import FPCA
+from kinegen.generators.fpca.basis import on_grid, render
+from kinegen.generators.fpca.densities import LocalDensity, MixtureDensity, novelty_ratio
 from kinegen.scheme import Scheme
 
 FS = 60.0
@@ -33,17 +36,20 @@ def clustered_people(n_people: int = 8, per_person: int = 25, seed: int = 0) -> 
     return ProfileSet(profiles, FS, {"class_name": np.full(len(profiles), "all"), "subject": np.array(subjects)})
 
 
-def test_fpca_keeps_the_peoples_clusters_where_one_gaussian_blurs_them():
+@pytest.mark.parametrize("density", ["mixture", "local"])
+def test_fpca_keeps_the_peoples_clusters_where_one_gaussian_blurs_them(density):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people()
-    model = FPCA().fit(real, scheme, seed=0)
-    assert model.chosen != "1" and model.scores_held_out[model.chosen] > model.scores_held_out["1"]
+    model = FPCA(density=density).fit(real, scheme, seed=0)
+    if density == "mixture":
+        d = model.density
+        assert d.picked != "1" and d.scores_held_out[d.picked] > d.scores_held_out["1"]
     rng = np.random.default_rng(1)
     condition = Condition.of_class(scheme, scheme.classes[0])
     fitted = model.sample(len(real), condition, rng)
-    one = FPCA(max_mixture=1)
-    one._candidates = lambda n_people, rows: ["1"]  # the same model with one Gaussian: people blurred
-    blurred = one.fit(real, scheme, seed=0).sample(len(real), condition, rng)
+    one = FPCA(density="mixture", max_mixture=1)
+    one._new_density = lambda: type("One", (MixtureDensity,), {"_candidates": lambda self, n, rows: ["1"]})(1)
+    blurred = one.fit(real, scheme, seed=0).sample(len(real), condition, rng)  # one Gaussian: people blurred
     cfg = OmegaConf.create({"tests": ["shape"], "modes": ["fitted"], "folds": 5, "grid": 32, "rounds": 30,
                             "repeats": 4, "floor_draws": 8, "max_per_side": 100,
                             "power": {"stretch": 0.1, "jerk_noise": 0.02, "draws": 1}})
@@ -56,7 +62,8 @@ def test_fpca_keeps_the_peoples_clusters_where_one_gaussian_blurs_them():
     assert jerk(fitted) < 2 * jerk(real.profiles)  # the spline through the grid adds no roughness
 
 
-def test_fpca_samples_as_one_person_or_as_a_new_person():
+@pytest.mark.parametrize("density", ["mixture", "local"])
+def test_fpca_samples_as_one_person_or_as_a_new_person(density):
     """As person k: closer (two-sample AUC lower) to person k's trials than to another person's. As a
     new person: not as close to any one training person as that person's own other trials are."""
     from kinegen.errors import KinegenError
@@ -64,10 +71,10 @@ def test_fpca_samples_as_one_person_or_as_a_new_person():
 
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=8, per_person=40, seed=3)
-    model = FPCA().fit(real, scheme, seed=0)
+    model = FPCA(density=density).fit(real, scheme, seed=0)
     cls = scheme.classes[0]
     feats = lambda ps: shape_features(ps, FS)
-    own = {p: feats(real.select(real.meta["subject"] == p).profiles) for p in model.persons["names"]}
+    own = {p: feats(real.select(real.meta["subject"] == p).profiles) for p in sorted(set(real.meta["subject"]))}
     rng = np.random.default_rng(2)
     as_p0 = feats(model.sample(40, Condition(scheme.levels_of(cls), cls, person="P0"), rng))
     auc = {p: classifier_auc(as_p0, own[p], seed=0) for p in own}
@@ -101,3 +108,52 @@ def test_a_person_asked_of_a_generator_that_does_not_model_people_is_located(com
     study = Scheme.from_config(compose_cfg().scheme)
     assert requested(compose_cfg("class=W2-C", "sample.person=new"), study).person == "new"
     assert requested(compose_cfg("class=W2-C"), study).person is None  # population, the default
+
+
+def test_the_grid_round_trip_keeps_a_smooth_profile():
+    """on_grid then render (cubic both ways) gives back a smooth profile's own samples: a linear
+    resampling there put kinks at the samples that the native-rate test read as jerk."""
+    for n in (12, 31, 80):
+        tau = (np.arange(n) + 0.5) / n
+        v = np.sin(np.pi * tau) ** 2 * (1 + 0.3 * tau)
+        back = render(on_grid(v, 64) / v.max(), n, v.max())
+        assert np.max(np.abs(back - v)) < 2e-3 * v.max(), n
+        linear = render(np.interp((np.arange(64) + 0.5) / 64, tau, v) / v.max(), n, v.max())
+        assert np.max(np.abs(np.diff(back - v, 3))) < np.max(np.abs(np.diff(linear - v, 3))), n
+
+
+def test_local_smoothing_auto_is_the_least_noise_as_new_as_unseen_trials():
+    """On an inner split: no smoothing copies (novelty ratio near 0); the ratio grows with the
+    smoothing; auto takes the least smoothing that reaches the target, and the saved model draws the
+    same samples after a load."""
+    rng = np.random.default_rng(0)
+    persons = np.repeat([f"P{k}" for k in range(6)], 40)
+    x = rng.normal(0, 1, (len(persons), 4)) + 3 * rng.normal(0, 1, (6, 4))[np.repeat(np.arange(6), 40)]
+    auto = LocalDensity(neighbours=8, shrunk=False).fit(x, persons, seed=0)
+    ratios = {float(k): v for k, v in auto.ratios.items()}
+    hs = sorted(ratios)
+    assert ratios[hs[0]] < 0.3 and ratios[hs[-1]] > 1.2, ratios
+    assert all(ratios[a] < ratios[b] + 0.1 for a, b in zip(hs, hs[1:])), ratios  # grows (up to draw noise)
+    first = min(h for h in hs if ratios[h] >= 1.0)
+    below = max(h for h in hs if h < first)
+    assert below <= auto.h <= first, (auto.h, ratios)
+    copies = LocalDensity(neighbours=8, smoothing=0.0).fit(x, persons, seed=0).draw(50, None, rng)
+    assert novelty_ratio(copies, x, x[::7] + 0.5) < 1e-6  # every draw is a fitted trial
+    again = LocalDensity.from_state(auto.state())
+    assert np.array_equal(again.draw(5, "P2", np.random.default_rng(4)), auto.draw(5, "P2", np.random.default_rng(4)))
+
+
+def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=15)
+    cls = scheme.classes[0]
+    for density in ("local", "mixture"):
+        model = FPCA(density=density).fit(real, scheme, seed=0)
+        model.save(tmp_path)
+        loaded = FPCA.load(tmp_path)
+        assert loaded.chosen == model.chosen
+        for person in (None, "P1", "new"):
+            c = Condition(scheme.levels_of(cls), cls, person=person)
+            a = model.sample(4, c, np.random.default_rng(3))
+            b = loaded.sample(4, c, np.random.default_rng(3))
+            assert all(np.allclose(u, v) for u, v in zip(a, b)), (density, person)

@@ -1,12 +1,17 @@
 # Functional PCA per class, the classical baseline to beat: peak-normalised shapes on a phase grid,
-# the fewest principal components that explain `variance`, a Gaussian mixture over [scores, log
-# duration, log peak] chosen by held-out likelihood (1, 2, 4, ... components, or one per person),
-# rendered at each sample's own length by a cubic spline (numpy, scipy, scikit-learn; seconds to fit).
+# the fewest principal components that explain `variance`, and a density over [scores, log
+# duration, log peak] that keeps the people (numpy, scipy, scikit-learn; seconds to fit); a sample
+# rendered at its own length by a cubic spline through the grid. kinegen.generators.fpca.
 name: fpca
 model:
   _target_: kinegen.generators.fpca.FPCA
+  grid: auto           # auto: as many phases as the longest training trial has samples | an integer (64: the first design; the surrogate's careful trials, to 133 samples, were then told apart by their reconstructions alone)
   variance: 0.9999     # of the peak-normalised shapes' variance: 0.99 left person detail out (measured: 2 components, reconstructions alone told apart at 0.83)
-  max_components: 16
-  max_mixture: 8
-  holdout: 0.2
-  ridge: 1.0e-3
+  max_components: 64   # at most (the surrogate keeps 21-51 at 99.99 %; 16 left its reconstructions told apart at native rate, 0.63-0.89)
+  density: local       # local: a smoothed bootstrap with local covariances within each person | mixture: a Gaussian mixture chosen by held-out likelihood (the first design)
+  neighbours: 10       # local: the trial's nearest trials of the same person that shape its noise
+  smoothing: auto      # local: auto (the least noise at which samples are as new as unseen trials of the same people, on an inner split of the training trials) | a number (times the local spread)
+  novelty: 1.0         # local, auto: the novelty ratio to reach (1: as far from the fitted trials as new trials of the same people are)
+  max_mixture: 8       # mixture: most Gaussian components tried (1, 2, 4, ...) beside one per person
+  holdout: 0.2         # mixture: share of the class's trials that choose it by their likelihood
+  ridge: 1.0e-3        # added to every covariance (standardised units)

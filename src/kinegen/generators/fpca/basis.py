@@ -1,0 +1,74 @@
+"""Profiles as peak-normalised shapes on a phase grid, their principal components, and back.
+
+The grid is a setting: 64 phases (the first design) or `auto`, as many as the longest training
+trial has samples, so that no trial is averaged down onto fewer phases than it has samples (the
+surrogate's careful trials run to 133 samples; through 64 phases their reconstructions alone were
+told apart at native rate, AUC 0.95). A shape is rendered at any length by a cubic spline through
+the grid (C2: no kink at a grid point, unlike a linear upsampling).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from kinegen.data.preprocessing import to_phase_grid
+
+MIN_GRID = 16
+
+
+def grid_size(setting: int | str, lengths: np.ndarray) -> int:
+    """`auto`: the longest profile's samples (at least MIN_GRID); else the number given."""
+    return max(MIN_GRID, int(np.max(lengths))) if setting == "auto" else int(setting)
+
+
+def phases(grid: int) -> np.ndarray:
+    return (np.arange(grid) + 0.5) / grid
+
+
+def on_grid(profile: np.ndarray, grid: int) -> np.ndarray:
+    """A profile at `grid` sample-centred phases of its own duration, through a cubic spline of its
+    samples (linear below 4 samples): with `render`'s spline back, a round trip that keeps the
+    sample-to-sample smoothness the native-rate tests read (a linear resampling put kinks at the
+    samples, read as jerk: a full basis's reconstructions of the surrogate's trials were told apart
+    at 0.59-0.62)."""
+    if len(profile) < 4:
+        return to_phase_grid(profile, grid)
+    return CubicSpline(phases(len(profile)), profile)(phases(grid))
+
+
+def shapes_of(profiles: list[np.ndarray], grid: int) -> tuple[np.ndarray, np.ndarray]:
+    """(n, grid) shapes over their peaks, and the peaks."""
+    peaks = np.array([max(float(np.max(p)), 1e-9) for p in profiles])
+    return np.array([on_grid(p, grid) for p in profiles]) / peaks[:, None], peaks
+
+
+@dataclass
+class Basis:
+    """The mean shape and the leading components that explain `variance` of the shapes' variance."""
+
+    mean: np.ndarray
+    components: np.ndarray  # (K, grid)
+    variances: np.ndarray  # (K,) the shapes' variance along each component
+
+    @classmethod
+    def fit(cls, shapes: np.ndarray, variance: float, max_components: int) -> "Basis":
+        mean = shapes.mean(0)
+        _, sv, vt = np.linalg.svd(shapes - mean, full_matrices=False)
+        share = np.cumsum(sv ** 2) / max(np.sum(sv ** 2), 1e-12)
+        k = int(min(np.searchsorted(share, variance) + 1, max_components, len(shapes) - 2))
+        return cls(mean, vt[:k], sv[:k] ** 2 / max(len(shapes) - 1, 1))
+
+    def scores(self, shapes: np.ndarray) -> np.ndarray:
+        return (shapes - self.mean) @ self.components.T
+
+    def shapes(self, scores: np.ndarray) -> np.ndarray:
+        return np.clip(self.mean + scores @ self.components, 0, None)
+
+
+def render(shape: np.ndarray, length: int, peak: float) -> np.ndarray:
+    """A grid shape at `length` samples through a cubic spline, scaled to `peak`, speeds kept >= 0."""
+    speed = np.clip(CubicSpline(phases(len(shape)), shape)((np.arange(length) + 0.5) / length), 0, None)
+    return speed * peak / max(float(speed.max()), 1e-12)

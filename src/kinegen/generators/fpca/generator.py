@@ -1,0 +1,126 @@
+"""Functional PCA per class: the textbook model for small sets of smooth curves, a baseline to beat.
+
+Each real profile is put on a normalised phase grid and divided by its peak (kinegen.generators.
+fpca.basis); a PCA of those shapes keeps the fewest components that explain `variance` of their
+variance (at most `max_components`), so a sample cannot carry roughness the people's shapes do not
+vary by. Each trial becomes [its scores, log duration, log peak], standardised, and a density over
+those vectors (kinegen.generators.fpca.densities: `local`, a smoothed bootstrap with local
+covariances within each person, or `mixture`, the first design's Gaussian mixture chosen by held-out
+likelihood) is sampled as the training people's population, as one training person or as a new
+person. A sample's shape is rebuilt through the components and rendered at its own length by a
+cubic spline through the grid points, scaled to its peak.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from kinegen.config_checks import require
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import KinegenError
+from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
+from kinegen.generators.fpca.basis import Basis, grid_size, render, shapes_of
+from kinegen.generators.fpca.densities import DENSITIES, Density, LocalDensity, MixtureDensity
+from kinegen.scheme import Scheme
+
+
+def scales(z: np.ndarray, k: int) -> np.ndarray:
+    """Each column's unit: one for all k shape scores (the root of their summed variance, so a
+    distance between score vectors is the L2 distance between the shapes, and a component of tiny
+    variance does not weigh as much as the first), their own for log duration and log peak (each of
+    the three a block of unit variance)."""
+    sd = z.std(0)
+    return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
+
+
+class FPCA(Generator):
+    scope = "class"
+    conditions = "class"
+    takes_person = True
+
+    def __init__(self, grid: int | str = "auto", variance: float = 0.9999, max_components: int = 64,
+                 density: str = "local", coarse: float = 0.99, neighbours: int = 10, smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
+                 max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3) -> None:
+        f = "generator.model."
+        require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
+                "auto (the longest training trial's samples) or an integer >= 8")
+        require(0 < variance <= 1, f + "variance", variance, "a share in (0, 1]")
+        require(isinstance(max_components, int) and max_components >= 1, f + "max_components", max_components,
+                "an integer >= 1")
+        require(density in DENSITIES, f + "density", density, " | ".join(DENSITIES))
+        require(isinstance(neighbours, int) and neighbours >= 1, f + "neighbours", neighbours, "an integer >= 1")
+        require(smoothing == "auto" or (isinstance(smoothing, (int, float)) and smoothing >= 0), f + "smoothing",
+                smoothing, "auto (chosen on an inner split of the training trials) or a number >= 0")
+        require(isinstance(shrunk, bool), f + "shrunk", shrunk, "true | false")
+        require(novelty > 0, f + "novelty", novelty, "a number > 0 (1: as new as new trials of the same people)")
+        require(isinstance(max_mixture, int) and max_mixture >= 1, f + "max_mixture", max_mixture, "an integer >= 1")
+        require(0 < holdout < 1, f + "holdout", holdout, "a share in (0, 1)")
+        require(ridge > 0, f + "ridge", ridge, "a number > 0")
+        require(0 < coarse <= 1, f + "coarse", coarse, "a share in (0, 1]")
+        self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density, coarse=coarse,
+                             neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
+                             holdout=holdout, ridge=ridge)
+        self.fs = 0.0
+        self.basis: Basis | None = None
+        self.z_mean = self.z_std = np.zeros(0)
+        self.density: Density | None = None
+
+    def _new_density(self) -> Density:
+        st = self.settings
+        if st["density"] == "local":
+            return LocalDensity(st["neighbours"], st["smoothing"], st["shrunk"], st["novelty"], st["ridge"])
+        return MixtureDensity(st["max_mixture"], st["holdout"], st["ridge"])
+
+    def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "FPCA":
+        self._fitted_on(real, scheme)
+        if len(real) < 8:
+            raise KinegenError(f"fpca: {len(real)} profiles are too few to choose its density on held-out trials "
+                               "(need 8)")
+        self.fs = float(real.fs)
+        grid = grid_size(self.settings["grid"], real.lengths)
+        shapes, peaks = shapes_of(real.profiles, grid)
+        self.basis = Basis.fit(shapes, self.settings["variance"], self.settings["max_components"])
+        durations = np.array([len(p) / real.fs for p in real.profiles])
+        z = np.column_stack([self.basis.scores(shapes), np.log(durations), np.log(peaks)])
+        self.z_mean, self.z_std = z.mean(0), scales(z, len(self.basis.components))
+        persons = real.meta["subject"].astype(str) if "subject" in real.meta else np.full(len(real), "")
+        k = len(self.basis.components)
+        share = np.cumsum(self.basis.variances) / max(np.sum(self.basis.variances), 1e-12)
+        coarse = int(min(np.searchsorted(share, self.settings["coarse"]) + 1, k))
+        detail = np.r_[np.arange(k) >= coarse, False, False]  # duration and peak are never detail
+        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, np.asarray(persons, str), seed, detail)
+        return self
+
+    @property
+    def chosen(self) -> str:
+        """What the fit chose (the density's line): for summaries and tests."""
+        return self.density.chosen() if self.density else ""
+
+    def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
+        self.check_condition(condition)
+        z = self.density.draw(int(n), condition.person, rng) * self.z_std + self.z_mean
+        k = len(self.basis.components)
+        shapes = self.basis.shapes(z[:, :k])
+        return [render(shape, max(2, int(round(np.exp(log_d) * self.fs))), float(np.exp(log_peak)))
+                for shape, log_d, log_peak in zip(shapes, z[:, k], z[:, k + 1])]
+
+    def save(self, folder: Path) -> None:
+        state = {"settings": self.settings, "fs": self.fs, "pca_mean": self.basis.mean.tolist(),
+                 "components": self.basis.components.tolist(),
+                 "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
+                 "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state()}
+        (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
+
+    @classmethod
+    def load(cls, folder: Path) -> "FPCA":
+        stored = json.loads((Path(folder) / "model.json").read_text())
+        gen = cls(**stored["settings"])
+        load_scheme(gen, stored)
+        gen.fs = float(stored["fs"])
+        gen.basis = Basis(*(np.asarray(stored[k], float) for k in ("pca_mean", "components", "variances")))
+        gen.z_mean, gen.z_std = np.asarray(stored["z_mean"], float), np.asarray(stored["z_std"], float)
+        gen.density = DENSITIES[gen.settings["density"]].from_state(stored["density"])
+        return gen
