@@ -130,7 +130,8 @@ def test_local_smoothing_auto_is_the_least_noise_as_new_as_unseen_trials():
     persons = np.repeat([f"P{k}" for k in range(6)], 40)
     x = rng.normal(0, 1, (len(persons), 4)) + 3 * rng.normal(0, 1, (6, 4))[np.repeat(np.arange(6), 40)]
     auto = LocalDensity(neighbours=8, shrunk=False).fit(x, persons, seed=0)
-    ratios = {float(k): v for k, v in auto.ratios.items()}
+    assert auto.k == 8 and list(auto.ratios) == ["8"]
+    ratios = {float(h): v for h, v in auto.ratios["8"].items()}
     hs = sorted(ratios)
     assert ratios[hs[0]] < 0.3 and ratios[hs[-1]] > 1.2, ratios
     assert all(ratios[a] < ratios[b] + 0.1 for a, b in zip(hs, hs[1:])), ratios  # grows (up to draw noise)
@@ -139,6 +140,9 @@ def test_local_smoothing_auto_is_the_least_noise_as_new_as_unseen_trials():
     assert below <= auto.h <= first, (auto.h, ratios)
     copies = LocalDensity(neighbours=8, smoothing=0.0).fit(x, persons, seed=0).draw(50, None, rng)
     assert novelty_ratio(copies, x, x[::7] + 0.5) < 1e-6  # every draw is a fitted trial
+    both = LocalDensity(shrunk=False).fit(x, persons, seed=0)  # neighbours auto: the most precise reaching 1
+    reached = [k for k, r in both.ratios.items() if max(r.values()) >= 1.0]
+    assert str(both.k) in reached and both.precision[str(both.k)] == max(both.precision[k] for k in reached)
     again = LocalDensity.from_state(auto.state())
     assert np.array_equal(again.draw(5, "P2", np.random.default_rng(4)), auto.draw(5, "P2", np.random.default_rng(4)))
 

@@ -8,8 +8,10 @@ their trials), as one training person (their id) or as a new person ("new"), and
 - `local`: a smoothed bootstrap with local covariances, a kernel density whose kernel follows the
   data: a sample is a training trial plus `h` times Gaussian noise shaped like the spread of that
   trial's `neighbours` nearest trials of the same person (a rank-k covariance, so the noise stays in
-  the directions the person's nearby trials vary along). `smoothing: auto` chooses h on an inner
-  split of the training trials (see `choose_smoothing`); never on held-out people.
+  the directions the person's nearby trials vary along), shrunk towards their mean so the spread is
+  kept, in the coarse columns only (the fine detail is the source trial's own). `auto` chooses
+  neighbours and h on an inner split of the training trials (`LocalDensity.choose`); never on
+  held-out people.
 """
 
 from __future__ import annotations
@@ -219,11 +221,31 @@ class MixtureDensity(Density):
 # ---------------------------------------------------------------------------- the local smoothed bootstrap
 
 SMOOTHING_GRID = (0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0)  # candidates of `smoothing: auto`
+NEIGHBOURS_GRID = (5, 10, 20, 40)  # candidates of `neighbours: auto`
 
 
-def neighbourhoods(x: np.ndarray, persons: np.ndarray, k: int) -> np.ndarray:
-    """(n, k + 1) indices: each trial, then its k nearest trials of the same person (of everyone where
-    the person has fewer than three trials, or none is named); a short person repeats their last."""
+def least_reaching(ratios: dict, target: float) -> float:
+    """The least smoothing whose ratio reaches `target`, linear between the grid points around it;
+    the largest where none does."""
+    hs, rs = np.array([float(h) for h in ratios]), np.array(list(ratios.values()))
+    above = np.flatnonzero(rs >= target)
+    if not len(above):
+        return float(hs[-1])
+    j = int(above[0])
+    if j == 0:
+        return float(hs[0])
+    return float(hs[j - 1] + (target - rs[j - 1]) / (rs[j] - rs[j - 1]) * (hs[j] - hs[j - 1]))
+
+
+def inner_precision(samples: np.ndarray, fitted: np.ndarray, k: int = 5) -> float:
+    """Share of samples inside at least one fitted trial's k-nearest-neighbour ball."""
+    radius = np.sort(cdist(fitted, fitted), axis=1)[:, min(k, len(fitted) - 1)]
+    return float(np.mean((cdist(samples, fitted) <= radius[None, :]).any(1)))
+
+
+def neighbourhoods(x: np.ndarray, persons: np.ndarray, k: int) -> list[np.ndarray]:
+    """Each trial's index, then those of its k nearest trials of the same person (all of that person's
+    where they have fewer; of everyone where the person has fewer than three trials, or none is named)."""
     d2 = cdist(x, x, "sqeuclidean")
     named = persons != ""
     for p in set(persons[named].tolist()):
@@ -232,19 +254,18 @@ def neighbourhoods(x: np.ndarray, persons: np.ndarray, k: int) -> np.ndarray:
             d2[np.ix_(own, ~own)] = np.inf
     np.fill_diagonal(d2, -1.0)  # each trial first
     order = np.argsort(d2, axis=1, kind="stable")[:, : k + 1]
-    finite = np.take_along_axis(np.isfinite(d2), order, 1)
-    return np.where(finite, order, order[:, :1])  # past a person's own trials: the trial itself
+    return [row[np.isfinite(d2[i, row])] for i, row in enumerate(order)]
 
 
-def local_factors(x: np.ndarray, hoods: np.ndarray, ridge: float) -> np.ndarray:
-    """(n, d, d) Cholesky factors of each neighbourhood's covariance (ridge added)."""
+def local_spread(x: np.ndarray, hoods: list[np.ndarray], ridge: float) -> tuple[np.ndarray, np.ndarray]:
+    """(n, d, d) Cholesky factors of each neighbourhood's covariance (ridge added) and (n, d) its mean."""
     d = x.shape[1]
-    out = np.empty((len(x), d, d))
+    factors, centres = np.empty((len(x), d, d)), np.empty((len(x), d))
     for i, idx in enumerate(hoods):
         nb = x[idx]
-        c = np.cov(nb, rowvar=False) if len(np.unique(idx)) > 1 else np.zeros((d, d))
-        out[i] = np.linalg.cholesky(np.atleast_2d(c) + ridge * np.eye(d))
-    return out
+        c = np.cov(nb, rowvar=False) if len(idx) > 1 else np.zeros((d, d))
+        factors[i], centres[i] = np.linalg.cholesky(np.atleast_2d(c) + ridge * np.eye(d)), nb.mean(0)
+    return factors, centres
 
 
 def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> float:
@@ -257,13 +278,15 @@ def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> f
 @dataclass
 class LocalDensity(Density):
     name: ClassVar[str] = "local"
-    neighbours: int = 10
+    neighbours: int | str = "auto"
     smoothing: float | str = "auto"
     shrunk: bool = True  # the noise shrunk towards the neighbourhood's mean, so the spread is kept
     novelty: float = 1.0  # auto: the least smoothing whose novelty ratio on the inner split reaches this
     ridge: float = 1e-3
+    k: int = 0  # the neighbours used
     h: float = 0.0  # the smoothing used
-    ratios: dict = field(default_factory=dict)  # auto: candidate -> novelty ratio on the inner split
+    ratios: dict = field(default_factory=dict)  # auto: neighbours -> smoothing -> novelty ratio on the inner split
+    precision: dict = field(default_factory=dict)  # auto neighbours: neighbours -> inner precision at its smoothing
     x: list = field(default_factory=list)
     persons: list = field(default_factory=list)
     coarse: list = field(default_factory=list)  # the columns smoothed (the others: the source trial's own)
@@ -276,57 +299,71 @@ class LocalDensity(Density):
         if self._cache is None:
             x, persons = np.asarray(self.x, float), np.asarray(self.persons, str)
             coarse = np.asarray(self.coarse, bool) if self.coarse else np.ones(x.shape[1], bool)
-            hoods = neighbourhoods(x[:, coarse], persons, self.neighbours)
+            hoods = neighbourhoods(x[:, coarse], persons, int(self.k))
+            small, means = local_spread(x[:, coarse], hoods, self.ridge)
             factors = np.zeros((len(x), x.shape[1], x.shape[1]))
-            factors[np.ix_(np.arange(len(x)), coarse, coarse)] = local_factors(x[:, coarse], hoods, self.ridge)
-            centres = np.where(coarse, x[hoods].mean(1), x)
+            factors[np.ix_(np.arange(len(x)), coarse, coarse)] = small
+            centres = x.copy()
+            centres[:, coarse] = means
             self._cache = (x, persons, factors, centres)
         return self._cache
 
     def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "LocalDensity":
         self.coarse = (np.ones(x.shape[1], bool) if detail is None else ~np.asarray(detail, bool)).tolist()
-        if self.smoothing == "auto":
-            self.h, self.ratios = self.choose_smoothing(x, persons, seed)
+        ks = NEIGHBOURS_GRID if self.neighbours == "auto" else (int(self.neighbours),)
+        if self.smoothing == "auto" or len(ks) > 1:
+            self.k, self.h, self.ratios, self.precision = self.choose(x, persons, seed, ks)
         else:
-            self.h, self.ratios = float(self.smoothing), {}
+            self.k, self.h, self.ratios, self.precision = ks[0], float(self.smoothing), {}, {}
         self.x, self.persons, self._cache = x.tolist(), [str(p) for p in persons], None
         return self
 
     def chosen(self) -> str:
-        line = f"local k={self.neighbours} h={self.h:.2f}"
-        if self.ratios and max(self.ratios.values()) < self.novelty:
-            line += f" (novelty {self.novelty:g} not reached: at most {max(self.ratios.values()):.2f})"
+        line = f"local k={self.k} h={self.h:.2f}"
+        reached = [max(r.values()) for r in self.ratios.values()]
+        if reached and max(reached) < self.novelty:
+            line += f" (novelty {self.novelty:g} not reached: at most {max(reached):.2f})"
         return line
 
-    def choose_smoothing(self, x: np.ndarray, persons: np.ndarray, seed: int) -> tuple[float, dict]:
-        """The least smoothing on SMOOTHING_GRID (interpolated between its points) at which samples of
-        the density fitted on half of every person's trials are as new as the other half is: their
-        median distance to the nearest fitted trial over the other half's reaches `novelty`. A stricter
-        rule than a copying check against halves of a set the model saw (half of its sources would lie
-        in the other half). On the training trials only."""
+    def inner_split(self, persons: np.ndarray, seed: int) -> np.ndarray:
+        """Half of every person's trials (the fitted part of the inner split; the rest: new trials)."""
         rng = np.random.default_rng(seed)
-        fit = np.zeros(len(x), bool)
-        for p in set(persons.tolist()):
+        fit = np.zeros(len(persons), bool)
+        for p in sorted(set(persons.tolist())):
             own = rng.permutation(np.flatnonzero(persons == p))
             fit[own[: (len(own) + 1) // 2]] = True
         if fit.all() or (~fit).sum() < 2:
-            fit[rng.choice(len(x), len(x) // 2, replace=False)] = False
-        ratios = {}
-        for h in SMOOTHING_GRID:
-            inner = LocalDensity(self.neighbours, h, self.shrunk, ridge=self.ridge).fit(x[fit], persons[fit], seed,
+            fit[:] = False
+            fit[rng.choice(len(persons), (len(persons) + 1) // 2, replace=False)] = True
+        return fit
+
+    def choose(self, x: np.ndarray, persons: np.ndarray, seed: int, ks) -> tuple[int, float, dict, dict]:
+        """Neighbours and smoothing on an inner split of the training trials (`inner_split`), never
+        on held-out people. Per neighbours k: the least smoothing on SMOOTHING_GRID (interpolated
+        between its points; or the one given) at which the samples are as new as the other half is,
+        their median distance to the nearest fitted trial over the other half's reaching `novelty`
+        (a stricter rule than a copying check against halves of a set the model saw, where half of
+        its sources lie in the other half). Of the k that reach it, the most precise: the largest
+        share of samples inside some fitted trial's 5-nearest-neighbour ball (prdc's precision);
+        where none reaches it, the k that comes nearest, at its largest smoothing."""
+        fit = self.inner_split(persons, seed)
+        hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
+        ratios, prec, at = {}, {}, {}
+        for k in ks:
+            inner = LocalDensity(k, 0.0, self.shrunk, ridge=self.ridge).fit(x[fit], persons[fit], seed,
                                                                            ~np.asarray(self.coarse))
-            draws = inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, int(1000 * h)]))
-            ratios[h] = novelty_ratio(draws, x[fit], x[~fit])
-        hs, rs = np.array(list(ratios)), np.array(list(ratios.values()))
-        above = np.flatnonzero(rs >= self.novelty)
-        if not len(above):
-            return float(hs[-1]), {str(k): v for k, v in ratios.items()}
-        j = int(above[0])
-        if j == 0:
-            h = float(hs[0])
-        else:  # linear between the last candidate below the target and the first above
-            h = float(hs[j - 1] + (self.novelty - rs[j - 1]) / (rs[j] - rs[j - 1]) * (hs[j] - hs[j - 1]))
-        return h, {str(k): v for k, v in ratios.items()}
+            ratios[str(k)] = {}
+            for h in hs:
+                inner.h = h
+                draws = inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k, int(1000 * h)]))
+                ratios[str(k)][str(h)] = novelty_ratio(draws, x[fit], x[~fit])
+            at[k] = least_reaching(ratios[str(k)], self.novelty)
+            inner.h = at[k]
+            prec[str(k)] = inner_precision(inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k])), x[fit])
+        reached = [k for k in ks if max(ratios[str(k)].values()) >= self.novelty]
+        best = (max(reached, key=lambda k: (prec[str(k)], -k)) if reached
+                else max(ks, key=lambda k: max(ratios[str(k)].values())))
+        return int(best), float(at[best]), ratios, prec
 
     def _sources(self, n: int, person: str | None, persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         if person is None:
@@ -362,7 +399,7 @@ class LocalDensity(Density):
 
     def state(self) -> dict:
         return {"neighbours": self.neighbours, "smoothing": self.smoothing, "shrunk": self.shrunk, "novelty": self.novelty,
-                "ridge": self.ridge, "h": self.h, "ratios": self.ratios, "x": self.x, "persons": self.persons,
+                "ridge": self.ridge, "k": self.k, "h": self.h, "ratios": self.ratios, "precision": self.precision, "x": self.x, "persons": self.persons,
                 "coarse": self.coarse}
 
     @classmethod

@@ -42,7 +42,7 @@ class FPCA(Generator):
     takes_person = True
 
     def __init__(self, grid: int | str = "auto", variance: float = 0.9999, max_components: int = 64,
-                 density: str = "local", coarse: float = 0.99, neighbours: int = 10, smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
+                 density: str = "local", coarse: float = 0.99, neighbours: int | str = "auto", smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
@@ -51,7 +51,8 @@ class FPCA(Generator):
         require(isinstance(max_components, int) and max_components >= 1, f + "max_components", max_components,
                 "an integer >= 1")
         require(density in DENSITIES, f + "density", density, " | ".join(DENSITIES))
-        require(isinstance(neighbours, int) and neighbours >= 1, f + "neighbours", neighbours, "an integer >= 1")
+        require(neighbours == "auto" or (isinstance(neighbours, int) and neighbours >= 1), f + "neighbours", neighbours,
+                "auto (chosen on an inner split of the training trials) or an integer >= 1")
         require(smoothing == "auto" or (isinstance(smoothing, (int, float)) and smoothing >= 0), f + "smoothing",
                 smoothing, "auto (chosen on an inner split of the training trials) or a number >= 0")
         require(isinstance(shrunk, bool), f + "shrunk", shrunk, "true | false")
