@@ -38,6 +38,33 @@ def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
     assert stored["battery"]["floor"] == entry["battery"]["floor"]
 
 
+@pytest.mark.slow  # two seeds of two rows fitted and judged: make test-slow
+def test_every_row_with_several_training_seeds_and_their_spread(tmp_path, compose_cfg):
+    """ablation=fpca: each row fitted once per seed, judged beside the same floors, the spread of its
+    worst margin across the seeds in the report; a bad seeds list is a located error."""
+    from kinegen.errors import KinegenError
+
+    cfg = compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation", "ablation=fpca", "ablation.n=30",
+                      "ablation.seeds=[0,1]")
+    with open_dict(cfg):
+        cfg.ablation.rows = OmegaConf.create({"local": {"model": "fpca", "settings": {}},
+                                              "mixture": {"model": "fpca", "settings": {"density": "mixture"}}})
+    entry = _stage(cfg)
+    assert entry["seeds"] == [0, 1]
+    assert set(entry["battery"]["generators"]) == {f"{r} · seed {s}" for r in ("local", "mixture") for s in (0, 1)}
+    a, b = (entry["battery"]["generators"][f"local · seed {s}"]["scores"] for s in (0, 1))
+    assert a != b  # the seeds fitted different models (the inner split and the draws)
+    report = (tmp_path / "outputs/ablation/report.md").read_text()
+    assert "across 2 training seeds" in report and "| local (seed 1) |" in report and "told apart in" in report
+    from kinegen.stages.ablation import training_seeds
+
+    for bad in ([0, 0], [], ["a"]):
+        with open_dict(cfg):
+            cfg.ablation.seeds = bad
+        with pytest.raises(KinegenError, match="ablation.seeds"):
+            training_seeds(cfg)
+
+
 def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, stage_error):
     line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation",
                        "+ablation.rows.bad={model: nosuch}")

@@ -8,6 +8,7 @@ defaults:
   - /generator@models.promp: promp
 
 n: 150
+seeds: null         # training seeds of every row (null: [seed]; a list: the spread across them in the report)
 rows:
   "shipped flow (grid, shrunk, EMA)": {model: flow, settings: {lengths: grid, durations: shrunk, ema: 0.995}}
   "48 channels": {model: flow, settings: {lengths: grid, durations: shrunk, ema: 0.995, channels: 48}}

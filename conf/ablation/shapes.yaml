@@ -8,6 +8,7 @@ defaults:
   - /generator@models.promp: promp
 
 n: 150              # profiles drawn per class (the battery's max_per_side)
+seeds: null         # training seeds of every row (null: [seed]; a list: the spread across them in the report)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "first flow (grid, kde, no EMA)": {model: flow, settings: {lengths: grid, durations: kde, ema: 0.0}}
   "own lengths only": {model: flow, settings: {lengths: own, durations: kde, ema: 0.0}}

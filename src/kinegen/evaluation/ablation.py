@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
+
 from kinegen.evaluation.battery import SHORT_LABEL, generator_floor
 from kinegen.evaluation.battery_report import battery_lines, battery_tables, worst_cell
 from kinegen.evaluation.benchmark import way_cell
@@ -22,16 +24,42 @@ def _spread(battery: dict, row: str, mode: str) -> str:
     return worst_cell(battery["generators"][row]["scores"], generator_floor(battery, row), mode, "spread")
 
 
+def seeded(d: dict, row: str) -> list[tuple[int, str]]:
+    """(seed, the battery's generator name) of each training seed of a row (kinegen.stages.ablation)."""
+    seeds = d.get("seeds") or [d.get("seed", 0)]
+    return [(s, row if len(seeds) == 1 else f"{row} · seed {s}") for s in seeds]
+
+
+def seed_spread(b: dict, keys: list[str], mode: str) -> str:
+    """A row's worst margin over its floor (floor spreads) across its training seeds: mean ± SD [min,
+    max], and in how many seeds it is told apart. A difference between rows smaller than this spread
+    is not a result."""
+    m = np.array([b["generators"][k]["verdicts"][mode]["worst_excess"] for k in keys])
+    apart = sum(not b["generators"][k]["verdicts"][mode]["within"] for k in keys)
+    sd = f" ± {m.std(ddof=1):.1f} [{m.min():+.1f}, {m.max():+.1f}]" if len(m) > 1 else ""
+    return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}"
+
+
 def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
-    """Per dataset: setting × (each way's verdict cell, the duration spread, fit and sampling cost)."""
+    """Per dataset: setting × (each way's verdict cell, the duration spread, fit and sampling cost);
+    with several training seeds, one line per seed and a table of the spread across them."""
     out: list[Table] = []
     for name, d in datasets.items():
         b = d["battery"]
-        rows = []
+        rows, spread_rows = [], []
         for row in d["rows"]:
-            cost = d["cost"][row]
-            rows.append([row, d["rows"][row]["describe"], *[way_cell(b, row, m, labelled=False) for m in b["modes"]],
-                         _spread(b, row, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
+            keys = seeded(d, row)
+            for s, key in keys:
+                cost = d["cost"][key]
+                label = row if len(keys) == 1 else f"{row} (seed {s})"
+                rows.append([label, d["rows"][row]["describe"], *[way_cell(b, key, m, labelled=False) for m in b["modes"]],
+                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
+            if len(keys) > 1:
+                spread_rows.append([row, *[seed_spread(b, [k for _, k in keys], m) for m in b["modes"]]])
+        if spread_rows:
+            out.append((f"{name}: each setting's worst margin over its floor across {len(seeded(d, row))} training "
+                        "seeds (mean ± SD [min, max], floor spreads) and the seeds in which it is told apart",
+                        ["setting", *[SHORT_LABEL.get(m, m) for m in b["modes"]]], spread_rows))
         out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials"
                     + (f"; {d['note']}" if d.get("note") else "") + "): each setting's "
                     "most separated (test, class) per way beside its floor; ✗ told apart",

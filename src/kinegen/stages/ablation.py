@@ -34,6 +34,23 @@ log = logging.getLogger(__name__)
 SCORES = "scores.json"
 
 
+def training_seeds(cfg: DictConfig) -> list[int]:
+    """`ablation.seeds` (each row fitted once per seed; the floors and draws of the battery keep
+    `seed`), or `[seed]`."""
+    seeds = cfg.ablation.get("seeds")
+    if seeds is None:
+        return [int(cfg.seed)]
+    values = list(seeds) if not isinstance(seeds, (int, str)) else [seeds]
+    if not values or not all(isinstance(v, int) and not isinstance(v, bool) for v in values) or len(set(values)) < len(values):
+        raise located(f"got {seeds!r}; allowed: a list of distinct integers (training seeds), or null", field="ablation.seeds")
+    return [int(v) for v in values]
+
+
+def seeded_row(row: str, seed: int, seeds: list[int]) -> str:
+    """A row's generator name in the battery: the row itself, or `row · seed k` where several seeds run."""
+    return row if len(seeds) == 1 else f"{row} · seed {seed}"
+
+
 def row_model(cfg: DictConfig, name: str) -> DictConfig:
     """The generator.model node of one row: its model's config with the row's settings merged in."""
     row = cfg.ablation.rows[name]
@@ -70,23 +87,26 @@ def ablation_stage(cfg: DictConfig) -> dict:
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
     for node in nodes.values():  # every row's settings checked before any fit
         build_generator(node)
+    seeds = training_seeds(cfg)
     synthetic, cost = {}, {}
     for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
-        t0 = time.perf_counter()
-        models = fit_row(node, training, scheme, seed)
-        fit_s = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        synthetic[r] = draw(models, scheme, int(cfg.ablation.n), seed)
-        per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
-        cost[r] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile}
-        log.info("ablation %s: %s fitted in %.0f s", name, r, fit_s)
+        for s in seeds:
+            key = seeded_row(r, s, seeds)
+            t0 = time.perf_counter()
+            models = fit_row(node, training, scheme, s)
+            fit_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            synthetic[key] = draw(models, scheme, int(cfg.ablation.n), s)
+            per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
+            cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile}
+            log.info("ablation %s: %s fitted in %.0f s", name, key, fit_s)
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
                                jobs=battery_workers(cfg))
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
-             "seed": seed, "n": int(cfg.ablation.n), "n_train": len(training), "n_test": len(test),
+             "seed": seed, "seeds": seeds, "n": int(cfg.ablation.n), "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "rows": describe, "cost": cost,
              "battery": battery, "wall_s": time.perf_counter() - started}
     root = Path(cfg.paths.ablation)
@@ -101,9 +121,12 @@ def ablation_stage(cfg: DictConfig) -> dict:
 
 def _track(cfg: DictConfig, name: str, entry: dict) -> None:
     tracker = instantiate(cfg.logger)
+    seeds = entry["seeds"]
     for r in entry["rows"]:
-        tags = {"kinegen.stage": "ablation", "kinegen.data": name, "kinegen.row": r, "kinegen.profile": cfg.profile_name,
-                "kinegen.seed": cfg.seed}
-        with tracker.run(f"ablation-{name}-{r}", tags=tags, parent_run_id=sweep_parent()) as run:
-            run.log_params({"data": name, "row": r, "settings": entry["rows"][r]["describe"], "seed": cfg.seed})
-            run.log_metrics({**tracked(entry["battery"], r), **{f"cost.{k}": v for k, v in entry["cost"][r].items()}})
+        for s in seeds:
+            key = seeded_row(r, s, seeds)
+            tags = {"kinegen.stage": "ablation", "kinegen.data": name, "kinegen.row": r,
+                    "kinegen.profile": cfg.profile_name, "kinegen.seed": s}
+            with tracker.run(f"ablation-{name}-{key}", tags=tags, parent_run_id=sweep_parent()) as run:
+                run.log_params({"data": name, "row": r, "settings": entry["rows"][r]["describe"], "seed": s})
+                run.log_metrics({**tracked(entry["battery"], key), **{f"cost.{k}": v for k, v in entry["cost"][key].items()}})
