@@ -16,7 +16,7 @@ defaults:
   - ablation: shapes
   - profile: quick
 
-stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | crossfit | ablation | generalise
+stage: train          # prepare | train | evaluate | replay | legibility | sample | benchmark | crossfit | ablation | generalise | independent
 class: null           # one class of the scheme (e.g. W2-C); null: every class, one after another
 seed: 0
 force: false          # train: retrain even if outputs/train/... holds a finished run of this config
@@ -49,6 +49,9 @@ sample:
 
 # stage=benchmark (make benchmark): this dataset's generators against its held-out people, added to
 # the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
+independent:          # stage=independent: a second test of "within against the training people" (random forests, strict copying)
+  generators: [fpca, flow, promp]  # trained synthetic sets read (outputs/.../train/<profile>/<generator>/)
+  draws: 5            # random-forest draws per generator and feature set
 benchmark:
   generators: [timegan, minjerk, promp, fpca, flow, diffusion]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order

@@ -9,8 +9,10 @@ model:
   variance: 0.9999     # of the peak-normalised shapes' variance: 0.99 left person detail out (measured: 2 components, reconstructions alone told apart at 0.83)
   max_components: 64   # at most (the surrogate keeps 21-51 at 99.99 %; 16 left its reconstructions told apart at native rate, 0.63-0.89)
   density: local       # local: a smoothed bootstrap with local covariances within each person | mixture: a Gaussian mixture chosen by held-out likelihood (the first design)
+  coarse: 0.99         # local: the components explaining this share of the shape variance are smoothed; the rest (fine detail) are the source trial's own (1.0: noise in every component, measured worse: native-rate AUC 0.91-1.00)
   neighbours: auto     # local: the nearest trials of the same person that shape a trial's noise: auto (5, 10, 20 or 40: of those whose samples reach `novelty` on the inner split, the most precise) | an integer
   smoothing: auto      # local: auto (the least noise at which samples are as new as unseen trials of the same people, on an inner split of the training trials) | a number (times the local spread)
+  shrunk: true         # local: the noise shrunk towards the neighbourhood's mean so the spread is kept (false: added, the spread widened by sqrt(1 + h^2))
   novelty: 1.0         # local, auto: the novelty ratio to reach (1: as far from the fitted trials as new trials of the same people are)
   max_mixture: 8       # mixture: most Gaussian components tried (1, 2, 4, ...) beside one per person
   holdout: 0.2         # mixture: share of the class's trials that choose it by their likelihood

@@ -25,7 +25,8 @@ STAGES = {"prepare": "kinegen.stages.prepare:prepare", "train": "kinegen.stages.
           "benchmark": "kinegen.stages.benchmark:benchmark_stage",
           "ablation": "kinegen.stages.ablation:ablation_stage",
           "generalise": "kinegen.stages.generalise:generalise_stage",
-          "crossfit": "kinegen.stages.crossfit:crossfit_stage"}
+          "crossfit": "kinegen.stages.crossfit:crossfit_stage",
+          "independent": "kinegen.stages.independent:independent_stage"}
 
 
 def check_inputs(cfg: DictConfig) -> None:
