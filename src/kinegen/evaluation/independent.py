@@ -67,21 +67,13 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
     return out
 
 
-def person_halves(subjects: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A mask of half of every person's trials."""
-    fit = np.zeros(len(subjects), bool)
-    for p in sorted(set(subjects.tolist())):
-        own = rng.permutation(np.flatnonzero(subjects == p))
-        fit[own[: (len(own) + 1) // 2]] = True
-    return fit
-
-
 def strict_copying(train, scheme, class_name: str, splits: int = 3) -> dict:
     """fpca refitted on half of every person's trials: its samples' median nearest distance to the
     fitted half over the other half's (1: as new as new trials; below: nearer their sources). Floor:
     one half of the new trials over the other."""
     from kinegen.generators.base import Condition
     from kinegen.generators.fpca import FPCA
+    from kinegen.generators.fpca.densities import person_halves
 
     ratios, floor = [], []
     subjects = train.meta["subject"].astype(str)

@@ -268,6 +268,19 @@ def local_spread(x: np.ndarray, hoods: list[np.ndarray], ridge: float) -> tuple[
     return factors, centres
 
 
+def person_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A mask of half of every person's trials (rounded up): the fitted part of an inner split whose
+    other part is new trials of the same people; a random half where that leaves either side empty."""
+    fit = np.zeros(len(persons), bool)
+    for p in sorted(set(persons.tolist())):
+        own = rng.permutation(np.flatnonzero(persons == p))
+        fit[own[: (len(own) + 1) // 2]] = True
+    if fit.all() or (~fit).sum() < 2:
+        fit[:] = False
+        fit[rng.choice(len(persons), (len(persons) + 1) // 2, replace=False)] = True
+    return fit
+
+
 def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> float:
     """Median distance of samples to their nearest fitted trial over the same for new trials of the
     same people: 1 for samples as new as new trials, 0 for copies."""
@@ -325,20 +338,8 @@ class LocalDensity(Density):
             line += f" (novelty {self.novelty:g} not reached: at most {max(reached):.2f})"
         return line
 
-    def inner_split(self, persons: np.ndarray, seed: int) -> np.ndarray:
-        """Half of every person's trials (the fitted part of the inner split; the rest: new trials)."""
-        rng = np.random.default_rng(seed)
-        fit = np.zeros(len(persons), bool)
-        for p in sorted(set(persons.tolist())):
-            own = rng.permutation(np.flatnonzero(persons == p))
-            fit[own[: (len(own) + 1) // 2]] = True
-        if fit.all() or (~fit).sum() < 2:
-            fit[:] = False
-            fit[rng.choice(len(persons), (len(persons) + 1) // 2, replace=False)] = True
-        return fit
-
     def choose(self, x: np.ndarray, persons: np.ndarray, seed: int, ks) -> tuple[int, float, dict, dict]:
-        """Neighbours and smoothing on an inner split of the training trials (`inner_split`), never
+        """Neighbours and smoothing on an inner split of the training trials (`person_halves`), never
         on held-out people. Per neighbours k: the least smoothing on SMOOTHING_GRID (interpolated
         between its points; or the one given) at which the samples are as new as the other half is,
         their median distance to the nearest fitted trial over the other half's reaching `novelty`
@@ -346,7 +347,7 @@ class LocalDensity(Density):
         its sources lie in the other half). Of the k that reach it, the most precise: the largest
         share of samples inside some fitted trial's 5-nearest-neighbour ball (prdc's precision);
         where none reaches it, the k that comes nearest, at its largest smoothing."""
-        fit = self.inner_split(persons, seed)
+        fit = person_halves(persons, np.random.default_rng(seed))
         hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
         ratios, prec, at = {}, {}, {}
         for k in ks:
