@@ -56,6 +56,7 @@ class Density(ABC):
     """What the FPCA generator asks of a density over its standardised trial vectors."""
 
     name: ClassVar[str]
+    SETTINGS: ClassVar[tuple[str, ...]]  # the generator.model settings it is built from
 
     @abstractmethod
     def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "Density":
@@ -74,6 +75,11 @@ class Density(ABC):
     @abstractmethod
     def from_state(cls, state: dict) -> "Density":
         ...
+
+    @classmethod
+    def from_settings(cls, settings: dict) -> "Density":
+        """An unfitted density from the generator's settings (those named in its SETTINGS)."""
+        return cls(**{k: settings[k] for k in cls.SETTINGS})
 
     def chosen(self) -> str:
         """One line for summaries: what the fit chose."""
@@ -139,6 +145,7 @@ class MixtureDensity(Density):
     """The first design: a mixture chosen by held-out likelihood, a person model kept beside it."""
 
     name: ClassVar[str] = "mixture"
+    SETTINGS: ClassVar[tuple[str, ...]] = ("max_mixture", "holdout", "ridge")
     max_mixture: int = 8
     holdout: float = 0.2
     ridge: float = 1e-3
@@ -291,6 +298,7 @@ def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> f
 @dataclass
 class LocalDensity(Density):
     name: ClassVar[str] = "local"
+    SETTINGS: ClassVar[tuple[str, ...]] = ("neighbours", "smoothing", "shrunk", "novelty", "ridge")
     neighbours: int | str = "auto"
     smoothing: float | str = "auto"
     shrunk: bool = True  # the noise shrunk towards the neighbourhood's mean, so the spread is kept

@@ -23,7 +23,7 @@ from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render, shapes_of
-from kinegen.generators.fpca.densities import DENSITIES, Density, LocalDensity, MixtureDensity
+from kinegen.generators.fpca.densities import DENSITIES, Density
 from kinegen.scheme import Scheme
 
 
@@ -70,10 +70,7 @@ class FPCA(Generator):
         self.density: Density | None = None
 
     def _new_density(self) -> Density:
-        st = self.settings
-        if st["density"] == "local":
-            return LocalDensity(st["neighbours"], st["smoothing"], st["shrunk"], st["novelty"], st["ridge"])
-        return MixtureDensity(st["max_mixture"], st["holdout"], st["ridge"])
+        return DENSITIES[self.settings["density"]].from_settings(self.settings)
 
     def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "FPCA":
         self._fitted_on(real, scheme)
