@@ -31,7 +31,7 @@ def independent_stage(cfg: DictConfig) -> dict:
     generators = [str(g) for g in cfg.independent.generators]
     out = {}
     for c in parts.scheme.classes:
-        train = parts.training.of_class(c)
+        train = training.of_class(c)  # the training part as every judging stage reads it (data.outliers)
         synthetic = {g: ProfileSet.load(layout.synthetic(g, c)).profiles for g in generators}
         out[c] = {"forests": forests(train.profiles, synthetic, train.fs, int(cfg.independent.draws), seed=int(cfg.seed)),
                   "strict_copying": strict_copying(train, parts.scheme, c)}

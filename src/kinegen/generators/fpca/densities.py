@@ -17,7 +17,7 @@ their trials), as one training person (their id) or as a new person ("new"), and
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import ClassVar
 
 import numpy as np
@@ -67,14 +67,13 @@ class Density(ABC):
     def draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
         """(n, d) vectors: the population (None), one training person (their id) or a new person ("new")."""
 
-    @abstractmethod
     def state(self) -> dict:
-        """JSON-ready: what `from_state` needs."""
+        """JSON-ready: every field of the (dataclass) density, what `from_state` reads back."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
-    @abstractmethod
     def from_state(cls, state: dict) -> "Density":
-        ...
+        return cls(**state)
 
     @classmethod
     def from_settings(cls, settings: dict) -> "Density":
@@ -216,14 +215,6 @@ class MixtureDensity(Density):
         k = names.index(person)
         return rng.multivariate_normal(each.means[k], each.covs[k], n)
 
-    def state(self) -> dict:
-        return {"max_mixture": self.max_mixture, "holdout": self.holdout, "ridge": self.ridge, "picked": self.picked,
-                "scores_held_out": self.scores_held_out, "mixture": self.mixture, "persons": self.persons}
-
-    @classmethod
-    def from_state(cls, state: dict) -> "MixtureDensity":
-        return cls(**state)
-
 
 # ---------------------------------------------------------------------------- the local smoothed bootstrap
 
@@ -314,6 +305,15 @@ class LocalDensity(Density):
 
     def __post_init__(self) -> None:
         self._cache: tuple | None = None
+        self._between: tuple | None = None
+
+    def _person_means(self) -> tuple[np.ndarray, np.ndarray]:
+        """The training people's means and their covariance (ridge added): a new person's random effect."""
+        if self._between is None:
+            x, persons, _, _ = self._prepared()
+            _, means, _ = within_person(x, persons)
+            self._between = (means, np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1]))
+        return self._between
 
     def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Vectors, persons, each neighbourhood's covariance factor and its mean."""
@@ -336,7 +336,7 @@ class LocalDensity(Density):
             self.k, self.h, self.ratios, self.precision = self.choose(x, persons, seed, ks)
         else:
             self.k, self.h, self.ratios, self.precision = ks[0], float(self.smoothing), {}, {}
-        self.x, self.persons, self._cache = x.tolist(), [str(p) for p in persons], None
+        self.x, self.persons, self._cache, self._between = x.tolist(), [str(p) for p in persons], None, None
         return self
 
     def chosen(self) -> str:
@@ -394,8 +394,7 @@ class LocalDensity(Density):
             names = named_persons(persons)
             if not names:
                 raise no_persons("fpca")
-            _, means, _ = within_person(x, persons)
-            between = np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1])
+            means, between = self._person_means()
             template = str(rng.choice(names))
             shift = rng.multivariate_normal(means.mean(0), between) - means[names.index(template)]
             person = template
@@ -405,15 +404,6 @@ class LocalDensity(Density):
             return x[src] + self.h * noise + shift
         centre = centres[src]
         return centre + (x[src] - centre + self.h * noise) / np.sqrt(1 + self.h ** 2) + shift
-
-    def state(self) -> dict:
-        return {"neighbours": self.neighbours, "smoothing": self.smoothing, "shrunk": self.shrunk, "novelty": self.novelty,
-                "ridge": self.ridge, "k": self.k, "h": self.h, "ratios": self.ratios, "precision": self.precision, "x": self.x, "persons": self.persons,
-                "coarse": self.coarse}
-
-    @classmethod
-    def from_state(cls, state: dict) -> "LocalDensity":
-        return cls(**state)
 
 
 DENSITIES: dict[str, type[Density]] = {d.name: d for d in (MixtureDensity, LocalDensity)}

@@ -42,7 +42,8 @@ class FPCA(Generator):
     takes_person = True
 
     def __init__(self, grid: int | str = "auto", variance: float = 0.9999, max_components: int = 64,
-                 density: str = "local", coarse: float = 0.99, neighbours: int | str = "auto", smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
+                 density: str = "local", coarse: float = 0.99, neighbours: int | str = "auto",
+                 smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
@@ -61,9 +62,9 @@ class FPCA(Generator):
         require(0 < holdout < 1, f + "holdout", holdout, "a share in (0, 1)")
         require(ridge > 0, f + "ridge", ridge, "a number > 0")
         require(0 < coarse <= 1, f + "coarse", coarse, "a share in (0, 1]")
-        self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density, coarse=coarse,
-                             neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
-                             holdout=holdout, ridge=ridge)
+        self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density,
+                             coarse=coarse, neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty,
+                             max_mixture=max_mixture, holdout=holdout, ridge=ridge)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
