@@ -32,9 +32,9 @@ def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
     assert list(entry["rows"]) == ["grid", "own", "promp"]
     assert set(entry["battery"]["generators"]) == {"grid", "own", "promp"}
     assert all(entry["cost"][r]["fit_s"] > 0 for r in entry["rows"])
-    report = (tmp_path / "outputs/ablation/report.md").read_text()
+    report = (tmp_path / "outputs/ablation/shapes/report.md").read_text()
     assert "## reach_size (real;" in report and "| own | lengths=own" in report
-    stored = json.loads((tmp_path / "outputs/ablation/reach_size/scores.json").read_text())
+    stored = json.loads((tmp_path / "outputs/ablation/shapes/reach_size/scores.json").read_text())
     assert stored["battery"]["floor"] == entry["battery"]["floor"]
 
 
@@ -54,7 +54,7 @@ def test_every_row_with_several_training_seeds_and_their_spread(tmp_path, compos
     assert set(entry["battery"]["generators"]) == {f"{r} · seed {s}" for r in ("local", "mixture") for s in (0, 1)}
     a, b = (entry["battery"]["generators"][f"local · seed {s}"]["scores"] for s in (0, 1))
     assert a != b  # the seeds fitted different models (the inner split and the draws)
-    report = (tmp_path / "outputs/ablation/report.md").read_text()
+    report = (tmp_path / "outputs/ablation/fpca/report.md").read_text()
     assert "across 2 training seeds" in report and "| local (seed 1) |" in report and "told apart in" in report
     from kinegen.stages.ablation import training_seeds
 

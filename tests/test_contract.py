@@ -74,6 +74,39 @@ def test_every_generator_fits_samples_saves_and_loads_on_every_scheme(compose_cf
             again.sample(2, Condition.of_class(scheme, scheme.classes[0]), np.random.default_rng(0))
 
 
+PERSON_AWARE = {"fpca": [], "flow": [*SHAPE_SMALL, "generator.model.persons=embedding"],
+                "diffusion": [*SHAPE_SMALL, "generator.model.persons=embedding"]}
+
+
+@pytest.mark.parametrize("generator", sorted(PERSON_AWARE))
+def test_a_person_aware_generator_samples_every_person_way_and_keeps_them_through_save_and_load(
+        compose_cfg, tmp_path, generator):
+    """population (None), a training person's id and "new" all sample; save/load draws the same
+    profiles each way; an unknown person and a person asked of the properties-only setting are
+    located errors naming sample.person."""
+    scheme = Scheme.from_config(labelled(shipped_scheme("garello2021")).info["scheme"])
+    data = labelled(scheme)
+    cfg = compose_cfg(f"generator={generator}", "profile=smoke", *PERSON_AWARE[generator])
+    model = instantiate(cfg.generator.model)
+    name = scheme.classes[-1]
+    model.fit(data if model.scope == "joint" else data.of_class(name), scheme, seed=0)
+    assert model.takes_person
+    conds = {w: Condition(scheme.levels_of(name), name, person=w) for w in (None, "S2", "new")}
+    first = {w: model.sample(5, c, np.random.default_rng(3)) for w, c in conds.items()}
+    model.save(tmp_path)
+    again = type(model).load(tmp_path)
+    for w, c in conds.items():
+        assert all(np.all(np.isfinite(p)) and np.all(p >= 0) for p in first[w])
+        assert all(np.allclose(a, b) for a, b in zip(first[w], again.sample(5, c, np.random.default_rng(3)))), w
+    with pytest.raises(KinegenError, match="sample.person.*S0"):
+        again.sample(2, Condition(scheme.levels_of(name), name, person="S9"), np.random.default_rng(0))
+    if generator != "fpca":  # the same family without persons refuses one
+        plain = instantiate(compose_cfg(f"generator={generator}", "profile=smoke", *SHAPE_SMALL).generator.model)
+        plain.fit(data, scheme, seed=0)
+        with pytest.raises(KinegenError, match="sample.person.*persons=embedding"):
+            plain.sample(2, conds["new"], np.random.default_rng(0))
+
+
 def test_a_generator_conditioned_on_properties_takes_values_between_levels_and_refuses_outside(compose_cfg):
     scheme = shipped_scheme("grams").bind({"weight_g": [300.0, 900.0]})
     data = labelled(scheme)

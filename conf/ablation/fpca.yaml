@@ -2,6 +2,7 @@
 # row fitted with three training seeds on this dataset's training people and judged by the battery
 # both ways against one set of floors, with promp as the simple baseline.
 #   python run.py -m stage=ablation ablation=fpca data=surrogate,handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+name: fpca          # outputs go to outputs/ablation/fpca/ (paths.ablation)
 defaults:
   - /generator@models.fpca: fpca
   - /generator@models.promp: promp

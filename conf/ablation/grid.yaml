@@ -1,7 +1,8 @@
 # stage=ablation ablation=grid: round 2, after conf/ablation/shapes.yaml measured the phase grid
-# ahead of own lengths (outputs/ablation/report.md, docs/evaluation.md): the grid model's capacity,
+# ahead of own lengths (outputs/ablation/shapes/report.md, docs/evaluation.md): the grid model's capacity,
 # budget and resolution, beside the shipped flow and promp.
-#   python run.py -m stage=ablation ablation=grid data=surrogate,reach_size paths.ablation=outputs/ablation_grid
+#   python run.py -m stage=ablation ablation=grid data=surrogate,reach_size 
+name: grid          # outputs go to outputs/ablation/grid/ (paths.ablation)
 defaults:
   - /generator@models.flow: flow
   - /generator@models.diffusion: diffusion

@@ -2,6 +2,7 @@
 # training people and judged by the battery both ways (held-out people, training people) against
 # one set of floors, with promp as the simple baseline.
 #   python run.py stage=ablation data=handovers            -> outputs/ablation/report.md
+name: shapes          # outputs go to outputs/ablation/shapes/ (paths.ablation)
 defaults:
   - /generator@models.flow: flow
   - /generator@models.diffusion: diffusion

@@ -115,7 +115,8 @@ class Generator(ABC):
                           field="sample.duration_s")
         if condition.person is not None and not self.takes_person:
             raise located(f"{type(self).__name__} does not model the person; it samples the training people's "
-                          "population only (leave sample.person unset, or use a generator that models the person: fpca)",
+                          "population only (leave sample.person unset, or use a generator that models the person: fpca, "
+                          "or flow / diffusion with generator.model.persons=embedding)",
                           field="sample.person")
         if condition.duration_s is not None and not condition.duration_s > 0:
             raise located(f"must be a positive number of seconds, got {condition.duration_s!r}", field="sample.duration_s")

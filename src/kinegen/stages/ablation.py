@@ -6,7 +6,7 @@ by the two-sample battery both ways against one set of floors.
 
 Each row fits its model on the dataset's training people (seed `seed`), draws `ablation.n`
 profiles per class, and is scored beside the same floors (kinegen.evaluation.battery). Writes
-outputs/ablation/<data>/scores.json and rebuilds outputs/ablation/report.md and metrics.json from
+outputs/ablation/<ablation name>/<data>/scores.json and rebuilds report.md and metrics.json there from
 every dataset done so far. MLflow: one `ablation-<data>-<row>` run per row with its battery metrics.
 """
 

@@ -24,25 +24,9 @@ import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.stats import multivariate_normal
 
-from kinegen.errors import located
+from kinegen.generators.persons import named_persons, no_persons, unknown_person
 
 PERSONS = "persons"
-
-
-def unknown_person(person: str, names: list[str]) -> Exception:
-    return located(f"no training person {person!r} in this class (persons: {', '.join(names)}; or new, population)",
-                   field="sample.person")
-
-
-def no_persons(what: str) -> Exception:
-    return located(f"this {what} model was fitted without two or more named people: it cannot sample a person",
-                   field="sample.person")
-
-
-def named_persons(persons: np.ndarray) -> list[str]:
-    """The sorted person names, or [] where fewer than two are named."""
-    names = sorted(set(persons.tolist()))
-    return [] if len(names) < 2 or "" in names else names
 
 
 def within_person(x: np.ndarray, persons: np.ndarray) -> tuple[list[str], np.ndarray, np.ndarray]:

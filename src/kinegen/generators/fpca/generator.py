@@ -24,6 +24,7 @@ from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render, shapes_of
 from kinegen.generators.fpca.densities import DENSITIES, Density
+from kinegen.generators.persons import trial_persons
 from kinegen.scheme import Scheme
 
 
@@ -85,12 +86,12 @@ class FPCA(Generator):
         durations = np.array([len(p) / real.fs for p in real.profiles])
         z = np.column_stack([self.basis.scores(shapes), np.log(durations), np.log(peaks)])
         self.z_mean, self.z_std = z.mean(0), scales(z, len(self.basis.components))
-        persons = real.meta["subject"].astype(str) if "subject" in real.meta else np.full(len(real), "")
+        persons = trial_persons(real)
         k = len(self.basis.components)
         share = np.cumsum(self.basis.variances) / max(np.sum(self.basis.variances), 1e-12)
         coarse = int(min(np.searchsorted(share, self.settings["coarse"]) + 1, k))
         detail = np.r_[np.arange(k) >= coarse, False, False]  # duration and peak are never detail
-        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, np.asarray(persons, str), seed, detail)
+        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail)
         return self
 
     @property

@@ -8,6 +8,12 @@ given the properties. A sample is rendered at the data's rate at its drawn lengt
 Conditioning: every property of the scheme on [0, 1] (ordered levels by rank, continuous values
 over their range); values between the levels are allowed, values outside are refused with the
 property named.
+Persons (`persons: embedding`): each trial's person (kinegen.generators.persons) is a learnt
+embedding appended to the condition (kinegen.generators.shapes.module, with person dropout) and a
+random intercept of the duration model; a sample is drawn as the training people's population (a
+person per sample in proportion to their trials), as one training person, or as a new person (an
+embedding drawn from a Gaussian fitted to the learnt ones, a duration effect from the fitted
+spread). `persons: none` is the first design: properties only.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from kinegen.config_checks import require
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
+from kinegen.generators.persons import drawn_persons, named_persons, trial_persons
 from kinegen.generators.shapes import representation as rep
 from kinegen.generators.shapes.durations import SMOOTHINGS, DurationModel
 from kinegen.generators.shapes.module import ShapeModule
@@ -44,6 +51,9 @@ def trial_properties(data: ProfileSet, scheme: Scheme) -> np.ndarray:
     return np.array(cols, dtype=float).reshape(len(cols), len(data)).T
 
 
+PERSON_MODES = ("none", "embedding")
+
+
 class ShapeGenerator(Generator):
     """One denoising model of every class; subclasses name their module and its sampler options."""
 
@@ -55,7 +65,7 @@ class ShapeGenerator(Generator):
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
                  guidance: float = 1.0, lengths: str = "grid", durations: str = "shrunk", ema: float = 0.995,
-                 progress: bool = True) -> None:
+                 persons: str = "none", person_dim: int = 8, p_person: float = 0.2, progress: bool = True) -> None:
         f = "generator.model."
         require(isinstance(grid, int) and grid >= 8 and grid % 4 == 0, f + "grid", grid,
                 "a multiple of 4, at least 8 (the U-Net halves the grid twice)")
@@ -74,9 +84,16 @@ class ShapeGenerator(Generator):
         require(durations in SMOOTHINGS, f + "durations", durations,
                 "kde (residual + kernel noise) | shrunk (the shrunk smoothed bootstrap: the residuals' spread kept)")
         require(0 <= ema < 1, f + "ema", ema, "a decay in [0, 1) (0: no averaging of the weights)")
+        require(persons in PERSON_MODES, f + "persons", persons,
+                "none (properties only, the first design) | embedding (a learnt embedding per training person)")
+        require(isinstance(person_dim, int) and person_dim >= 1, f + "person_dim", person_dim, "an integer >= 1")
+        require(0 <= p_person < 1, f + "p_person", p_person, "a share in [0, 1) (person dropout)")
         self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
                              lr=lr, p_uncond=p_uncond, sample_steps=sample_steps, guidance=guidance, lengths=lengths,
-                             durations=durations, ema=ema)
+                             durations=durations, ema=ema, persons=persons, person_dim=person_dim, p_person=p_person)
+        self.takes_person = persons == "embedding"
+        self.person_names: list[str] = []  # the fitted persons ([]: none modelled)
+        self.person_counts: list[int] = []
         self.progress = progress
         self.module: ShapeModule | None = None  # built by fit (its input size is the scheme's)
         self.durations = DurationModel(smoothing=durations)
@@ -93,7 +110,21 @@ class ShapeGenerator(Generator):
     def _build(self, n_props: int) -> ShapeModule:
         st = self.settings
         return self.module_class(st["channels"], st["embed_dim"], st["lr"], st["p_uncond"], st["steps"], n_props,
-                                 masked=st["lengths"] == "own", ema=st["ema"])
+                                 masked=st["lengths"] == "own", ema=st["ema"], n_persons=len(self.person_names),
+                                 person_dim=st["person_dim"], p_person=st["p_person"])
+
+    def _person_vectors(self, persons: np.ndarray, rng: np.random.Generator) -> torch.Tensor | None:
+        """Each row's person embedding: a training person's learnt one, or for -1 (a new person) one
+        drawn from the Gaussian of the learnt embeddings (None: a model without persons)."""
+        if not self.person_names:
+            return None
+        table = self.module.person_table().double().numpy()
+        vectors = table[np.maximum(persons, 0)]
+        new = persons < 0
+        if new.any():
+            cov = np.cov(table, rowvar=False) + 1e-6 * np.eye(table.shape[1])
+            vectors[new] = rng.multivariate_normal(table.mean(0), cov, int(new.sum()))
+        return torch.as_tensor(vectors, dtype=torch.float32)
 
     def fit(self, data: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "ShapeGenerator":
         """Fit on every class at once (meta: one column per property of the scheme)."""
@@ -105,19 +136,24 @@ class ShapeGenerator(Generator):
         mode = self.settings["lengths"]
         lengths = np.array([len(p) for p in data.profiles])
         self.size = self.settings["grid"] if mode == "grid" else rep.padded_size(lengths)
+        persons = trial_persons(data)
+        self.person_names = named_persons(persons) if self.takes_person else []
+        self.person_counts = [int(np.sum(persons == p)) for p in self.person_names]
+        index = np.array([self.person_names.index(p) for p in persons]) if self.person_names else np.full(len(data), -1)
         self.module = self._build(len(scheme.properties))
         try:
             props = trial_properties(data, scheme)
         except KinegenError as exc:
             raise KinegenError(f"{name}: {exc}") from None
         log_d = np.log([movement_duration(p, data.fs) for p in data.profiles])
-        self.durations.fit(log_d, props)
+        self.durations.fit(log_d, props, index if self.person_names else None)
         values, mask = rep.encode(data.profiles, mode, self.size)
         self.scale = float(values[mask > 0].std())
         self.logd = (float(log_d.mean()), float(log_d.std()))
         x = torch.as_tensor(values / self.scale, dtype=torch.float32)[:, None, :]
         m = torch.as_tensor(mask, dtype=torch.float32)[:, None, :]
-        loader = DataLoader(TensorDataset(x, m, self._condition(props, log_d)), shuffle=True, drop_last=True,
+        person = torch.as_tensor(index + 1, dtype=torch.long)  # 0: no person given
+        loader = DataLoader(TensorDataset(x, m, self._condition(props, log_d), person), shuffle=True, drop_last=True,
                             batch_size=min(self.settings["batch_size"], len(x)),
                             generator=torch.Generator().manual_seed(seed))
         L.seed_everything(seed, verbose=False)
@@ -134,13 +170,15 @@ class ShapeGenerator(Generator):
         self.check_condition(condition)
         row = [self.scheme.prop(p).scaled_value(condition.values[p]) for p in self.scheme.names]
         props = np.repeat(np.array(row, dtype=float).reshape(1, len(row)), int(n), axis=0)
-        durations = (self.durations.sample(props, rng) if condition.duration_s is None
-                     else np.full(len(props), float(condition.duration_s)))
+        persons = drawn_persons(int(n), condition.person, self.person_names, self.person_counts,
+                                type(self).__name__, rng)
+        durations = (self.durations.sample(props, rng, persons if self.person_names else None)
+                     if condition.duration_s is None else np.full(len(props), float(condition.duration_s)))
         lengths = np.maximum(2, np.round(durations * self.fs)).astype(int)
         mode = self.settings["lengths"]
         if mode == "own":  # the network has seen no profile longer than its padded size
             lengths = np.minimum(lengths, self.size)
-        cond = self._condition(props, np.log(durations))
+        cond = self.module.with_person(self._condition(props, np.log(durations)), self._person_vectors(persons, rng))
         mask = torch.as_tensor(rep.masks(lengths, mode, self.size), dtype=torch.float32)[:, None, :]
         g = torch.Generator().manual_seed(int(rng.integers(2 ** 31)))
         x = self.module.sample(cond, mask, self.settings["sample_steps"], self.settings["guidance"], g,
@@ -151,6 +189,7 @@ class ShapeGenerator(Generator):
         torch.save(self.module.state_dict(), Path(folder) / "model.pt")
         (folder / "model.json").write_text(json.dumps({"settings": self.settings, "fs": self.fs, "scale": self.scale,
                                                        "logd": list(self.logd), "size": self.size,
+                                                       "persons": self.person_names, "person_counts": self.person_counts,
                                                        "durations": vars(self.durations), **save_scheme(self)}))
 
     @classmethod
@@ -158,6 +197,7 @@ class ShapeGenerator(Generator):
         meta = json.loads((Path(folder) / "model.json").read_text())
         gen = cls(**meta["settings"], progress=progress)
         load_scheme(gen, meta)
+        gen.person_names, gen.person_counts = list(meta.get("persons", [])), list(meta.get("person_counts", []))
         gen.module = gen._build(len(gen.scheme.properties))
         gen.module.load_state_dict(torch.load(Path(folder) / "model.pt", map_location="cpu"))
         gen.module.eval()

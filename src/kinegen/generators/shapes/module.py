@@ -1,9 +1,13 @@
 """What every denoising shape model shares, as a LightningModule: the U-Net, the condition dropped
 for classifier-free guidance, the optimiser, an optional EMA of the weights, masked losses.
 
-A condition row is (properties on [0, 1]..., "properties given" flag, standardised log duration).
-A batch is (x, mask, cond): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid samples;
-a masked model reads the mask and each sample's phase as two more input channels.
+A condition row is (properties on [0, 1]..., "properties given" flag, standardised log duration),
+and for a person-aware model (`n_persons` > 0) the person's embedding after them: a learnt vector
+per training person, row 0 the "no person given" vector that a trial's person is replaced by with
+probability `p_person` in training (person dropout), so the model also learns the population.
+A batch is (x, mask, cond, person): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid
+samples, person (B,) each trial's person index + 1 (0: none); a masked model reads the mask and
+each sample's phase as two more input channels.
 Subclasses give the objective (`loss`) and the sampler (`sample`).
 """
 
@@ -13,14 +17,15 @@ from abc import abstractmethod
 
 import lightning as L
 import torch
+from torch import nn
 
 from kinegen.generators.shapes.unet import UNet1D
 
 
-def null_condition(cond: torch.Tensor) -> torch.Tensor:
-    """The same condition with the properties and their flag zeroed (duration kept)."""
+def null_condition(cond: torch.Tensor, n_props: int) -> torch.Tensor:
+    """The same condition with the properties and their flag zeroed (duration and person kept)."""
     out = cond.clone()
-    out[:, :-1] = 0
+    out[:, : n_props + 1] = 0
     return out
 
 
@@ -38,10 +43,15 @@ def phase_channel(mask: torch.Tensor) -> torch.Tensor:
 
 class ShapeModule(L.LightningModule):
     def __init__(self, channels: int = 32, embed_dim: int = 64, lr: float = 2e-3, p_uncond: float = 0.1,
-                 max_steps: int = 3000, n_props: int = 2, masked: bool = False, ema: float = 0.0) -> None:
+                 max_steps: int = 3000, n_props: int = 2, masked: bool = False, ema: float = 0.0,
+                 n_persons: int = 0, person_dim: int = 8, p_person: float = 0.2) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.net = UNet1D(n_props + 2, channels, embed_dim, in_channels=3 if masked else 1)
+        extra = person_dim if n_persons else 0
+        self.persons = nn.Embedding(n_persons + 1, person_dim) if n_persons else None
+        if self.persons is not None:
+            nn.init.normal_(self.persons.weight, std=0.1)
+        self.net = UNet1D(n_props + 2 + extra, channels, embed_dim, in_channels=3 if masked else 1)
         self._ema: dict[str, torch.Tensor] = {}  # not a registered buffer: the saved weights are the averaged ones
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
@@ -52,7 +62,16 @@ class ShapeModule(L.LightningModule):
     def dropped(self, cond: torch.Tensor) -> torch.Tensor:
         """The batch's conditions with each row's properties dropped with probability p_uncond."""
         drop = torch.rand(len(cond), device=cond.device) < self.hparams.p_uncond
-        return torch.where(drop[:, None], null_condition(cond), cond)
+        return torch.where(drop[:, None], null_condition(cond, self.hparams.n_props), cond)
+
+    def with_person(self, cond: torch.Tensor, vectors: torch.Tensor | None) -> torch.Tensor:
+        """(B, properties + 2) conditions with each row's person embedding appended (a model without
+        persons: unchanged)."""
+        return cond if self.persons is None else torch.cat([cond, vectors], dim=-1)
+
+    def person_table(self) -> torch.Tensor:
+        """(persons, person_dim) the learnt embeddings of the training persons (row 0, "none", left out)."""
+        return self.persons.weight[1:].detach()
 
     @abstractmethod
     def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
@@ -61,11 +80,15 @@ class ShapeModule(L.LightningModule):
     @abstractmethod
     def sample(self, cond: torch.Tensor, mask: torch.Tensor, steps: int, guidance: float,
                generator: torch.Generator | None = None, **options) -> torch.Tensor:
-        """(B, properties + 2) conditions and (B, 1, G) masks -> (B, 1, G) in standardised units."""
+        """(B, properties + 2 [+ person_dim]) conditions and (B, 1, G) masks -> (B, 1, G) in standardised units."""
 
     def training_step(self, batch, batch_idx: int) -> torch.Tensor:
-        x1, mask, cond = batch
-        loss = self.loss(x1, mask, self.dropped(cond))
+        x1, mask, cond, person = batch
+        vectors = None
+        if self.persons is not None:
+            keep = torch.rand(len(person), device=person.device) >= self.hparams.p_person
+            vectors = self.persons(torch.where(keep, person, torch.zeros_like(person)))
+        loss = self.loss(x1, mask, self.with_person(self.dropped(cond), vectors))
         self.log("train/loss", loss, prog_bar=True)
         return loss
 
@@ -75,7 +98,7 @@ class ShapeModule(L.LightningModule):
         out = self(x, t, cond, mask)
         if guidance == 1.0:
             return out
-        null = self(x, t, null_condition(cond), mask)
+        null = self(x, t, null_condition(cond, self.hparams.n_props), mask)
         return null + guidance * (out - null)
 
     def configure_optimizers(self):
@@ -91,7 +114,7 @@ class ShapeModule(L.LightningModule):
             return
         k = self.global_step
         d = min(decay, (1 + k) / (10 + k))
-        for name, p in self.net.named_parameters():
+        for name, p in self.named_parameters():
             if name not in self._ema:
                 self._ema[name] = p.detach().clone()
             else:
@@ -100,7 +123,7 @@ class ShapeModule(L.LightningModule):
     @torch.no_grad()
     def on_train_end(self) -> None:
         """The averaged weights become the model's (what is sampled and saved)."""
-        for name, p in self.net.named_parameters():
+        for name, p in self.named_parameters():
             if name in self._ema:
                 p.copy_(self._ema[name])
         self._ema.clear()

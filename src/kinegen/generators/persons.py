@@ -1,0 +1,57 @@
+"""The person (a subject, or a pair of them) as every person-aware generator sees it: one definition
+of each trial's person, of the three ways to sample and of their errors.
+
+A `Condition.person` is None (the training people's population: a person drawn per sample in
+proportion to their trials, so the person clusters of the real set are kept), a training person's
+id, or "new" (a person effect drawn from the fitted distribution of persons).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinegen.data.profiles import ProfileSet
+from kinegen.errors import located
+
+NEW = "new"
+
+
+def trial_persons(data: ProfileSet) -> np.ndarray:
+    """Each trial's person as a string ("" where the set names none)."""
+    if "subject" not in data.meta:
+        return np.full(len(data), "", dtype=str)
+    return np.asarray(data.meta["subject"]).astype(str)
+
+
+def named_persons(persons: np.ndarray) -> list[str]:
+    """The sorted person names, or [] where fewer than two are named."""
+    names = sorted(set(np.asarray(persons).tolist()))
+    return [] if len(names) < 2 or "" in names else names
+
+
+def unknown_person(person: str, names: list[str]) -> Exception:
+    return located(f"no training person {person!r} in this class (persons: {', '.join(names)}; or new, population)",
+                   field="sample.person")
+
+
+def no_persons(what: str) -> Exception:
+    return located(f"this {what} model was fitted without two or more named people: it cannot sample a person",
+                   field="sample.person")
+
+
+def drawn_persons(n: int, person: str | None, names: list[str], counts: list[int], what: str,
+                  rng: np.random.Generator) -> np.ndarray:
+    """n person indices into `names` for a Condition.person: drawn in proportion to `counts` (None),
+    all one person (an id), or -1 for a new person each ("new")."""
+    if not names:
+        if person is None:
+            return np.full(int(n), -1)
+        raise no_persons(what)
+    if person is None:
+        weights = np.asarray(counts, float)
+        return rng.choice(len(names), int(n), p=weights / weights.sum())
+    if person == NEW:
+        return np.full(int(n), -1)
+    if person not in names:
+        raise unknown_person(person, names)
+    return np.full(int(n), names.index(person))
