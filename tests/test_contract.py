@@ -10,7 +10,7 @@ from hydra.utils import get_class, instantiate
 
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
-from kinegen.generators.base import Condition, Generator
+from kinegen.generators.base import Condition, Generator, build_generator
 from kinegen.generators.minjerk import minimum_jerk_profile
 from kinegen.scheme import Scheme
 from tests.conftest import CONF, STUDY, shipped_scheme
@@ -179,3 +179,24 @@ def test_levels_from_the_data_are_bound_in_sorted_order_and_stored_with_the_data
     assert Scheme.from_config(bound.to_dict()) == bound  # what the processed set stores reads back the same
     with pytest.raises(KinegenError, match="not a property of the scheme"):
         Scheme.from_config({"name": "x", "class_name": "{size}", "properties": [{"name": "cup", "levels": [1, 2]}]})
+
+
+@pytest.mark.parametrize("generator", ["flow"])  # the diffusion model shares the code (ShapeGenerator)
+def test_sampler_settings_chosen_on_an_inner_split_are_saved_with_the_model(compose_cfg, tmp_path, generator):
+    scheme = Scheme.from_config(labelled(shipped_scheme("garello2021")).info["scheme"])
+    data = labelled(scheme, per_class=20)
+    cfg = compose_cfg(f"generator={generator}", "profile=smoke", *SHAPE_SMALL, "generator.model.sample_steps=auto",
+                      "generator.model.guidance=auto")
+    model = instantiate(cfg.generator.model).fit(data, scheme, seed=0)
+    grid = cfg.generator.model.choices
+    assert model.chosen.startswith("chosen on an inner split")
+    assert model.sampler.sample_steps in grid.sample_steps and model.sampler.guidance in grid.guidance
+    assert len(model.sampler.scores) == len(grid.sample_steps) * len(grid.guidance)
+    cond = Condition.of_class(scheme, scheme.classes[0])
+    first = model.sample(4, cond, np.random.default_rng(0))
+    model.save(tmp_path)
+    again = type(model).load(tmp_path)
+    assert vars(again.sampler) == vars(model.sampler)
+    assert all(np.allclose(a, b) for a, b in zip(first, again.sample(4, cond, np.random.default_rng(0))))
+    with pytest.raises(KinegenError, match="generator.model.sample_steps"):
+        build_generator(compose_cfg(f"generator={generator}", "generator.model.sample_steps=fast").generator.model)

@@ -245,3 +245,46 @@ def test_a_duration_model_fitted_on_one_weight_gives_an_unseen_weight_the_seen_d
         assert model.mean(unseen)[0] == pytest.approx(model.mean(seen)[0], abs=1e-9)
         assert model.sigma(unseen)[0] == pytest.approx(model.sigma(seen)[0], rel=1e-9)
         assert model.mean(seen)[0] == pytest.approx(log_d[careful == c].mean(), abs=1e-9)
+
+
+def test_the_sampler_chosen_on_an_inner_split_is_the_cheapest_within_tolerance_of_the_best():
+    """Candidates drawn as a 40 % stretch (4 steps; every guidance != 1) are told from the held trials;
+    6 and 8 steps draw other trials of the same people: 6 steps at guidance 1 is taken (the fewest
+    network passes among the good ones), and the line says so with every candidate's score."""
+    from kinegen.generators.shapes.selection import candidates, choose
+    from tests.test_fpca import clustered_people
+
+    held = clustered_people(n_people=6, per_person=20, seed=1)
+    others = clustered_people(n_people=6, per_person=20, seed=1)  # same people, same draws: as good as it gets
+    options = candidates("auto", "auto", [4, 6, 8], [1.0, 1.5])
+    assert [(c.sample_steps, c.guidance) for c in options][:3] == [(4, 1.0), (6, 1.0), (4, 1.5)]
+
+    def draw(c, name, n):
+        bad = c.sample_steps == 4 or c.guidance != 1.0
+        return [np.interp(np.linspace(0, len(p) - 1, int(len(p) * 1.4)), np.arange(len(p)), p) if bad else p
+                for p in others.profiles[:n]]
+
+    choice = choose(options, draw, held, tolerance=0.05, seed=0)
+    assert (choice.sample_steps, choice.guidance) == (6, 1.0), choice.scores
+    assert choice.scores["4x1"] > 0.9 and choice.scores["6x1"] < 0.6
+    assert "chosen on an inner split: 6 steps" in choice.line()
+    fixed = candidates(8, 1.0, [4, 6, 8], [1.0, 1.5])
+    assert [(c.sample_steps, c.guidance) for c in fixed] == [(8, 1.0)]  # nothing to choose
+
+
+def test_minibatch_ot_pairs_noise_with_data_by_the_least_total_distance_over_valid_samples():
+    import itertools
+
+    import torch
+
+    from kinegen.generators.flow.module import ot_paired
+
+    g = torch.Generator().manual_seed(0)
+    x0, x1 = torch.randn(6, 1, 10, generator=g), torch.randn(6, 1, 10, generator=g)
+    mask = torch.ones(6, 1, 10)
+    mask[:, :, 7:] = 0  # padded positions do not count
+    x1[:, :, 7:] = 100.0
+    cost = lambda perm: sum(float((((x1[i] - x0[j]) * mask[i]) ** 2).sum()) for i, j in enumerate(perm))
+    best = min(itertools.permutations(range(6)), key=cost)
+    assert torch.equal(ot_paired(x0, x1, mask), x0[list(best)])
+    assert cost(best) < cost(range(6))  # the pairing changed something

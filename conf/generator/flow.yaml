@@ -13,11 +13,16 @@ model:
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance
   sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md; euler 8 samples 1000 in < 1 s)
-  sample_steps: 8
-  guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties
+  sample_steps: 8     # or auto (choices below)
+  guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties; or auto (choices below)
   lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)
   durations: shrunk   # shrunk: shrunk smoothed bootstrap (spread kept) | kde: residual + kernel noise (widens the spread 4-7 %; the first design)
   ema: 0.995          # decay of an exponential moving average of the weights (0: off, the first design)
   persons: none       # none: properties only (the first design) | embedding: a learnt embedding per training person (person dropout p_person) and a person intercept of the duration model
   person_dim: 8       # size of a person's embedding
   p_person: 0.2       # share of training rows whose person is replaced by "none" (so the population is learnt too)
+  choices:            # candidates where sample_steps or guidance is auto: a model fitted on half of every person's trials, judged on the other half (trial-level shape + native AUC); the cheapest within tolerance of the best
+    sample_steps: [4, 6, 8]
+    guidance: [1.0, 1.5]
+    tolerance: 0.02   # AUC
+  coupling: independent  # independent: each shape with its own noise (the first design) | ot: minibatch optimal transport (straighter paths)

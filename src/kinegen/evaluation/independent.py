@@ -73,7 +73,7 @@ def strict_copying(train, scheme, class_name: str, splits: int = 3) -> dict:
     one half of the new trials over the other."""
     from kinegen.generators.base import Condition
     from kinegen.generators.fpca import FPCA
-    from kinegen.generators.fpca.densities import person_halves
+    from kinegen.generators.persons import person_halves
 
     ratios, floor = [], []
     subjects = train.meta["subject"].astype(str)

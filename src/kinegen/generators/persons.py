@@ -55,3 +55,16 @@ def drawn_persons(n: int, person: str | None, names: list[str], counts: list[int
     if person not in names:
         raise unknown_person(person, names)
     return np.full(int(n), names.index(person))
+
+
+def person_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A mask of half of every person's trials (rounded up): the fitted part of an inner split whose
+    other part is new trials of the same people; a random half where that leaves either side empty."""
+    fit = np.zeros(len(persons), bool)
+    for p in sorted(set(persons.tolist())):
+        own = rng.permutation(np.flatnonzero(persons == p))
+        fit[own[: (len(own) + 1) // 2]] = True
+    if fit.all() or (~fit).sum() < 2:
+        fit[:] = False
+        fit[rng.choice(len(persons), (len(persons) + 1) // 2, replace=False)] = True
+    return fit

@@ -5,19 +5,43 @@ x_t = (1 - t) x0 + t x1 and regresses the network's velocity onto x1 - x0 (Lipma
 Liu et al. 2023), over the valid samples. Classifier-free guidance (Ho & Salimans 2022):
 v = v_null + guidance (v_cond - v_null). Sampling integrates the ODE from t = 0 to 1 with Euler
 or Heun steps.
+
+`coupling`: "independent" (each data shape with its own noise draw: the first design) or "ot"
+(minibatch optimal transport, Tong et al. 2024; Pooladian et al. 2023: the batch's noise draws
+assigned to its shapes by the least total squared distance over the valid samples, an exact
+assignment), which straightens the paths the ODE follows so that fewer sampler steps stray less.
+The assignment ignores the condition, so x0 given a condition is no longer exactly N(0, I) at a
+batch of 64; measured, not assumed (conf/ablation/sampler.yaml).
 """
 
 from __future__ import annotations
 
 import torch
+from scipy.optimize import linear_sum_assignment
 
 from kinegen.generators.shapes.module import ShapeModule, masked_mse
 
+COUPLINGS = ("independent", "ot")
+
+
+def ot_paired(x0: torch.Tensor, x1: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """x0's rows reordered so that row i is the noise draw assigned to x1's row i by the exact
+    minimum-cost assignment of squared distances over the valid samples."""
+    a, b, m = (v.flatten(1).detach().double().cpu() for v in (x0, x1, mask))
+    cost = ((b * m) ** 2).sum(1)[:, None] + m @ (a ** 2).T - 2 * (b * m) @ a.T  # data i vs noise j
+    _, noise = linear_sum_assignment(cost.numpy())
+    return x0[torch.as_tensor(noise, device=x0.device)]
+
 
 class FlowMatching(ShapeModule):
+    def __init__(self, *args, coupling: str = "independent", **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+
     def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
         t = torch.rand(len(x1), device=x1.device)
         x0 = torch.randn_like(x1)
+        if self.hparams.get("coupling", "independent") == "ot":
+            x0 = ot_paired(x0, x1, mask)
         xt = (1 - t)[:, None, None] * x0 + t[:, None, None] * x1
         return masked_mse(self(xt, t, cond, mask), x1 - x0, mask)
 

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.stats import multivariate_normal
 
-from kinegen.generators.persons import named_persons, no_persons, unknown_person
+from kinegen.generators.persons import named_persons, no_persons, person_halves, unknown_person
 
 PERSONS = "persons"
 
@@ -248,19 +248,6 @@ def local_spread(x: np.ndarray, hoods: list[np.ndarray], ridge: float) -> tuple[
         c = np.cov(nb, rowvar=False) if len(idx) > 1 else np.zeros((d, d))
         factors[i], centres[i] = np.linalg.cholesky(np.atleast_2d(c) + ridge * np.eye(d)), nb.mean(0)
     return factors, centres
-
-
-def person_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A mask of half of every person's trials (rounded up): the fitted part of an inner split whose
-    other part is new trials of the same people; a random half where that leaves either side empty."""
-    fit = np.zeros(len(persons), bool)
-    for p in sorted(set(persons.tolist())):
-        own = rng.permutation(np.flatnonzero(persons == p))
-        fit[own[: (len(own) + 1) // 2]] = True
-    if fit.all() or (~fit).sum() < 2:
-        fit[:] = False
-        fit[rng.choice(len(persons), (len(persons) + 1) // 2, replace=False)] = True
-    return fit
 
 
 def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> float:

@@ -13,11 +13,12 @@ distribution), so skew and hesitation outliers carry over without assuming a nor
 residuals', 4-7 % wider at these sizes) or "shrunk" (the shrunk smoothed bootstrap, Silverman 1986
 §6.4.1: residual and noise scaled back towards the residuals' mean so the drawn variance equals theirs).
 
-Persons (optional, `fit(..., persons=)`): a random intercept on the standardised scale, z = u_j + e,
-u_j ~ N(0, tau^2) (tau^2 by the method of moments: the variance of the person means less their
-sampling variance), each person's u_j its shrunk mean (the best linear unbiased predictor), e drawn
-from the within-person residuals. A sample as a training person uses their u_j, as a new person a
-u drawn from N(0, tau^2); without persons the pooled residuals as before.
+Persons (optional, `fit(..., persons=)`): a sample as a training person draws a standardised residual
+of that person's own trials (the same smoothing), so each person keeps their own durations and the
+population (persons in proportion to their trials) the pooled ones; a new person is a random
+intercept u ~ N(0, tau^2) (tau^2 by the method of moments: the variance of the person means less
+their sampling variance) plus a residual of the within-person pool (each trial's offset from its
+person's mean). Without persons: the pooled residuals.
 """
 
 from __future__ import annotations
@@ -54,9 +55,9 @@ class DurationModel:
     bandwidth: float = 0.0
     smoothing: str = "kde"
     centre: list = field(default_factory=list)  # the properties' mean over the fitted combinations
-    person_effects: list = field(default_factory=list)  # u_j of each fitted person (in the fit's person order)
-    person_sd: float = 0.0  # tau: the spread of person effects on the standardised scale
-    within: list = field(default_factory=list)  # the residuals less their person's effect
+    residual_persons: list = field(default_factory=list)  # each residual's person index ([]: no persons)
+    person_sd: float = 0.0  # tau: the spread of person intercepts on the standardised scale
+    within: list = field(default_factory=list)  # each residual less its person's mean
 
     def fit(self, log_duration: np.ndarray, props: np.ndarray, persons: np.ndarray | None = None) -> "DurationModel":
         """`persons`: each trial's index into the fitted person list, for the person effect (None: none)."""
@@ -81,17 +82,15 @@ class DurationModel:
         return self
 
     def _fit_persons(self, z: np.ndarray, persons: np.ndarray) -> None:
-        ids = np.arange(int(persons.max()) + 1)
+        ids = sorted(set(persons.tolist()))
         counts = np.array([np.sum(persons == j) for j in ids], float)
-        means = np.array([z[persons == j].mean() if counts[j] else 0.0 for j in ids])
-        within_var = float(np.sum((z - means[persons]) ** 2) / max(len(z) - len(ids), 1))
-        seen = counts > 0
-        tau2 = max(float(np.var(means[seen], ddof=1)) - float(np.mean(within_var / counts[seen])), 0.0) \
-            if seen.sum() > 1 else 0.0
-        shrink = np.where(seen, tau2 / (tau2 + within_var / np.maximum(counts, 1)), 0.0) if tau2 > 0 else np.zeros(len(ids))
-        self.person_effects = (shrink * means).tolist()
+        means = np.array([z[persons == j].mean() for j in ids])
+        offsets = z - means[np.searchsorted(ids, persons)]
+        within_var = float(np.sum(offsets ** 2) / max(len(z) - len(ids), 1))
+        tau2 = max(float(np.var(means, ddof=1)) - float(np.mean(within_var / counts)), 0.0) if len(ids) > 1 else 0.0
+        self.residual_persons = persons.tolist()
         self.person_sd = float(np.sqrt(tau2))
-        self.within = (z - np.asarray(self.person_effects)[persons]).tolist()
+        self.within = offsets.tolist()
 
     def _design(self, props: np.ndarray) -> np.ndarray:
         props = _rows(props)
@@ -104,18 +103,27 @@ class DurationModel:
     def sigma(self, props: np.ndarray) -> np.ndarray:
         return np.exp(self._design(props) @ np.asarray(self.log_sigma))
 
+    def _smoothed(self, pool: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n draws of the pool plus kernel noise (shrunk: scaled back so the pool's spread is kept)."""
+        z = rng.choice(pool, n) + rng.normal(0, self.bandwidth, n)
+        if self.smoothing == "shrunk":
+            centre, var = pool.mean(), max(pool.var(), 1e-12)
+            z = centre + (z - centre) / np.sqrt(1 + self.bandwidth ** 2 / var)
+        return z
+
     def sample(self, props: np.ndarray, rng: np.random.Generator, persons: np.ndarray | None = None) -> np.ndarray:
         """Durations in seconds, one per row of props; `persons`: each row's fitted person index, -1 for
         a new person (None, or a model fitted without persons: the pooled residuals)."""
         props = _rows(props)
-        with_persons = persons is not None and len(self.person_effects) > 0
-        r = np.asarray(self.within if with_persons else self.residuals)
-        z = rng.choice(r, len(props)) + rng.normal(0, self.bandwidth, len(props))
-        if self.smoothing == "shrunk":
-            centre, var = r.mean(), max(r.var(), 1e-12)
-            z = centre + (z - centre) / np.sqrt(1 + self.bandwidth ** 2 / var)
-        if with_persons:
-            persons = np.asarray(persons, int)
-            new = rng.normal(0, self.person_sd, len(props))
-            z = z + np.where(persons >= 0, np.asarray(self.person_effects)[np.maximum(persons, 0)], new)
+        if persons is None or not self.residual_persons:
+            return np.exp(self.mean(props) + self.sigma(props) * self._smoothed(np.asarray(self.residuals), len(props), rng))
+        persons, of = np.asarray(persons, int), np.asarray(self.residual_persons)
+        z = np.zeros(len(props))
+        for j in sorted(set(persons.tolist())):
+            rows = persons == j
+            if j >= 0:
+                z[rows] = self._smoothed(np.asarray(self.residuals)[of == j], int(rows.sum()), rng)
+            else:
+                z[rows] = rng.normal(0, self.person_sd, int(rows.sum())) + self._smoothed(
+                    np.asarray(self.within), int(rows.sum()), rng)
         return np.exp(self.mean(props) + self.sigma(props) * z)

@@ -31,10 +31,11 @@ from kinegen.config_checks import require
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
-from kinegen.generators.persons import drawn_persons, named_persons, trial_persons
+from kinegen.generators.persons import drawn_persons, named_persons, person_halves, trial_persons
 from kinegen.generators.shapes import representation as rep
 from kinegen.generators.shapes.durations import SMOOTHINGS, DurationModel
 from kinegen.generators.shapes.module import ShapeModule
+from kinegen.generators.shapes.selection import AUTO, Choice, candidates, choose
 from kinegen.kinematics import movement_duration
 from kinegen.nn.lightning_bar import LightningBar
 from kinegen.scheme import Scheme
@@ -52,6 +53,7 @@ def trial_properties(data: ProfileSet, scheme: Scheme) -> np.ndarray:
 
 
 PERSON_MODES = ("none", "embedding")
+DEFAULT_CHOICES = {"sample_steps": [4, 6, 8], "guidance": [1.0, 1.5], "tolerance": 0.02}
 
 
 class ShapeGenerator(Generator):
@@ -65,7 +67,8 @@ class ShapeGenerator(Generator):
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
                  guidance: float = 1.0, lengths: str = "grid", durations: str = "shrunk", ema: float = 0.995,
-                 persons: str = "none", person_dim: int = 8, p_person: float = 0.2, progress: bool = True) -> None:
+                 persons: str = "none", person_dim: int = 8, p_person: float = 0.2, choices=None,
+                 progress: bool = True) -> None:
         f = "generator.model."
         require(isinstance(grid, int) and grid >= 8 and grid % 4 == 0, f + "grid", grid,
                 "a multiple of 4, at least 8 (the U-Net halves the grid twice)")
@@ -73,12 +76,14 @@ class ShapeGenerator(Generator):
                 channels, "a positive integer divisible by 8 (or below 8)")
         require(isinstance(embed_dim, int) and embed_dim >= 2 and embed_dim % 2 == 0, f + "embed_dim", embed_dim,
                 "an even integer, at least 2")
-        for key, value in (("steps", steps), ("batch_size", batch_size), ("sample_steps", sample_steps)):
+        for key, value in (("steps", steps), ("batch_size", batch_size)):
             require(isinstance(value, int) and value >= 1, f + key, value, "an integer >= 1")
+        require(sample_steps == AUTO or (isinstance(sample_steps, int) and sample_steps >= 1), f + "sample_steps",
+                sample_steps, "an integer >= 1, or auto (chosen on an inner split of the training trials)")
         require(lr > 0, f + "lr", lr, "a number > 0")
         require(0 <= p_uncond < 1, f + "p_uncond", p_uncond, "a number in [0, 1)")
-        require(guidance >= 0, f + "guidance", guidance,
-                "a number >= 0 (0: unconditional, 1: conditional, > 1: pushed towards the properties)")
+        require(guidance == AUTO or (isinstance(guidance, (int, float)) and guidance >= 0), f + "guidance", guidance,
+                "a number >= 0 (0: unconditional, 1: conditional, > 1: pushed towards the properties), or auto")
         require(lengths in rep.LENGTHS, f + "lengths", lengths,
                 "grid (a phase grid of `grid` points, resampled to each length) | own (own samples, masked)")
         require(durations in SMOOTHINGS, f + "durations", durations,
@@ -88,9 +93,22 @@ class ShapeGenerator(Generator):
                 "none (properties only, the first design) | embedding (a learnt embedding per training person)")
         require(isinstance(person_dim, int) and person_dim >= 1, f + "person_dim", person_dim, "an integer >= 1")
         require(0 <= p_person < 1, f + "p_person", p_person, "a share in [0, 1) (person dropout)")
+        choices = {**DEFAULT_CHOICES, **(dict(choices) if choices else {})}
+        require(set(choices) <= set(DEFAULT_CHOICES), f + "choices", sorted(choices),
+                f"keys among {', '.join(DEFAULT_CHOICES)}")
+        require(all(isinstance(k, int) and k >= 1 for k in choices["sample_steps"]) and len(choices["sample_steps"]),
+                f + "choices.sample_steps", list(choices["sample_steps"]), "a list of integers >= 1")
+        require(all(g >= 0 for g in choices["guidance"]) and len(choices["guidance"]), f + "choices.guidance",
+                list(choices["guidance"]), "a list of numbers >= 0")
+        require(choices["tolerance"] >= 0, f + "choices.tolerance", choices["tolerance"], "a number >= 0 (AUC)")
+        choices = {"sample_steps": [int(k) for k in choices["sample_steps"]],
+                   "guidance": [float(g) for g in choices["guidance"]], "tolerance": float(choices["tolerance"])}
         self.settings = dict(grid=grid, channels=channels, embed_dim=embed_dim, steps=steps, batch_size=batch_size,
                              lr=lr, p_uncond=p_uncond, sample_steps=sample_steps, guidance=guidance, lengths=lengths,
-                             durations=durations, ema=ema, persons=persons, person_dim=person_dim, p_person=p_person)
+                             durations=durations, ema=ema, persons=persons, person_dim=person_dim, p_person=p_person,
+                             choices=choices)
+        self.sampler = Choice(sample_steps if sample_steps != AUTO else max(choices["sample_steps"]),
+                              float(guidance) if guidance != AUTO else 1.0)  # a fixed setting, or what fit chose
         self.takes_person = persons == "embedding"
         self.person_names: list[str] = []  # the fitted persons ([]: none modelled)
         self.person_counts: list[int] = []
@@ -103,6 +121,10 @@ class ShapeGenerator(Generator):
         """Keyword arguments of the module's sampler beyond steps and guidance."""
         return {}
 
+    def module_options(self) -> dict:
+        """Keyword arguments of the module beyond the shared ones (its training objective's own)."""
+        return {}
+
     def _condition(self, props: np.ndarray, log_duration: np.ndarray) -> torch.Tensor:
         z = (log_duration - self.logd[0]) / self.logd[1]
         return torch.as_tensor(np.column_stack([props, np.ones(len(z)), z]), dtype=torch.float32)
@@ -111,7 +133,7 @@ class ShapeGenerator(Generator):
         st = self.settings
         return self.module_class(st["channels"], st["embed_dim"], st["lr"], st["p_uncond"], st["steps"], n_props,
                                  masked=st["lengths"] == "own", ema=st["ema"], n_persons=len(self.person_names),
-                                 person_dim=st["person_dim"], p_person=st["p_person"])
+                                 person_dim=st["person_dim"], p_person=st["p_person"], **self.module_options())
 
     def _person_vectors(self, persons: np.ndarray, rng: np.random.Generator) -> torch.Tensor | None:
         """Each row's person embedding: a training person's learnt one, or for -1 (a new person) one
@@ -126,11 +148,37 @@ class ShapeGenerator(Generator):
             vectors[new] = rng.multivariate_normal(table.mean(0), cov, int(new.sum()))
         return torch.as_tensor(vectors, dtype=torch.float32)
 
+    @property
+    def chosen(self) -> str:
+        """The sampler settings in use and how they were set: for summaries and tests."""
+        return self.sampler.line()
+
+    def _choose_sampler(self, data: ProfileSet, scheme: Scheme, seed: int) -> Choice:
+        """Sampler settings chosen on an inner split (kinegen.generators.shapes.selection): a model of
+        the same settings fitted on half of every person's trials, judged on the other half."""
+        st = self.settings
+        options = candidates(st["sample_steps"], st["guidance"], st["choices"]["sample_steps"], st["choices"]["guidance"])
+        if len(options) == 1:
+            return Choice(options[0].sample_steps, options[0].guidance)
+        fit = person_halves(trial_persons(data), np.random.default_rng(seed))
+        inner = type(self)(**{**st, "sample_steps": options[0].sample_steps, "guidance": options[0].guidance},
+                           progress=False)
+        inner.fit(data.select(fit), scheme, seed=seed)
+        rng = np.random.default_rng([seed, 1])
+
+        def draw(c, name: str, n: int) -> list[np.ndarray]:
+            inner.sampler = Choice(c.sample_steps, c.guidance)
+            return inner.sample(n, Condition.of_class(scheme, name), rng)
+
+        return choose(options, draw, data.select(~fit), st["choices"]["tolerance"], seed)
+
     def fit(self, data: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "ShapeGenerator":
         """Fit on every class at once (meta: one column per property of the scheme)."""
         name = type(self).__name__
         if len(data) < 10:
             raise KinegenError(f"{name}: {len(data)} profiles are too few to train on")
+        if AUTO in (self.settings["sample_steps"], self.settings["guidance"]):
+            self.sampler = self._choose_sampler(data, scheme, seed)
         self._fitted_on(data, scheme)
         self.fs = float(data.fs)
         mode = self.settings["lengths"]
@@ -181,7 +229,7 @@ class ShapeGenerator(Generator):
         cond = self.module.with_person(self._condition(props, np.log(durations)), self._person_vectors(persons, rng))
         mask = torch.as_tensor(rep.masks(lengths, mode, self.size), dtype=torch.float32)[:, None, :]
         g = torch.Generator().manual_seed(int(rng.integers(2 ** 31)))
-        x = self.module.sample(cond, mask, self.settings["sample_steps"], self.settings["guidance"], g,
+        x = self.module.sample(cond, mask, self.sampler.sample_steps, self.sampler.guidance, g,
                                **self.sampler_options())
         return rep.decode(x[:, 0].double().numpy() * self.scale, lengths, mode)
 
@@ -190,6 +238,7 @@ class ShapeGenerator(Generator):
         (folder / "model.json").write_text(json.dumps({"settings": self.settings, "fs": self.fs, "scale": self.scale,
                                                        "logd": list(self.logd), "size": self.size,
                                                        "persons": self.person_names, "person_counts": self.person_counts,
+                                                       "sampler": vars(self.sampler),
                                                        "durations": vars(self.durations), **save_scheme(self)}))
 
     @classmethod
@@ -198,6 +247,8 @@ class ShapeGenerator(Generator):
         gen = cls(**meta["settings"], progress=progress)
         load_scheme(gen, meta)
         gen.person_names, gen.person_counts = list(meta.get("persons", [])), list(meta.get("person_counts", []))
+        if "sampler" in meta:
+            gen.sampler = Choice(**meta["sampler"])
         gen.module = gen._build(len(gen.scheme.properties))
         gen.module.load_state_dict(torch.load(Path(folder) / "model.pt", map_location="cpu"))
         gen.module.eval()
