@@ -2,11 +2,11 @@
 # embedding per training person with person dropout, and a random intercept of the duration model)
 # against the properties-only first design, with fpca (the classical bar) and promp (the simple
 # baseline), every row fitted with three training seeds and judged by the battery both ways.
+# (The diffusion model with persons, one seed: docs/evaluation.md.)
 #   python run.py -m stage=ablation ablation=persons data=surrogate,handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 name: persons          # outputs go to outputs/ablation/persons/ (paths.ablation)
 defaults:
   - /generator@models.flow: flow
-  - /generator@models.diffusion: diffusion
   - /generator@models.fpca: fpca
   - /generator@models.promp: promp
 
@@ -15,6 +15,5 @@ seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "flow, properties only (the first design)": {model: flow, settings: {persons: none}}
   "flow, person embedding": {model: flow, settings: {persons: embedding}}
-  "diffusion, person embedding": {model: diffusion, settings: {persons: embedding}}
   "fpca (the classical bar)": {model: fpca, settings: {}}
   "promp (baseline)": {model: promp, settings: {}}

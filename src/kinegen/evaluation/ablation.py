@@ -53,7 +53,8 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                 cost = d["cost"][key]
                 label = row if len(keys) == 1 else f"{row} (seed {s})"
                 rows.append([label, d["rows"][row]["describe"], *[way_cell(b, key, m, labelled=False) for m in b["modes"]],
-                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}"])
+                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}",
+                             cost.get("chosen", "")])
             if len(keys) > 1:
                 spread_rows.append([row, *[seed_spread(b, [k for _, k in keys], m) for m in b["modes"]]])
         if spread_rows:
@@ -65,7 +66,8 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                     "most separated (test, class) per way beside its floor; ✗ told apart",
                     ["setting", "settings", *[f"{SHORT_LABEL.get(m, m)}"
                                               for m in b["modes"]],
-                     "duration spread (abs log SD ratio) vs training floor", "fit s", "sample 1000 ms"], rows))
+                     "duration spread (abs log SD ratio) vs training floor", "fit s", "sample 1000 ms",
+                     "chosen by the fit (settings set to auto)"], rows))
     return out
 
 

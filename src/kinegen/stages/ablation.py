@@ -71,6 +71,14 @@ def fit_row(node: DictConfig, training, scheme, seed: int) -> Generator | dict[s
             for c in scheme.classes}
 
 
+def chosen_by(models) -> str:
+    """What the fit chose for its `auto` settings (a generator's `chosen` line; per class for a
+    per-class model), "" where it has none."""
+    if isinstance(models, Generator):
+        return getattr(models, "chosen", "")
+    return "; ".join(f"{c}: {m.chosen}" for c, m in models.items() if getattr(m, "chosen", ""))
+
+
 def draw(models, scheme, n: int, seed: int) -> dict[str, list[np.ndarray]]:
     rng = np.random.default_rng(seed)
     out = {}
@@ -98,7 +106,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
             t0 = time.perf_counter()
             synthetic[key] = draw(models, scheme, int(cfg.ablation.n), s)
             per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
-            cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile}
+            cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile, "chosen": chosen_by(models)}
             log.info("ablation %s: %s fitted in %.0f s", name, key, fit_s)
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
