@@ -288,3 +288,18 @@ def test_minibatch_ot_pairs_noise_with_data_by_the_least_total_distance_over_val
     best = min(itertools.permutations(range(6)), key=cost)
     assert torch.equal(ot_paired(x0, x1, mask), x0[list(best)])
     assert cost(best) < cost(range(6))  # the pairing changed something
+
+
+def test_ot_within_groups_pairs_each_row_only_with_noise_of_its_own_group():
+    import torch
+
+    from kinegen.generators.flow.module import ot_paired
+
+    g = torch.Generator().manual_seed(1)
+    x0, x1 = torch.randn(8, 1, 6, generator=g), torch.randn(8, 1, 6, generator=g)
+    groups = torch.tensor([[0.0, 1.0]] * 4 + [[1.0, 1.0]] * 4)
+    x1[4:] += 50.0  # across groups, every noise draw would rather go to the far group's rows
+    which = lambda paired: [int(torch.nonzero((x0 == row).all(-1).all(-1))[0]) for row in paired]
+    index = which(ot_paired(x0, x1, torch.ones(8, 1, 6), groups))
+    assert sorted(index[:4]) == [0, 1, 2, 3] and sorted(index[4:]) == [4, 5, 6, 7]
+    assert sorted(which(ot_paired(x0, x1, torch.ones(8, 1, 6)))[4:]) != [4, 5, 6, 7]  # ungrouped, it crosses

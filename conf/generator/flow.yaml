@@ -25,4 +25,4 @@ model:
     sample_steps: [4, 6, 8]
     guidance: [1.0, 1.5]
     tolerance: 0.02   # AUC
-  coupling: independent  # independent: each shape with its own noise (the first design) | ot: minibatch optimal transport (straighter paths)
+  coupling: independent  # independent: each shape with its own noise (the first design) | ot: minibatch optimal transport (straighter paths) | ot_within: the same within each property setting

@@ -6,12 +6,14 @@ Liu et al. 2023), over the valid samples. Classifier-free guidance (Ho & Saliman
 v = v_null + guidance (v_cond - v_null). Sampling integrates the ODE from t = 0 to 1 with Euler
 or Heun steps.
 
-`coupling`: "independent" (each data shape with its own noise draw: the first design) or "ot"
+`coupling`: "independent" (each data shape with its own noise draw: the first design), "ot"
 (minibatch optimal transport, Tong et al. 2024; Pooladian et al. 2023: the batch's noise draws
 assigned to its shapes by the least total squared distance over the valid samples, an exact
-assignment), which straightens the paths the ODE follows so that fewer sampler steps stray less.
-The assignment ignores the condition, so x0 given a condition is no longer exactly N(0, I) at a
-batch of 64; measured, not assumed (conf/ablation/sampler.yaml).
+assignment), which straightens the paths the ODE follows so that fewer sampler steps stray less,
+or "ot_within" (the same assignment within each group of rows of one property setting, so the
+noise a class is trained from stays N(0, I) given the class). Measured (conf/ablation/sampler.yaml,
+one seed): "ot" across the surrogate's four classes made the flow told apart on 24 of 28 cells
+against 13 for independent noise, since pairing ignores the condition.
 """
 
 from __future__ import annotations
@@ -21,14 +23,19 @@ from scipy.optimize import linear_sum_assignment
 
 from kinegen.generators.shapes.module import ShapeModule, masked_mse
 
-COUPLINGS = ("independent", "ot")
+COUPLINGS = ("independent", "ot", "ot_within")
 
 
-def ot_paired(x0: torch.Tensor, x1: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+def ot_paired(x0: torch.Tensor, x1: torch.Tensor, mask: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
     """x0's rows reordered so that row i is the noise draw assigned to x1's row i by the exact
-    minimum-cost assignment of squared distances over the valid samples."""
+    minimum-cost assignment of squared distances over the valid samples; with `groups` (a key row
+    per data row) a data row takes only a noise draw of its own group's rows."""
     a, b, m = (v.flatten(1).detach().double().cpu() for v in (x0, x1, mask))
     cost = ((b * m) ** 2).sum(1)[:, None] + m @ (a ** 2).T - 2 * (b * m) @ a.T  # data i vs noise j
+    if groups is not None:
+        g = groups.detach().double().cpu()
+        other = (g[:, None, :] != g[None, :, :]).any(-1)
+        cost = torch.where(other, cost.abs().max() * 10 + 1e6, cost)
     _, noise = linear_sum_assignment(cost.numpy())
     return x0[torch.as_tensor(noise, device=x0.device)]
 
@@ -40,8 +47,9 @@ class FlowMatching(ShapeModule):
     def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
         t = torch.rand(len(x1), device=x1.device)
         x0 = torch.randn_like(x1)
-        if self.hparams.get("coupling", "independent") == "ot":
-            x0 = ot_paired(x0, x1, mask)
+        coupling = self.hparams.get("coupling", "independent")
+        if coupling != "independent":
+            x0 = ot_paired(x0, x1, mask, cond[:, : self.hparams.n_props + 1] if coupling == "ot_within" else None)
         xt = (1 - t)[:, None, None] * x0 + t[:, None, None] * x1
         return masked_mse(self(xt, t, cond, mask), x1 - x0, mask)
 
