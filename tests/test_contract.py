@@ -101,7 +101,8 @@ def test_a_person_aware_generator_samples_every_person_way_and_keeps_them_throug
     with pytest.raises(KinegenError, match="sample.person.*S0"):
         again.sample(2, Condition(scheme.levels_of(name), name, person="S9"), np.random.default_rng(0))
     if generator != "fpca":  # the same family without persons refuses one
-        plain = instantiate(compose_cfg(f"generator={generator}", "profile=smoke", *SHAPE_SMALL).generator.model)
+        plain = instantiate(compose_cfg(f"generator={generator}", "profile=smoke", *SHAPE_SMALL,
+                                        "generator.model.persons=none").generator.model)
         plain.fit(data, scheme, seed=0)
         with pytest.raises(KinegenError, match="sample.person.*persons=embedding"):
             plain.sample(2, conds["new"], np.random.default_rng(0))

@@ -15,7 +15,7 @@ model:
   lengths: grid       # grid | own (see conf/generator/flow.yaml)
   durations: shrunk   # shrunk | kde
   ema: 0.995
-  persons: none       # none: properties only (the first design) | embedding: a learnt embedding per training person (person dropout p_person) and a person intercept of the duration model
+  persons: embedding  # embedding: a learnt embedding per training person (person dropout p_person) and the duration model's person draws | none: properties only (the first design)
   person_dim: 8       # size of a person's embedding
   p_person: 0.2       # share of training rows whose person is replaced by "none" (so the population is learnt too)
   choices:            # candidates where sample_steps or guidance is auto: a model fitted on half of every person's trials, judged on the other half (trial-level shape + native AUC); the cheapest within tolerance of the best

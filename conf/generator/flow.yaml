@@ -18,7 +18,7 @@ model:
   lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)
   durations: shrunk   # shrunk: shrunk smoothed bootstrap (spread kept) | kde: residual + kernel noise (widens the spread 4-7 %; the first design)
   ema: 0.995          # decay of an exponential moving average of the weights (0: off, the first design)
-  persons: none       # none: properties only (the first design) | embedding: a learnt embedding per training person (person dropout p_person) and a person intercept of the duration model
+  persons: embedding  # embedding: a learnt embedding per training person (person dropout p_person) and the duration model's person draws | none: properties only (the first design)
   person_dim: 8       # size of a person's embedding
   p_person: 0.2       # share of training rows whose person is replaced by "none" (so the population is learnt too)
   choices:            # candidates where sample_steps or guidance is auto: a model fitted on half of every person's trials, judged on the other half (trial-level shape + native AUC); the cheapest within tolerance of the best
