@@ -16,6 +16,9 @@ from kinegen.generators.fpca.densities import LocalDensity, MixtureDensity, nove
 from kinegen.scheme import Scheme
 
 FS = 60.0
+# the mixture density is the first design, with its truncated basis (a Gaussian mixture over every
+# component of a full basis has more dimensions than a class has trials to estimate it from)
+BASIS = {"mixture": {"variance": 0.9999, "max_components": 64}, "local": {}}
 
 
 def clustered_people(n_people: int = 8, per_person: int = 25, seed: int = 0) -> ProfileSet:
@@ -40,7 +43,7 @@ def clustered_people(n_people: int = 8, per_person: int = 25, seed: int = 0) -> 
 def test_fpca_keeps_the_peoples_clusters_where_one_gaussian_blurs_them(density):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people()
-    model = FPCA(density=density).fit(real, scheme, seed=0)
+    model = FPCA(density=density, **BASIS[density]).fit(real, scheme, seed=0)
     if density == "mixture":
         d = model.density
         assert d.picked != "1" and d.scores_held_out[d.picked] > d.scores_held_out["1"]
@@ -71,7 +74,7 @@ def test_fpca_samples_as_one_person_or_as_a_new_person(density):
 
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=8, per_person=40, seed=3)
-    model = FPCA(density=density).fit(real, scheme, seed=0)
+    model = FPCA(density=density, **BASIS[density]).fit(real, scheme, seed=0)
     cls = scheme.classes[0]
     feats = lambda ps: shape_features(ps, FS)
     own = {p: feats(real.select(real.meta["subject"] == p).profiles) for p in sorted(set(real.meta["subject"]))}
@@ -152,7 +155,7 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
     real = clustered_people(n_people=4, per_person=15)
     cls = scheme.classes[0]
     for density in ("local", "mixture"):
-        model = FPCA(density=density).fit(real, scheme, seed=0)
+        model = FPCA(density=density, **BASIS[density]).fit(real, scheme, seed=0)
         model.save(tmp_path)
         loaded = FPCA.load(tmp_path)
         assert loaded.chosen == model.chosen

@@ -11,7 +11,7 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row (the spread across them is the table's last part)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "fpca (local, auto)": {model: fpca, settings: {}}
-  "mixture density (the first design)": {model: fpca, settings: {density: mixture}}
+  "mixture density (the first design, its 99.99 % basis)": {model: fpca, settings: {density: mixture, variance: 0.9999, max_components: 64}}
   "local, 10 neighbours": {model: fpca, settings: {neighbours: 10}}
   "local, not shrunk": {model: fpca, settings: {shrunk: false}}
   "local, noise in every component": {model: fpca, settings: {coarse: 1.0}}

@@ -6,8 +6,8 @@ name: fpca
 model:
   _target_: kinegen.generators.fpca.FPCA
   grid: auto           # auto: as many phases as the longest training trial has samples | an integer (64: the first design; the surrogate's careful trials, to 133 samples, were then told apart by their reconstructions alone)
-  variance: 0.9999     # of the peak-normalised shapes' variance: 0.99 left person detail out (measured: 2 components, reconstructions alone told apart at 0.83)
-  max_components: 64   # at most (the surrogate keeps 21-51 at 99.99 %; 16 left its reconstructions told apart at native rate, 0.63-0.89)
+  variance: 1.0        # of the peak-normalised shapes' variance (1: every component, so a sample's fine detail is all its source trial's; 0.9999, the first local design, was worse on every dataset over 3 seeds: ablation=fpca_basis; 0.99 left person detail out: 2 components, reconstructions told apart at 0.83)
+  max_components: 512  # at most (the grid's size bounds it: the surrogate keeps 45-133; at 99.99 % it kept 21-51; 16 left its reconstructions told apart at native rate, 0.63-0.89)
   density: local       # local: a smoothed bootstrap with local covariances within each person | mixture: a Gaussian mixture chosen by held-out likelihood (the first design)
   coarse: 0.99         # local: the components explaining this share of the shape variance are smoothed; the rest (fine detail) are the source trial's own (1.0: noise in every component, measured worse: native-rate AUC 0.91-1.00)
   neighbours: auto     # local: the nearest trials of the same person that shape a trial's noise: auto (5, 10, 20 or 40: of those whose samples reach `novelty` on the inner split, the most precise) | an integer

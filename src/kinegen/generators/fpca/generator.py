@@ -42,7 +42,7 @@ class FPCA(Generator):
     conditions = "class"
     takes_person = True
 
-    def __init__(self, grid: int | str = "auto", variance: float = 0.9999, max_components: int = 64,
+    def __init__(self, grid: int | str = "auto", variance: float = 1.0, max_components: int = 512,
                  density: str = "local", coarse: float = 0.99, neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3) -> None:
