@@ -281,23 +281,23 @@ class LocalDensity(Density):
     def _person_means(self) -> tuple[np.ndarray, np.ndarray]:
         """The training people's means and their covariance (ridge added): a new person's random effect."""
         if self._between is None:
-            x, persons, _, _ = self._prepared()
+            x, persons = self._prepared()[:2]
             _, means, _ = within_person(x, persons)
             self._between = (means, np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1]))
         return self._between
 
-    def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Vectors, persons, each neighbourhood's covariance factor and its mean."""
+    def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Vectors, persons, each neighbourhood's covariance factor over the coarse columns (the only
+        ones with noise: a full (n, d, d) factor would be mostly zeros, 0.7 GB for handovers' whole
+        basis), its mean, and the coarse mask."""
         if self._cache is None:
             x, persons = np.asarray(self.x, float), np.asarray(self.persons, str)
             coarse = np.asarray(self.coarse, bool) if self.coarse else np.ones(x.shape[1], bool)
             hoods = neighbourhoods(x[:, coarse], persons, int(self.k))
-            small, means = local_spread(x[:, coarse], hoods, self.ridge)
-            factors = np.zeros((len(x), x.shape[1], x.shape[1]))
-            factors[np.ix_(np.arange(len(x)), coarse, coarse)] = small
+            factors, means = local_spread(x[:, coarse], hoods, self.ridge)
             centres = x.copy()
             centres[:, coarse] = means
-            self._cache = (x, persons, factors, centres)
+            self._cache = (x, persons, factors, centres, coarse)
         return self._cache
 
     def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "LocalDensity":
@@ -359,7 +359,7 @@ class LocalDensity(Density):
         """A source trial (of the population, or of the person asked) plus h times its local noise. A
         new person: one training person's trials as the template of the within-person structure, moved
         to a person mean drawn from a Gaussian over the training people's means (random effects)."""
-        x, persons, factors, centres = self._prepared()
+        x, persons, factors, centres, coarse = self._prepared()
         shift = np.zeros(x.shape[1])
         if person == "new":
             names = named_persons(persons)
@@ -370,7 +370,9 @@ class LocalDensity(Density):
             shift = rng.multivariate_normal(means.mean(0), between) - means[names.index(template)]
             person = template
         src = self._sources(int(n), person, persons, rng)
-        noise = np.einsum("nij,nj->ni", factors[src], rng.standard_normal((len(src), x.shape[1])))
+        z = rng.standard_normal((len(src), x.shape[1]))  # one draw per column, as before: the same samples
+        noise = np.zeros_like(z)
+        noise[:, coarse] = np.einsum("nij,nj->ni", factors[src], z[:, coarse])
         if not self.shrunk:
             return x[src] + self.h * noise + shift
         centre = centres[src]
