@@ -73,10 +73,13 @@ def test_flow_learns_the_mean_profile_and_duration_an_untrained_one_misses(train
 def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
     """Classifier-free guidance (v_null + w (v_cond - v_null)): above 1 the careful and not-careful
     shapes (peak-normalised, durations fixed so only the flow network answers) move further apart."""
+    from kinegen.generators.shapes.selection import Choice
+
     _, _, flow = trained_flow
+    shipped = flow.sampler
 
     def gap(guidance: float) -> float:
-        flow.settings["guidance"] = guidance
+        flow.sampler = Choice(shipped.sample_steps, guidance)
         shapes = []
         for name in ("W1-NC", "W1-C"):
             cond = Condition(STUDY.levels_of(name), name, duration_s=2.0)
@@ -87,7 +90,7 @@ def test_guidance_above_one_pushes_the_classes_apart(trained_flow):
     try:
         plain, guided = gap(1.0), gap(2.5)
     finally:
-        flow.settings["guidance"] = 1.0
+        flow.sampler = shipped
     assert guided > 1.1 * plain, (plain, guided)
 
 
