@@ -2,8 +2,9 @@
 
 Each real profile is put on a normalised phase grid and divided by its peak (kinegen.generators.
 fpca.basis); a PCA of those shapes keeps the fewest components that explain `variance` of their
-variance (at most `max_components`), so a sample cannot carry roughness the people's shapes do not
-vary by. Each trial becomes [its scores, log duration, log peak], standardised, and a density over
+variance (at most `max_components`; the default keeps them all). The `local` density moves only the
+coarse components and keeps a sample's fine detail its source trial's own, so a sample cannot carry
+roughness the people do not have. Each trial becomes [its scores, log duration, log peak], standardised, and a density over
 those vectors (kinegen.generators.fpca.densities: `local`, a smoothed bootstrap with local
 covariances within each person, or `mixture`, the first design's Gaussian mixture chosen by held-out
 likelihood) is sampled as the training people's population, as one training person or as a new
