@@ -96,6 +96,12 @@ class Generator(ABC):
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         """n profiles in m/s at the fitted rate, each with its own length."""
 
+    @property
+    def chosen(self) -> str:
+        """One line on what the fit chose for settings it sets itself (`auto`), for summaries; "" where
+        a generator chooses nothing."""
+        return ""
+
     @abstractmethod
     def save(self, folder: Path) -> None:
         """Write everything `load` needs into folder (which exists)."""

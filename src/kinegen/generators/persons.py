@@ -39,22 +39,29 @@ def no_persons(what: str) -> Exception:
                    field="sample.person")
 
 
+def checked_person(person: str | None, names: list[str], what: str) -> str | None:
+    """A Condition.person a model fitted on `names` can sample (None: the population, NEW, or one of
+    them); a located error naming sample.person otherwise."""
+    if person is None:
+        return None
+    if not names:
+        raise no_persons(what)
+    if person != NEW and person not in names:
+        raise unknown_person(person, names)
+    return person
+
+
 def drawn_persons(n: int, person: str | None, names: list[str], counts: list[int], what: str,
                   rng: np.random.Generator) -> np.ndarray:
     """n person indices into `names` for a Condition.person: drawn in proportion to `counts` (None),
     all one person (an id), or -1 for a new person each ("new")."""
-    if not names:
-        if person is None:
-            return np.full(int(n), -1)
-        raise no_persons(what)
+    person = checked_person(person, names, what)
     if person is None:
+        if not names:
+            return np.full(int(n), -1)
         weights = np.asarray(counts, float)
         return rng.choice(len(names), int(n), p=weights / weights.sum())
-    if person == NEW:
-        return np.full(int(n), -1)
-    if person not in names:
-        raise unknown_person(person, names)
-    return np.full(int(n), names.index(person))
+    return np.full(int(n), -1 if person == NEW else names.index(person))
 
 
 def person_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:

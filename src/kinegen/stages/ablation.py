@@ -75,8 +75,8 @@ def chosen_by(models) -> str:
     """What the fit chose for its `auto` settings (a generator's `chosen` line; per class for a
     per-class model), "" where it has none."""
     if isinstance(models, Generator):
-        return getattr(models, "chosen", "")
-    return "; ".join(f"{c}: {m.chosen}" for c, m in models.items() if getattr(m, "chosen", ""))
+        return models.chosen
+    return "; ".join(f"{c}: {m.chosen}" for c, m in models.items() if m.chosen)
 
 
 def draw(models, scheme, n: int, seed: int) -> dict[str, list[np.ndarray]]:

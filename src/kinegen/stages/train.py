@@ -183,7 +183,7 @@ def train_class(cfg: DictConfig, parts: Parts, name: str) -> dict:
                        "padded_length": int(info.get("padded_length", max(len(p) for p in synthetic))),
                        "iterations": info.get("iterations", {}), "train_s": float(info.get("train_s", train_s)),
                        "generate_ms_per_profile": 1000 * generate_s / max(1, len(synthetic)),
-                       "chosen": getattr(model, "chosen", ""),  # what the fit chose for its auto settings
+                       "chosen": model.chosen,  # what the fit chose for its auto settings
                        "real": feature_summary(real.profiles, real.fs),
                        "synthetic": feature_summary(kept, real.fs)}
             ProfileSet(kept, real.fs, {"class_name": np.array([name] * len(kept)),

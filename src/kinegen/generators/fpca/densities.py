@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.stats import multivariate_normal
 
-from kinegen.generators.persons import named_persons, no_persons, person_halves, unknown_person
+from kinegen.generators.persons import NEW, checked_person, named_persons, person_halves
 
 PERSONS = "persons"
 
@@ -185,18 +185,13 @@ class MixtureDensity(Density):
         return best, each if best == PERSONS and each is not None else self._build(best, x, persons, seed)
 
     def draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
-        if person is None:
+        if checked_person(person, self.persons.get("names", []) if self.persons else [], "fpca") is None:
             return Mixture.from_dict(self.mixture).draw(n, rng)
-        if not self.persons:
-            raise no_persons("fpca")
-        if person == "new":
+        if person == NEW:
             centre = rng.multivariate_normal(self.persons["mean"], self.persons["between"])
             return rng.multivariate_normal(centre, self.persons["within"], n)
-        names = self.persons["names"]
-        if person not in names:
-            raise unknown_person(person, names)
         each = Mixture.from_dict(self.persons["mixture"])
-        k = names.index(person)
+        k = self.persons["names"].index(person)
         return rng.multivariate_normal(each.means[k], each.covs[k], n)
 
 
@@ -346,13 +341,9 @@ class LocalDensity(Density):
         return int(best), float(at[best]), ratios, prec
 
     def _sources(self, n: int, person: str | None, persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """n source trials: of everyone (None), or of one training person (already checked)."""
         if person is None:
             return rng.integers(len(persons), size=n)
-        names = named_persons(persons)
-        if not names:
-            raise no_persons("fpca")
-        if person not in names:
-            raise unknown_person(person, names)
         return rng.choice(np.flatnonzero(persons == person), n)
 
     def draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
@@ -360,11 +351,9 @@ class LocalDensity(Density):
         new person: one training person's trials as the template of the within-person structure, moved
         to a person mean drawn from a Gaussian over the training people's means (random effects)."""
         x, persons, factors, centres, coarse = self._prepared()
+        names = named_persons(persons)
         shift = np.zeros(x.shape[1])
-        if person == "new":
-            names = named_persons(persons)
-            if not names:
-                raise no_persons("fpca")
+        if checked_person(person, names, "fpca") == NEW:
             means, between = self._person_means()
             template = str(rng.choice(names))
             shift = rng.multivariate_normal(means.mean(0), between) - means[names.index(template)]

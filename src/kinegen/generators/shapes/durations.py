@@ -24,7 +24,7 @@ person's mean). Without persons: the pooled residuals.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -57,7 +57,6 @@ class DurationModel:
     centre: list = field(default_factory=list)  # the properties' mean over the fitted combinations
     residual_persons: list = field(default_factory=list)  # each residual's person index ([]: no persons)
     person_sd: float = 0.0  # tau: the spread of person intercepts on the standardised scale
-    within: list = field(default_factory=list)  # each residual less its person's mean
 
     def fit(self, log_duration: np.ndarray, props: np.ndarray, persons: np.ndarray | None = None) -> "DurationModel":
         """`persons`: each trial's index into the fitted person list, for the person effect (None: none)."""
@@ -81,16 +80,24 @@ class DurationModel:
             self._fit_persons(z, np.asarray(persons, int))
         return self
 
+    @staticmethod
+    def _within(z: np.ndarray, persons: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each residual's offset from its person's mean; the persons' means and trial counts."""
+        ids, index, counts = np.unique(persons, return_inverse=True, return_counts=True)
+        means = np.bincount(index, weights=z) / counts
+        return z - means[index], means, counts.astype(float)
+
     def _fit_persons(self, z: np.ndarray, persons: np.ndarray) -> None:
-        ids = sorted(set(persons.tolist()))
-        counts = np.array([np.sum(persons == j) for j in ids], float)
-        means = np.array([z[persons == j].mean() for j in ids])
-        offsets = z - means[np.searchsorted(ids, persons)]
-        within_var = float(np.sum(offsets ** 2) / max(len(z) - len(ids), 1))
-        tau2 = max(float(np.var(means, ddof=1)) - float(np.mean(within_var / counts)), 0.0) if len(ids) > 1 else 0.0
+        offsets, means, counts = self._within(z, persons)
+        within_var = float(np.sum(offsets ** 2) / max(len(z) - len(means), 1))
+        tau2 = max(float(np.var(means, ddof=1)) - float(np.mean(within_var / counts)), 0.0) if len(means) > 1 else 0.0
         self.residual_persons = persons.tolist()
         self.person_sd = float(np.sqrt(tau2))
-        self.within = offsets.tolist()
+
+    @classmethod
+    def from_state(cls, state: dict) -> "DurationModel":
+        """The model `vars()` saved; keys it no longer has (derived since, e.g. `within`) are dropped."""
+        return cls(**{f.name: state[f.name] for f in fields(cls) if f.name in state})
 
     def _design(self, props: np.ndarray) -> np.ndarray:
         props = _rows(props)
@@ -117,13 +124,13 @@ class DurationModel:
         props = _rows(props)
         if persons is None or not self.residual_persons:
             return np.exp(self.mean(props) + self.sigma(props) * self._smoothed(np.asarray(self.residuals), len(props), rng))
-        persons, of = np.asarray(persons, int), np.asarray(self.residual_persons)
+        persons, of, r = np.asarray(persons, int), np.asarray(self.residual_persons), np.asarray(self.residuals)
         z = np.zeros(len(props))
         for j in sorted(set(persons.tolist())):
             rows = persons == j
             if j >= 0:
-                z[rows] = self._smoothed(np.asarray(self.residuals)[of == j], int(rows.sum()), rng)
+                z[rows] = self._smoothed(r[of == j], int(rows.sum()), rng)
             else:
                 z[rows] = rng.normal(0, self.person_sd, int(rows.sum())) + self._smoothed(
-                    np.asarray(self.within), int(rows.sum()), rng)
+                    self._within(r, of)[0], int(rows.sum()), rng)
         return np.exp(self.mean(props) + self.sigma(props) * z)

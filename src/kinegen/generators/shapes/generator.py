@@ -254,5 +254,5 @@ class ShapeGenerator(Generator):
         gen.module.eval()
         gen.fs, gen.scale, gen.logd = meta["fs"], meta["scale"], tuple(meta["logd"])
         gen.size = int(meta.get("size", gen.settings["grid"]))
-        gen.durations = DurationModel(**meta["durations"])
+        gen.durations = DurationModel.from_state(meta["durations"])
         return gen

@@ -37,7 +37,7 @@ class Candidate:
 class Choice:
     sample_steps: int
     guidance: float
-    scores: dict = field(default_factory=dict)  # "steps x guidance" -> inner score (None: not chosen, fixed)
+    scores: dict = field(default_factory=dict)  # "<steps>x<guidance>" -> inner score ({}: a fixed setting)
 
     def line(self) -> str:
         if not self.scores:
