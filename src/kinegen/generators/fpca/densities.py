@@ -351,7 +351,7 @@ class LocalDensity(Density):
         new person: one training person's trials as the template of the within-person structure, moved
         to a person mean drawn from a Gaussian over the training people's means (random effects)."""
         x, persons, factors, centres, coarse = self._prepared()
-        names = named_persons(persons)
+        names = named_persons(persons) if person is not None else []  # the population needs no names
         shift = np.zeros(x.shape[1])
         if checked_person(person, names, "fpca") == NEW:
             means, between = self._person_means()
