@@ -52,3 +52,4 @@ scores:                # TimeGAN's discriminative and predictive scores, 1-D var
   impl: auto
 tsne:
   perplexity: 30
+  iterations: 500      # openTSNE's optimisation iterations after its 250 of early exaggeration (fewer: fewer of those too, a quick look)

@@ -21,12 +21,17 @@ def pca_pair(real: np.ndarray, synthetic: np.ndarray) -> tuple[np.ndarray, np.nd
     return pca.transform(real), pca.transform(synthetic)
 
 
-def _tsne(n: int, seed: int, perplexity: float) -> TSNE:
+def _tsne(n: int, seed: int, perplexity: float, iterations: int = 500) -> TSNE:
+    """openTSNE with its defaults (250 early-exaggeration and 500 optimisation iterations), the
+    optimisation's share scaled by `iterations` / 500 for a quick look (the smoke profile)."""
+    early = 250 if iterations >= 500 else max(25, iterations // 2)
     return TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (n - 1) / 3)), random_state=seed,
+                early_exaggeration_iter=early, n_iter=int(iterations),
                 n_jobs=-1, verbose=False)  # every core: the evaluation runs alone
 
 
-def tsne_joint(real: np.ndarray, synthetic: np.ndarray, seed: int = 0, perplexity: float = 30.0):
+def tsne_joint(real: np.ndarray, synthetic: np.ndarray, seed: int = 0, perplexity: float = 30.0,
+               iterations: int = 500):
     """One t-SNE of both sets together (the paper's plots)."""
-    emb = np.asarray(_tsne(len(real) + len(synthetic), seed, perplexity).fit(np.vstack([real, synthetic])))
+    emb = np.asarray(_tsne(len(real) + len(synthetic), seed, perplexity, iterations).fit(np.vstack([real, synthetic])))
     return emb[: len(real)], emb[len(real):]

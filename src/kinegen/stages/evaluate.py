@@ -155,10 +155,10 @@ def evaluate_generator(cfg: DictConfig, generator: str, synthetic: dict[str, Pro
     for n in classes:
         r, s = distribution.flatten_pair(test_p[n], synth_p[n])
         per_class[n] = {"PCA (fit on real)": distribution.pca_pair(r, s),
-                        "t-SNE (joint)": distribution.tsne_joint(r, s, cfg.seed, ev.tsne.perplexity)}
+                        "t-SNE (joint)": distribution.tsne_joint(r, s, cfg.seed, ev.tsne.perplexity, ev.tsne.iterations)}
     figure(tag("PCA and t-SNE per class"), f"{generator}_embeddings.png", figures.embeddings(per_class))
     r_all, s_all = distribution.flatten_pair(sum(test_p.values(), []), sum(synth_p.values(), []))
-    emb_r, emb_s = distribution.tsne_joint(r_all, s_all, cfg.seed, ev.tsne.perplexity)
+    emb_r, emb_s = distribution.tsne_joint(r_all, s_all, cfg.seed, ev.tsne.perplexity, ev.tsne.iterations)
     offsets = np.cumsum([0] + [len(test_p[n]) for n in classes])
     soffsets = np.cumsum([0] + [len(synth_p[n]) for n in classes])
     for i, n in enumerate(classes):

@@ -43,10 +43,11 @@ class FiLMBlock(nn.Module):
 
 def halve(x: torch.Tensor) -> torch.Tensor:
     """Average pooling by 2 along time: avg_pool1d's values, without its slow 2-D path on CPU (a
-    tenth of the flow's sampling time went to it)."""
+    tenth of the flow's sampling time went to it) or a reduction over pairs (another 6 %): the
+    mean of the even and odd samples, bit for bit the pairs' mean."""
     if x.shape[-1] % 2:
         return nn.functional.avg_pool1d(x, 2)
-    return x.unflatten(-1, (x.shape[-1] // 2, 2)).mean(-1)
+    return (x[..., 0::2] + x[..., 1::2]) * 0.5
 
 
 class UNet1D(nn.Module):
