@@ -90,7 +90,8 @@ def test_smoke_study_writes_a_complete_report(smoke_study):
     metrics = json.loads((report / "metrics.json").read_text())
     assert list(metrics["leaderboard"]["rows"]) == ["floor", "timegan"]
     m = metrics["generators"]["timegan"]
-    assert m["discrimination"]["n_classifiers"] == 70 and m["discrimination"]["held_out"]
+    # 7 tasks (the six tables' and the four-class one) x TSTR, TRTS x the smoke profile's 2 folds
+    assert m["discrimination"]["n_classifiers"] == 7 * 2 * 2 and m["discrimination"]["held_out"]
     assert set(m["discrimination"]["tables"]) == {
         "all, heavy/light", "all, careful/not careful", "heavy, careful/not careful",
         "light, careful/not careful", "careful, heavy/light", "not careful, heavy/light"}

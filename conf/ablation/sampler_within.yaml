@@ -10,9 +10,9 @@ defaults:
 
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: null         # training seeds of every row (null: [seed])
-rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "flow, 8 Euler steps (shipped)": {model: flow, settings: {}}
+rows:               # name -> a model of `models` and its settings (generator.model overrides); measured with 8 sampler steps, the default then
+  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8}}
   "flow, OT within each setting, 4 steps": {model: flow, settings: {coupling: ot_within, sample_steps: 4}}
-  "flow, OT within each setting, 8 steps": {model: flow, settings: {coupling: ot_within}}
+  "flow, OT within each setting, 8 steps": {model: flow, settings: {sample_steps: 8, coupling: ot_within}}
   "fpca (the classical bar)": {model: fpca, settings: {}}
   "promp (baseline)": {model: promp, settings: {}}

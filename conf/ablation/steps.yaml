@@ -1,7 +1,7 @@
-# stage=ablation ablation=steps: the flow's Euler steps (8 shipped, 16, 32) with three training seeds,
+# stage=ablation ablation=steps: the flow's Euler steps (8, the first design; 32, shipped since) with three seeds,
 # after one seed on handovers showed its native-rate AUC falling with more steps (few-step Euler
 # sampling averages the fine shape away). fpca and promp: conf/ablation/persons.yaml (same seeds).
-#   python run.py -m stage=ablation ablation=steps data=surrogate,handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
+#   python run.py -m stage=ablation ablation=steps data=handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 name: steps         # outputs go to outputs/ablation/steps/ (paths.ablation)
 defaults:
   - /generator@models.flow: flow
@@ -9,6 +9,5 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8}}
-  "flow, 16 Euler steps": {model: flow, settings: {sample_steps: 16}}
-  "flow, 32 Euler steps": {model: flow, settings: {sample_steps: 32}}
+  "flow, 8 Euler steps (first design)": {model: flow, settings: {sample_steps: 8}}
+  "flow, 32 Euler steps (shipped)": {model: flow, settings: {sample_steps: 32}}

@@ -12,8 +12,8 @@ model:
   batch_size: 64
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance
-  sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md; euler 8 samples 1000 in < 1 s)
-  sample_steps: 8     # or auto (choices below)
+  sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md)
+  sample_steps: 32    # Euler steps, or auto (choices below); 8 (the first design, 4x cheaper) averages away the small reversals within a movement: told apart from its training people in 3 of 3 seeds on handovers and reach_size, 32 in 0 and 1 of 3 (ablation=steps, docs/evaluation.md round 6)
   guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties; or auto (choices below)
   lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)
   durations: shrunk   # shrunk: shrunk smoothed bootstrap (spread kept) | kde: residual + kernel noise (widens the spread 4-7 %; the first design)
@@ -22,7 +22,7 @@ model:
   person_dim: 8       # size of a person's embedding
   p_person: 0.2       # share of training rows whose person is replaced by "none" (so the population is learnt too)
   choices:            # candidates where sample_steps or guidance is auto: a model fitted on half of every person's trials, judged on the other half (trial-level shape + native AUC); the cheapest within tolerance of the best
-    sample_steps: [4, 6, 8]
+    sample_steps: [8, 16, 32]
     guidance: [1.0, 1.5]
     tolerance: 0.02   # AUC
   coupling: independent  # independent: each shape with its own noise (the first design) | ot: minibatch optimal transport (straighter paths) | ot_within: the same within each property setting
