@@ -22,8 +22,8 @@ def pca_pair(real: np.ndarray, synthetic: np.ndarray) -> tuple[np.ndarray, np.nd
 
 
 def _tsne(n: int, seed: int, perplexity: float, iterations: int = 500) -> TSNE:
-    """openTSNE with its defaults (250 early-exaggeration and 500 optimisation iterations), the
-    optimisation's share scaled by `iterations` / 500 for a quick look (the smoke profile)."""
+    """openTSNE with its defaults at `iterations` = 500 (250 early-exaggeration iterations, then 500);
+    fewer for a quick look (the smoke profile), with early exaggeration for half as many (at least 25)."""
     early = 250 if iterations >= 500 else max(25, iterations // 2)
     return TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (n - 1) / 3)), random_state=seed,
                 early_exaggeration_iter=early, n_iter=int(iterations),
