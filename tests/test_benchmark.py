@@ -19,7 +19,7 @@ from kinegen.evaluation.benchmark import best_generator
 from tests.conftest import ROOT
 
 GENERATORS = ("minjerk", "promp")
-SMALL = ["profile=smoke", "evaluation.classifier.folds=2", "evaluation.two_sample.folds=2", "benchmark.robot=false",
+SMALL = ["profile=smoke", "evaluation.two_sample.folds=2", "benchmark.robot=false",
          f"benchmark.generators=[{','.join(GENERATORS)}]", "evaluation.people_folds=3"]
 
 
@@ -146,7 +146,7 @@ def test_more_people_folds_than_people_is_refused_before_any_fit_with_what_to_se
 
 
 def test_too_few_training_people_for_the_classifier_folds_is_refused_before_any_work(tmp_path, stage_error):
-    line = stage_error(*subsets(tmp_path)["reach_size"], *[o for o in SMALL if "classifier.folds" not in o],
+    line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL,
                        "logger=none", "stage=evaluate", "evaluation.classifier.folds=7")
     assert "evaluation.classifier.folds" in line and "set evaluation.classifier.folds=" in line
     line = stage_error(*subsets(tmp_path)["reach_size"], *SMALL, "logger=none", "stage=evaluate", "model.lr=-1")

@@ -41,7 +41,7 @@ def _run(compose_cfg, *overrides):
 
 
 COMMON = ["profile=smoke", "data=manifest", "data.min_trials=2", "logger=none", "evaluation.holdout=none",
-          "evaluation.classifier.folds_by=trial", "evaluation.classifier.folds=2", "evaluation.two_sample.folds=2"]
+          "evaluation.classifier.folds_by=trial", "evaluation.two_sample.folds=2"]  # smoke: 2 classifier folds
 
 
 @pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)

@@ -23,8 +23,8 @@ def pca_pair(real: np.ndarray, synthetic: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def _tsne(n: int, seed: int, perplexity: float, iterations: int = 500) -> TSNE:
     """openTSNE with its defaults at `iterations` = 500 (250 early-exaggeration iterations, then 500);
-    fewer for a quick look (the smoke profile), with early exaggeration for half as many (at least 25)."""
-    early = 250 if iterations >= 500 else max(25, iterations // 2)
+    fewer for a quick look (the smoke profile), early exaggeration for half as many (25 to 250)."""
+    early = min(250, max(25, int(iterations) // 2))
     return TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (n - 1) / 3)), random_state=seed,
                 early_exaggeration_iter=early, n_iter=int(iterations),
                 n_jobs=-1, verbose=False)  # every core: the evaluation runs alone
