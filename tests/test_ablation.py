@@ -27,11 +27,16 @@ def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
         cfg.ablation.rows = OmegaConf.create({
             "grid": {"model": "flow", "settings": {"lengths": "grid", "channels": 8, "embed_dim": 16}},
             "own": {"model": "flow", "settings": {"lengths": "own", "channels": 8, "embed_dim": 16}},
+            "grid, 2 steps": {"model": "flow", "settings": {"lengths": "grid", "channels": 8, "embed_dim": 16,
+                                                            "sample_steps": 2}},
             "promp": {"model": "promp", "settings": {"n_basis": 4}}})
     entry = _stage(cfg)
-    assert list(entry["rows"]) == ["grid", "own", "promp"]
-    assert set(entry["battery"]["generators"]) == {"grid", "own", "promp"}
+    assert list(entry["rows"]) == ["grid", "own", "grid, 2 steps", "promp"]
+    assert set(entry["battery"]["generators"]) == {"grid", "own", "grid, 2 steps", "promp"}
     assert all(entry["cost"][r]["fit_s"] > 0 for r in entry["rows"])
+    assert [entry["cost"][r]["fit_of"] for r in entry["rows"]] == ["", "", "grid", ""]  # sampled, not refitted
+    assert entry["cost"]["grid, 2 steps"]["chosen"] == "fixed: 2 steps, guidance 1"
+    assert entry["battery"]["generators"]["grid, 2 steps"]["scores"] != entry["battery"]["generators"]["grid"]["scores"]
     report = (tmp_path / "outputs/ablation/shapes/report.md").read_text()
     assert "## reach_size (real;" in report and "| own | lengths=own" in report
     assert entry["cost"]["own"]["chosen"].startswith("fixed: ") and "chosen by the fit" in report
@@ -64,6 +69,24 @@ def test_every_row_with_several_training_seeds_and_their_spread(tmp_path, compos
             cfg.ablation.seeds = bad
         with pytest.raises(KinegenError, match="ablation.seeds"):
             training_seeds(cfg)
+
+
+def test_rows_that_differ_only_in_sampling_settings_share_one_fit(compose_cfg):
+    from kinegen.generators.base import build_generator
+    from kinegen.stages.ablation import fit_key
+
+    base = compose_cfg("generator=flow", "profile=smoke").generator.model
+
+    def key(**settings) -> str:
+        node = OmegaConf.merge(base, settings)
+        return fit_key(node, build_generator(node))
+
+    assert key(sample_steps=8) == key(sample_steps=32) == key(sample_steps=8, sampler="heun", guidance=1.5)
+    assert key(sample_steps=8) != key(sample_steps=8, steps=5)
+    assert key(sample_steps="auto") != key(sample_steps="auto", guidance=1.5)  # auto: the fit chooses them
+    reflow = {"distil": "reflow"}
+    assert key(**reflow, distil_sample_steps=4) == key(**reflow, distil_sample_steps=8)
+    assert key(**reflow, sample_steps=8) != key(**reflow, sample_steps=32)  # the teacher's steps made the pairs
 
 
 def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, stage_error):

@@ -53,7 +53,8 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                 cost = d["cost"][key]
                 label = row if len(keys) == 1 else f"{row} (seed {s})"
                 rows.append([label, d["rows"][row]["describe"], *[way_cell(b, key, m, labelled=False) for m in b["modes"]],
-                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}", f"{cost['sample_1000_ms']:.0f}",
+                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}" + (f" (the fit of {cost['fit_of']})" if cost.get("fit_of") else ""),
+                             f"{cost['sample_1000_ms']:.0f}",
                              cost.get("chosen", "")])
             if len(keys) > 1:
                 spread_rows.append([row, *[seed_spread(b, [k for _, k in keys], m) for m in b["modes"]]])

@@ -102,6 +102,16 @@ class Generator(ABC):
         a generator chooses nothing."""
         return ""
 
+    def sampling_settings(self) -> frozenset[str]:
+        """Its settings (generator.model keys) that change only how a fitted model samples, not the
+        fit: configurations differing only in them share one fit (the ablation stage). None here."""
+        return frozenset()
+
+    def resampled(self, settings: Mapping[str, Any]) -> "Generator":
+        """This fitted generator sampling with `settings` (keys of `sampling_settings`) instead: the
+        same fitted model, not refitted."""
+        raise KinegenError(f"{type(self).__name__} has no settings that change only its sampling")
+
     @abstractmethod
     def save(self, folder: Path) -> None:
         """Write everything `load` needs into folder (which exists)."""

@@ -4,8 +4,9 @@ by the two-sample battery both ways against one set of floors.
     python run.py stage=ablation data=handovers        (rows: conf/ablation/shapes.yaml)
     python run.py -m stage=ablation data=surrogate,handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 
-Each row fits its model on the dataset's training people (seed `seed`), draws `ablation.n`
-profiles per class, and is scored beside the same floors (kinegen.evaluation.battery). Writes
+Each row fits its model on the dataset's training people (seed `seed`; rows that differ only in
+settings that change sampling, a generator's `sampling_settings`, sample one fit), draws
+`ablation.n` profiles per class, and is scored beside the same floors (kinegen.evaluation.battery). Writes
 outputs/ablation/<ablation name>/<data>/scores.json and rebuilds report.md and metrics.json there from
 every dataset done so far. MLflow: one `ablation-<data>-<row>` run per row with its battery metrics.
 """
@@ -71,6 +72,20 @@ def fit_row(node: DictConfig, training, scheme, seed: int) -> Generator | dict[s
             for c in scheme.classes}
 
 
+def fit_key(node: DictConfig, gen: Generator) -> str:
+    """What a row's fit depends on: its model's settings without those that change only sampling."""
+    keep = {k: v for k, v in OmegaConf.to_container(node, resolve=True).items() if k not in gen.sampling_settings()}
+    return json.dumps(keep, sort_keys=True, default=str)
+
+
+def resampled(models, node: DictConfig, gen: Generator) -> Generator | dict[str, Generator]:
+    """Fitted models (one, or one per class) sampling with this row's sampling-only settings."""
+    settings = {k: node[k] for k in gen.sampling_settings() if k in node}
+    if isinstance(models, Generator):
+        return models.resampled(settings)
+    return {c: m.resampled(settings) for c, m in models.items()}
+
+
 def chosen_by(models) -> str:
     """What the fit chose for its `auto` settings (a generator's `chosen` line; per class for a
     per-class model), "" where it has none."""
@@ -93,21 +108,29 @@ def ablation_stage(cfg: DictConfig) -> dict:
     parts, training, test = scored_sets(cfg)
     scheme, name, seed = parts.scheme, str(cfg.data.name), int(cfg.seed)
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
-    for node in nodes.values():  # every row's settings checked before any fit
-        build_generator(node)
+    built = {r: build_generator(node) for r, node in nodes.items()}  # every row's settings checked before any fit
     seeds = training_seeds(cfg)
     synthetic, cost = {}, {}
+    fitted: dict[tuple[str, int], tuple] = {}  # (fit key, seed) -> (models, fit seconds, the row that fitted them)
     for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
         for s in seeds:
             key = seeded_row(r, s, seeds)
-            t0 = time.perf_counter()
-            models = fit_row(node, training, scheme, s)
-            fit_s = time.perf_counter() - t0
+            fit = (fit_key(node, built[r]), s)
+            shared = ""
+            if fit in fitted:  # rows differing only in sampling settings sample one fitted model
+                models, fit_s, shared = fitted[fit]
+                models = resampled(models, node, built[r])
+            else:
+                t0 = time.perf_counter()
+                models = fit_row(node, training, scheme, s)
+                fit_s = time.perf_counter() - t0
+                fitted[fit] = (models, fit_s, key)
             t0 = time.perf_counter()
             synthetic[key] = draw(models, scheme, int(cfg.ablation.n), s)
             per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
-            cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile, "chosen": chosen_by(models)}
-            log.info("ablation %s: %s fitted in %.0f s", name, key, fit_s)
+            cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile, "chosen": chosen_by(models),
+                         "fit_of": shared}
+            log.info("ablation %s: %s %s", name, key, f"samples the fit of {shared}" if shared else f"fitted in {fit_s:.0f} s")
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
                                jobs=battery_workers(cfg))

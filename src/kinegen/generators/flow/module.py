@@ -44,21 +44,30 @@ class FlowMatching(ShapeModule):
     def __init__(self, *args, coupling: str = "independent", **kwargs) -> None:
         super().__init__(*args, **kwargs)
 
-    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
+    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor, x0: torch.Tensor | None = None) -> torch.Tensor:
+        """Flow matching on one batch; `x0`: each shape's own noise (a distillation pair, kinegen.
+        generators.flow.reflow), else drawn here and paired by `coupling`."""
         t = torch.rand(len(x1), device=x1.device)
-        x0 = torch.randn_like(x1)
         coupling = self.hparams.get("coupling", "independent")
-        if coupling != "independent":
-            x0 = ot_paired(x0, x1, mask, cond[:, : self.hparams.n_props + 1] if coupling == "ot_within" else None)
+        if x0 is None:
+            x0 = torch.randn_like(x1)
+            if coupling != "independent":
+                x0 = ot_paired(x0, x1, mask, cond[:, : self.hparams.n_props + 1] if coupling == "ot_within" else None)
         xt = (1 - t)[:, None, None] * x0 + t[:, None, None] * x1
         return masked_mse(self(xt, t, cond, mask), x1 - x0, mask)
 
     @torch.no_grad()
     def sample(self, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8, guidance: float = 1.0,
                generator: torch.Generator | None = None, method: str = "euler") -> torch.Tensor:
+        return self.integrate(torch.randn(mask.shape, generator=generator, device=cond.device), cond, mask, steps,
+                              guidance, method)
+
+    @torch.no_grad()
+    def integrate(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
+                  guidance: float = 1.0, method: str = "euler") -> torch.Tensor:
+        """The ODE from the noise x at t = 0 to a shape at t = 1."""
         was_training = self.training
         self.eval()
-        x = torch.randn(mask.shape, generator=generator, device=cond.device)
         dt = 1.0 / steps
         for i in range(steps):
             t = torch.full((len(x),), i * dt, device=x.device)

@@ -18,6 +18,7 @@ spread). `persons: none` is the first design: properties only.
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 from typing import ClassVar
@@ -63,6 +64,7 @@ class ShapeGenerator(Generator):
     conditions = "properties"
     takes_duration = True
     module_class: ClassVar[type[ShapeModule]]
+    inner_overrides: ClassVar[dict] = {}  # settings of the inner-split model that judges sampler candidates
 
     def __init__(self, grid: int = 64, channels: int = 24, embed_dim: int = 64, steps: int = 2000,
                  batch_size: int = 64, lr: float = 2e-3, p_uncond: float = 0.1, sample_steps: int = 8,
@@ -153,6 +155,25 @@ class ShapeGenerator(Generator):
         """The sampler settings in use and how they were set: for summaries and tests."""
         return self.sampler.line()
 
+    def sampling_settings(self) -> frozenset[str]:
+        """Steps and guidance, where both are fixed (`auto` chooses them in the fit)."""
+        st = self.settings
+        return frozenset() if AUTO in (st["sample_steps"], st["guidance"]) else frozenset({"sample_steps", "guidance"})
+
+    def resampled(self, settings) -> "ShapeGenerator":
+        other = self._with_settings(settings)
+        other.sampler = Choice(other.settings["sample_steps"], float(other.settings["guidance"]))
+        return other
+
+    def _with_settings(self, settings) -> "ShapeGenerator":
+        """A shallow copy (the same fitted network) whose settings are updated by `settings`."""
+        unknown = set(settings) - self.sampling_settings()
+        if unknown:
+            raise KinegenError(f"{type(self).__name__}: {', '.join(sorted(unknown))} change the fit, not only sampling")
+        other = copy.copy(self)
+        other.settings = {**self.settings, **dict(settings)}
+        return other
+
     def _choose_sampler(self, data: ProfileSet, scheme: Scheme, seed: int) -> Choice:
         """Sampler settings chosen on an inner split (kinegen.generators.shapes.selection): a model of
         the same settings fitted on half of every person's trials, judged on the other half."""
@@ -161,8 +182,8 @@ class ShapeGenerator(Generator):
         if len(options) == 1:
             return Choice(options[0].sample_steps, options[0].guidance)
         fit = person_halves(trial_persons(data), np.random.default_rng(seed))
-        inner = type(self)(**{**st, "sample_steps": options[0].sample_steps, "guidance": options[0].guidance},
-                           progress=False)
+        inner = type(self)(**{**st, "sample_steps": options[0].sample_steps, "guidance": options[0].guidance,
+                              **self.inner_overrides}, progress=False)
         inner.fit(data.select(fit), scheme, seed=seed)
         rng = np.random.default_rng([seed, 1])
 
@@ -201,17 +222,26 @@ class ShapeGenerator(Generator):
         x = torch.as_tensor(values / self.scale, dtype=torch.float32)[:, None, :]
         m = torch.as_tensor(mask, dtype=torch.float32)[:, None, :]
         person = torch.as_tensor(index + 1, dtype=torch.long)  # 0: no person given
-        loader = DataLoader(TensorDataset(x, m, self._condition(props, log_d), person), shuffle=True, drop_last=True,
-                            batch_size=min(self.settings["batch_size"], len(x)),
+        rows = TensorDataset(x, m, self._condition(props, log_d), person)
+        progress = self.progress if context is None else context.progress
+        self._train(self.module, rows, self.settings["steps"], seed, progress)
+        self.module.cpu().eval()
+        self._refine(rows, seed, progress)
+        return self
+
+    def _train(self, module: ShapeModule, rows: TensorDataset, steps: int, seed: int, progress: bool) -> None:
+        """`steps` optimiser steps of `module` on shuffled batches of `rows`."""
+        loader = DataLoader(rows, shuffle=True, drop_last=True, batch_size=min(self.settings["batch_size"], len(rows)),
                             generator=torch.Generator().manual_seed(seed))
         L.seed_everything(seed, verbose=False)
-        progress = self.progress if context is None else context.progress
-        trainer = L.Trainer(max_steps=self.settings["steps"], max_epochs=-1, accelerator="auto", devices=1, logger=False,
+        trainer = L.Trainer(max_steps=steps, max_epochs=-1, accelerator="auto", devices=1, logger=False,
                             enable_checkpointing=False, enable_model_summary=False, enable_progress_bar=progress,
                             num_sanity_val_steps=0, callbacks=[LightningBar()] if progress else [])
-        trainer.fit(self.module, loader)
-        self.module.cpu().eval()
-        return self
+        trainer.fit(module, loader)
+
+    def _refine(self, rows: TensorDataset, seed: int, progress: bool) -> None:
+        """After the fit, on its training rows (x, mask, condition, person): nothing here; the flow
+        distils itself into a few-step sampler (kinegen.generators.flow.reflow)."""
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         """n profiles in m/s for one property setting (any value in each property's range)."""

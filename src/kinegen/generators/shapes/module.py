@@ -5,7 +5,7 @@ A condition row is (properties on [0, 1]..., "properties given" flag, standardis
 and for a person-aware model (`n_persons` > 0) the person's embedding after them: a learnt vector
 per training person, row 0 the "no person given" vector that a trial's person is replaced by with
 probability `p_person` in training (person dropout), so the model also learns the population.
-A batch is (x, mask, cond, person): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid
+A batch is (x, mask, cond, person[, given...]): x (B, 1, G) in standardised units, mask (B, 1, G) of the valid
 samples, person (B,) each trial's person index + 1 (0: none); a masked model reads the mask and
 each sample's phase as two more input channels.
 Subclasses give the objective (`loss`) and the sampler (`sample`).
@@ -74,8 +74,9 @@ class ShapeModule(L.LightningModule):
         return self.persons.weight[1:].detach()
 
     @abstractmethod
-    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
-        """The objective on one batch (conditions already dropped)."""
+    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor, *given: torch.Tensor) -> torch.Tensor:
+        """The objective on one batch (conditions already dropped); `given`: a batch's further
+        tensors (a distillation pair's noise)."""
 
     @abstractmethod
     def sample(self, cond: torch.Tensor, mask: torch.Tensor, steps: int, guidance: float,
@@ -83,12 +84,12 @@ class ShapeModule(L.LightningModule):
         """(B, properties + 2 [+ person_dim]) conditions and (B, 1, G) masks -> (B, 1, G) in standardised units."""
 
     def training_step(self, batch, batch_idx: int) -> torch.Tensor:
-        x1, mask, cond, person = batch
+        x1, mask, cond, person, *given = batch
         vectors = None
         if self.persons is not None:
             keep = torch.rand(len(person), device=person.device) >= self.hparams.p_person
             vectors = self.persons(torch.where(keep, person, torch.zeros_like(person)))
-        loss = self.loss(x1, mask, self.with_person(self.dropped(cond), vectors))
+        loss = self.loss(x1, mask, self.with_person(self.dropped(cond), vectors), *given)
         self.log("train/loss", loss, prog_bar=True)
         return loss
 

@@ -38,12 +38,17 @@ class Choice:
     sample_steps: int
     guidance: float
     scores: dict = field(default_factory=dict)  # "<steps>x<guidance>" -> inner score ({}: a fixed setting)
+    distilled: str = ""  # "<steps>x<guidance>": the teacher's sampler this one was distilled from ("": none)
 
     def line(self) -> str:
         if not self.scores:
-            return f"fixed: {self.sample_steps} steps, guidance {self.guidance:g}"
-        listed = ", ".join(f"{k} {v:.3f}" for k, v in self.scores.items())
-        return f"chosen on an inner split: {self.sample_steps} steps, guidance {self.guidance:g} ({listed})"
+            how = f"fixed: {self.sample_steps} steps, guidance {self.guidance:g}"
+        else:
+            listed = ", ".join(f"{k} {v:.3f}" for k, v in self.scores.items())
+            how = f"chosen on an inner split: {self.sample_steps} steps, guidance {self.guidance:g} ({listed})"
+        if not self.distilled:
+            return how
+        return f"{self.sample_steps} steps distilled from the teacher's {self.distilled} ({how.split(':')[0]})"
 
 
 def candidates(steps, guidance, grid_steps: list[int], grid_guidance: list[float]) -> list[Candidate]:
