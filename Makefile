@@ -68,14 +68,19 @@ ui: $(STAMP)
 # make test: unit tests and the quick end-to-end checks (pyproject's addopts skip `slow`);
 # make test-slow: the heavy end-to-end ones (whole smoke studies, sweeps, DVC, tracking server);
 # make test-all: both in one run. CI (.ci/run) runs make test, then make test-slow.
+# One test process per core (pytest-xdist; each on one thread, its subprocesses too: tests/conftest.py),
+# idle ones taking queued tests from busy ones: most of a test's time is single-threaded (imports,
+# subprocesses), so two cores run the slow suite in about half the time. PYTEST_JOBS=0: one process.
+PYTEST_JOBS ?= auto
+XDIST := $(if $(filter 0,$(PYTEST_JOBS)),,-n $(PYTEST_JOBS) --dist worksteal)
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest $(XDIST)
 
 test-slow: $(STAMP)
-	$(PY) -m pytest -m slow
+	$(PY) -m pytest -m slow $(XDIST)
 
 test-all: $(STAMP)
-	$(PY) -m pytest -m ''
+	$(PY) -m pytest -m '' $(XDIST)
 
 clean:
 	rm -rf outputs/* mlflow.db

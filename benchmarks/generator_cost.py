@@ -34,6 +34,7 @@ CANDIDATES = {
     "fpca": ("fpca", {}),
     "flow, grid (first design)": ("flow", {"lengths": "grid", "durations": "kde", "ema": 0.0}),
     "flow (shipped settings)": ("flow", {}),
+    "flow, reflow to 4 steps": ("flow", {"distil": "reflow", "distil_sample_steps": 4}),
     "diffusion (shipped settings)": ("diffusion", {}),
 }
 
@@ -58,8 +59,9 @@ def main() -> None:
             node = compose(config_name="config", overrides=[*overrides, f"generator={gen}"]).generator.model
             for k, v in settings.items():
                 node[k] = v
-            if args.steps is not None and "steps" in node:
-                node["steps"] = args.steps
+            for key in ("steps", "distil_steps"):  # a distilled flow's student trains as long
+                if args.steps is not None and key in node:
+                    node[key] = args.steps
             models[name] = node
     parts = load_parts(cfg.data, cfg.evaluation)
     train, scheme = parts.training, parts.scheme

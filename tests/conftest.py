@@ -8,6 +8,9 @@ import sys
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco: headless rendering
+if os.environ.get("PYTEST_XDIST_WORKER"):  # one of several test processes (pytest -n): one core each,
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):  # their subprocesses too (before torch is imported)
+        os.environ.setdefault(var, "1")
 
 import numpy as np
 import pandas as pd
