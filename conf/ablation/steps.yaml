@@ -1,4 +1,5 @@
-# stage=ablation ablation=steps: the flow's Euler steps (8, the first design; 32, shipped since) with three seeds,
+# stage=ablation ablation=steps: the flow's Euler steps (8, the first design; 16; 32, shipped since) with three seeds
+# (the rows differ only in sampling: one fit per seed, sampled three ways),
 # after one seed on handovers showed its native-rate AUC falling with more steps (few-step Euler
 # sampling averages the fine shape away). fpca and promp: conf/ablation/persons.yaml (same seeds).
 #   python run.py -m stage=ablation ablation=steps data=handovers,reach_size hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
@@ -10,4 +11,5 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "flow, 8 Euler steps (first design)": {model: flow, settings: {sample_steps: 8}}
+  "flow, 16 Euler steps": {model: flow, settings: {sample_steps: 16}}
   "flow, 32 Euler steps (shipped)": {model: flow, settings: {sample_steps: 32}}
