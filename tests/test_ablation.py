@@ -40,6 +40,7 @@ def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
     report = (tmp_path / "outputs/ablation/shapes/report.md").read_text()
     assert "## reach_size (real;" in report and "| own | lengths=own" in report
     assert entry["cost"]["own"]["chosen"].startswith("fixed: ") and "chosen by the fit" in report
+    assert "(the fit of grid)" in report
     stored = json.loads((tmp_path / "outputs/ablation/shapes/reach_size/scores.json").read_text())
     assert stored["battery"]["floor"] == entry["battery"]["floor"]
 

@@ -40,6 +40,11 @@ def seed_spread(b: dict, keys: list[str], mode: str) -> str:
     return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}"
 
 
+def _fit_cell(cost: dict) -> str:
+    """Fit seconds, and the row whose fit this one samples (rows differing only in sampling settings)."""
+    return f"{cost['fit_s']:.0f}" + (f" (the fit of {cost['fit_of']})" if cost.get("fit_of") else "")
+
+
 def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
     """Per dataset: setting × (each way's verdict cell, the duration spread, fit and sampling cost);
     with several training seeds, one line per seed and a table of the spread across them."""
@@ -53,8 +58,7 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                 cost = d["cost"][key]
                 label = row if len(keys) == 1 else f"{row} (seed {s})"
                 rows.append([label, d["rows"][row]["describe"], *[way_cell(b, key, m, labelled=False) for m in b["modes"]],
-                             _spread(b, key, "fitted"), f"{cost['fit_s']:.0f}" + (f" (the fit of {cost['fit_of']})" if cost.get("fit_of") else ""),
-                             f"{cost['sample_1000_ms']:.0f}",
+                             _spread(b, key, "fitted"), _fit_cell(cost), f"{cost['sample_1000_ms']:.0f}",
                              cost.get("chosen", "")])
             if len(keys) > 1:
                 spread_rows.append([row, *[seed_spread(b, [k for _, k in keys], m) for m in b["modes"]]])
