@@ -1,5 +1,5 @@
 # stage=ablation ablation=reflow: the flow distilled by reflow into a few-step sampler (its own 32-step
-# samples' noise -> shape pairs teach a copy of it; kinegen.generators.flow.reflow), to 4 and 8 steps,
+# samples' noise -> shape pairs teach a copy of it; kinegen.generators.flow.distil), to 4 and 8 steps,
 # with three seeds. The 32-step flow it is distilled from (the same teacher: same seeds and
 # settings) is a row of conf/ablation/steps.yaml; fpca and promp on the same seeds: persons.yaml.
 #   python run.py -m stage=ablation ablation=reflow data=handovers,reach_size profile=quick logger=none hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1

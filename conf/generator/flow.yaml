@@ -25,8 +25,9 @@ model:
     sample_steps: [8, 16, 32]
     guidance: [1.0, 1.5]
     tolerance: 0.02   # AUC
-  distil: none        # none: sample the fitted flow | reflow: distil it into a few-step sampler (its own samples' noise -> shape pairs teach a copy of it straight paths; kinegen.generators.flow.reflow)
-  distil_pairs: 8     # reflow: teacher samples per training trial
-  distil_steps: ${budget.flow_steps}  # reflow: optimiser steps of the student
-  distil_sample_steps: 8  # reflow: the student's Euler steps
+  distil: none        # none: sample the fitted flow | reflow: its own samples' noise -> shape pairs teach a copy of it straight paths | progressive: a copy learns to do two of its Euler steps in one, halving until distil_sample_steps (kinegen.generators.flow.distil)
+  distil_pairs: 8     # teacher samples (reflow) or trajectories (progressive) per training trial
+  distil_steps: ${budget.flow_steps}  # optimiser steps of the student (progressive: of each halving's)
+  distil_sample_steps: 8  # the student's Euler steps (progressive: the teacher's over a power of 2)
+  distil_lr: null     # the students' learning rate (null: lr)
   coupling: independent  # independent: each shape with its own noise (the first design) | ot: minibatch optimal transport (straighter paths) | ot_within: the same within each property setting

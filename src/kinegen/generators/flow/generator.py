@@ -1,7 +1,8 @@
 """The `flow` generator: conditional flow matching on profile shapes, one model for every class
 (the shared fit / sample / save of kinegen.generators.shapes.generator), Euler or Heun sampler,
 noise paired with the data independently (the first design) or by minibatch optimal transport;
-optionally distilled into a few-step sampler by reflow (kinegen.generators.flow.reflow)."""
+optionally distilled into a few-step sampler by reflow or progressive distillation
+(kinegen.generators.flow.distil)."""
 
 from __future__ import annotations
 
@@ -11,11 +12,20 @@ from torch.utils.data import TensorDataset
 from kinegen.config_checks import require
 from kinegen.errors import located
 from kinegen.generators.flow.module import COUPLINGS, FlowMatching
-from kinegen.generators.flow.reflow import student_of, teacher_pairs
+from kinegen.generators.flow.distil import drawn_rows, halving_targets, student_of, teacher_pairs
 from kinegen.generators.shapes.generator import ShapeGenerator
-from kinegen.generators.shapes.selection import Choice
+from kinegen.generators.shapes.selection import AUTO, Choice
 
-DISTILS = ("none", "reflow")
+DISTILS = ("none", "reflow", "progressive")
+
+
+def halvings(steps: int, target: int) -> int:
+    """How many halvings take the teacher's `steps` to `target` (a located error where none do)."""
+    ratio = steps // target if target < steps and steps % target == 0 else 0
+    if ratio < 2 or ratio & (ratio - 1):
+        raise located(f"progressive distillation halves the teacher's {steps} steps; {target} is not {steps} over a "
+                      "power of 2", field="generator.model.distil_sample_steps")
+    return ratio.bit_length() - 1
 
 
 class FlowGenerator(ShapeGenerator):
@@ -23,20 +33,25 @@ class FlowGenerator(ShapeGenerator):
     inner_overrides = {"distil": "none"}  # the sampler candidates are the teacher's
 
     def __init__(self, *args, sampler: str = "euler", coupling: str = "independent", distil: str = "none",
-                 distil_pairs: int = 8, distil_steps: int = 1000, distil_sample_steps: int = 8, **kwargs) -> None:
+                 distil_pairs: int = 8, distil_steps: int = 1000, distil_sample_steps: int = 8,
+                 distil_lr: float | None = None, **kwargs) -> None:
         f = "generator.model."
         if sampler not in ("euler", "heun"):
             raise located(f"must be 'euler' or 'heun', got {sampler!r}", field=f + "sampler")
         if coupling not in COUPLINGS:
             raise located(f"must be one of {', '.join(COUPLINGS)}, got {coupling!r}", field=f + "coupling")
-        require(distil in DISTILS, f + "distil", distil,
-                "none (sample the fitted flow) | reflow (distil it into a few-step sampler)")
+        require(distil in DISTILS, f + "distil", distil, "none (sample the fitted flow) | reflow | progressive "
+                "(distil it into a few-step sampler)")
+        require(distil_lr is None or (isinstance(distil_lr, (int, float)) and distil_lr > 0), f + "distil_lr",
+                distil_lr, "a learning rate > 0, or null (the fit's lr)")
         for key, value in (("distil_pairs", distil_pairs), ("distil_steps", distil_steps),
                            ("distil_sample_steps", distil_sample_steps)):
             require(isinstance(value, int) and value >= 1, f + key, value, "an integer >= 1")
         super().__init__(*args, **kwargs)
         self.settings.update(sampler=sampler, coupling=coupling, distil=distil, distil_pairs=distil_pairs,
-                             distil_steps=distil_steps, distil_sample_steps=distil_sample_steps)
+                             distil_steps=distil_steps, distil_sample_steps=distil_sample_steps, distil_lr=distil_lr)
+        if distil == "progressive" and self.settings["sample_steps"] != AUTO:
+            halvings(self.settings["sample_steps"], distil_sample_steps)
 
     def sampler_options(self) -> dict:
         return {"method": self.settings["sampler"]}
@@ -49,6 +64,8 @@ class FlowGenerator(ShapeGenerator):
         else the base's, with the integration method."""
         if self.settings["distil"] == "reflow":
             return frozenset({"distil_sample_steps"})
+        if self.settings["distil"] == "progressive":  # each halving is its own student
+            return frozenset()
         base = super().sampling_settings()
         return base | {"sampler"} if base else base
 
@@ -60,15 +77,30 @@ class FlowGenerator(ShapeGenerator):
         return other
 
     def _refine(self, rows: TensorDataset, seed: int, progress: bool) -> None:
-        """With `distil: reflow`: the fitted flow's pairs (its sampler as chosen) teach a copy of it
-        to sample in `distil_sample_steps` Euler steps; the copy becomes the model."""
+        """With `distil`: the fitted flow (its sampler as set or chosen) teaches a copy of it to sample
+        in `distil_sample_steps` Euler steps, by reflow (its pairs, one student) or progressively
+        (halving the steps, one student per halving, `distil_steps` each); the last student becomes
+        the model."""
         st = self.settings
         if st["distil"] == "none":
             return
-        teacher, k, g = self.module, self.sampler.sample_steps, self.sampler.guidance
-        pairs = teacher_pairs(teacher, rows, st["distil_pairs"] * len(rows), k, g, st["sampler"],
-                              torch.Generator().manual_seed(seed + 1), progress)
-        student = student_of(teacher, self._build(len(self.scheme.properties)), st["distil_steps"])
+        k, g, target = self.sampler.sample_steps, self.sampler.guidance, st["distil_sample_steps"]
+        n, gen = st["distil_pairs"] * len(rows), torch.Generator().manual_seed(seed + 1)
+        if st["distil"] == "reflow":
+            pairs = teacher_pairs(self.module, rows, n, k, g, st["sampler"], gen, progress)
+            self.module = self._student(pairs, seed, progress)
+        else:
+            halvings(k, target)
+            drawn, steps, guidance = drawn_rows(self.module, rows, n, gen), k, g
+            while steps > target:
+                self.module = self._student(halving_targets(self.module, drawn, steps, guidance, progress), seed,
+                                            progress)
+                steps, guidance = steps // 2, 1.0
+        self.sampler = Choice(target, 1.0, self.sampler.scores, distilled=f"{k}x{g:g}")
+
+    def _student(self, pairs: TensorDataset, seed: int, progress: bool):
+        """A copy of the model trained `distil_steps` on distillation pairs."""
+        st = self.settings
+        student = student_of(self.module, self._build(len(self.scheme.properties)), st["distil_steps"], st["distil_lr"])
         self._train(student, pairs, st["distil_steps"], seed, progress)
-        self.module = student.cpu().eval()
-        self.sampler = Choice(st["distil_sample_steps"], 1.0, self.sampler.scores, distilled=f"{k}x{g:g}")
+        return student.cpu().eval()

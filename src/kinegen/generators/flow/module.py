@@ -44,10 +44,13 @@ class FlowMatching(ShapeModule):
     def __init__(self, *args, coupling: str = "independent", **kwargs) -> None:
         super().__init__(*args, **kwargs)
 
-    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor, x0: torch.Tensor | None = None) -> torch.Tensor:
+    def loss(self, x1: torch.Tensor, mask: torch.Tensor, cond: torch.Tensor, x0: torch.Tensor | None = None,
+             t: torch.Tensor | None = None) -> torch.Tensor:
         """Flow matching on one batch; `x0`: each shape's own noise (a distillation pair, kinegen.
-        generators.flow.reflow), else drawn here and paired by `coupling`."""
-        t = torch.rand(len(x1), device=x1.device)
+        generators.flow.distil), else drawn here and paired by `coupling`; `t`: each row's time (a
+        progressive-distillation target), else uniform."""
+        if t is None:
+            t = torch.rand(len(x1), device=x1.device)
         coupling = self.hparams.get("coupling", "independent")
         if x0 is None:
             x0 = torch.randn_like(x1)

@@ -241,7 +241,7 @@ class ShapeGenerator(Generator):
 
     def _refine(self, rows: TensorDataset, seed: int, progress: bool) -> None:
         """After the fit, on its training rows (x, mask, condition, person): nothing here; the flow
-        distils itself into a few-step sampler (kinegen.generators.flow.reflow)."""
+        distils itself into a few-step sampler (kinegen.generators.flow.distil)."""
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         """n profiles in m/s for one property setting (any value in each property's range)."""

@@ -1,4 +1,4 @@
-"""Reflow distillation of the flow (kinegen.generators.flow.reflow): the pairs are the teacher's own
+"""Reflow distillation of the flow (kinegen.generators.flow.distil): the pairs are the teacher's own
 samples of training rows, and the student lands in few steps nearer where the teacher's many steps
 land than the teacher's own few steps do; the distilled model saves, loads and says what it is."""
 
@@ -11,7 +11,7 @@ from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition
 from kinegen.generators.flow.generator import FlowGenerator
 from kinegen.generators.flow.module import FlowMatching
-from kinegen.generators.flow.reflow import teacher_pairs
+from kinegen.generators.flow.distil import drawn_rows, halving_targets, teacher_pairs
 from kinegen.data.profiles import ProfileSet
 from kinegen.generators.minjerk import minimum_jerk_profile
 from tests.conftest import CLASS_NAMES, STUDY
@@ -93,8 +93,38 @@ def test_a_distilled_flow_saves_loads_and_says_it_was_distilled(teacher_and_stud
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
 
 
-@pytest.mark.parametrize("field, value", [("distil", "consistency"), ("distil_pairs", 0),
-                                          ("distil_sample_steps", 1.5)])
-def test_a_wrong_distillation_setting_is_named(field, value):
+def test_the_halving_targets_follow_the_teachers_own_trajectory_two_steps_at_a_time():
+    torch.manual_seed(0)
+    teacher = FlowMatching(8, 16, n_props=2)
+    rows = TensorDataset(torch.randn(10, 1, 16), torch.ones(10, 1, 16), torch.rand(10, 4), torch.zeros(10, dtype=torch.long))
+    drawn = drawn_rows(teacher, rows, 12, torch.Generator().manual_seed(1))
+    x1, mask, cond, who, x0, t = halving_targets(teacher, drawn, 4, 1.0).tensors
+    assert len(x1) == 24 and torch.equal(t[:12], torch.zeros(12)) and torch.equal(t[12:], torch.full((12,), 0.5))
+    torch.testing.assert_close(x0[:12], drawn[3])  # at t = 0 the state is the noise itself
+    last = (1 - t[12:, None, None]) * x0[12:] + t[12:, None, None] * x1[12:] + 0.5 * (x1[12:] - x0[12:])
+    torch.testing.assert_close(last, teacher.integrate(drawn[3], cond[:12], mask[:12], 4))  # two steps of 1/4 from t = 1/2
+
+
+def test_progressive_students_land_nearer_the_teachers_many_steps_than_its_own_few(teacher_and_student):
+    data, teacher, _ = teacher_and_student
+    """Four halvings, 16 -> 1 step, each student trained 150 steps on the last one's trajectories."""
+    student = FlowGenerator(**COMMON, distil="progressive", distil_pairs=4, distil_steps=150,
+                            distil_sample_steps=1).fit(data, STUDY, seed=0)
+    assert student.chosen == "1 steps distilled from the teacher's 16x1 (fixed)"
+    cond = conditions(teacher, 200)
+    mask = torch.ones(len(cond), 1, teacher.size)
+    z = torch.randn(mask.shape, generator=torch.Generator().manual_seed(5))
+    target = teacher.module.integrate(z, cond, mask, 16)
+    few = ((teacher.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
+    distilled = ((student.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
+    assert distilled < 0.7 * few, (float(distilled), float(few))
+
+
+@pytest.mark.parametrize("settings, field", [({"distil": "consistency"}, "distil"), ({"distil_pairs": 0}, "distil_pairs"),
+                                             ({"distil_sample_steps": 1.5}, "distil_sample_steps"),
+                                             ({"distil_lr": 0}, "distil_lr"),
+                                             ({"distil": "progressive", "sample_steps": 32, "distil_sample_steps": 6},
+                                              "distil_sample_steps")])
+def test_a_wrong_distillation_setting_is_named(settings, field):
     with pytest.raises(KinegenError, match=f"generator.model.{field}"):
-        FlowGenerator(**{field: value})
+        FlowGenerator(**settings)
