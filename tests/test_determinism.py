@@ -60,3 +60,18 @@ def test_the_thread_count_and_the_kernel_build_are_in_the_training_key(compose_c
     assert one["compute"]["threads"] == 1 and two["compute"]["threads"] == 2
     assert one["compute"]["cpu"] == two["compute"]["cpu"] and "-march=native" in one["compute"]["compile"]
     assert {k: v for k, v in one.items() if k != "compute"} == {k: v for k, v in two.items() if k != "compute"}
+
+
+def test_a_shape_model_fit_depends_on_its_seed_not_on_what_ran_before_it():
+    """Two fits of one seed in one process, the global random state moved between them (as the
+    ablation stage fits row after row): the same weights."""
+    from kinegen.generators.flow.generator import FlowGenerator
+    from tests.test_distil import STUDY, two_peaked_bells
+
+    data = two_peaked_bells(10)
+    fits = []
+    for before in (0, 1):
+        torch.rand(before * 7)  # what an earlier fit or draw would consume
+        fits.append(FlowGenerator(channels=8, embed_dim=16, steps=3, progress=False).fit(data, STUDY, seed=4))
+    a, b = (f.module.state_dict() for f in fits)
+    assert all(torch.equal(a[k], b[k]) for k in a)

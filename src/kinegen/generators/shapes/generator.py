@@ -209,6 +209,7 @@ class ShapeGenerator(Generator):
         self.person_names = named_persons(persons) if self.takes_person else []
         self.person_counts = [int(np.sum(persons == p)) for p in self.person_names]
         index = np.array([self.person_names.index(p) for p in persons]) if self.person_names else np.full(len(data), -1)
+        L.seed_everything(seed, verbose=False)  # the initial weights too: a fit depends on its seed, not on what ran before
         self.module = self._build(len(scheme.properties))
         try:
             props = trial_properties(data, scheme)
