@@ -19,13 +19,12 @@ from kinegen.generators.shapes.selection import AUTO, Choice
 DISTILS = ("none", "reflow", "progressive")
 
 
-def halvings(steps: int, target: int) -> int:
-    """How many halvings take the teacher's `steps` to `target` (a located error where none do)."""
+def check_halving(steps: int, target: int) -> None:
+    """A located error unless halving the teacher's `steps` reaches `target` (progressive distillation)."""
     ratio = steps // target if target < steps and steps % target == 0 else 0
     if ratio < 2 or ratio & (ratio - 1):
         raise located(f"progressive distillation halves the teacher's {steps} steps; {target} is not {steps} over a "
                       "power of 2", field="generator.model.distil_sample_steps")
-    return ratio.bit_length() - 1
 
 
 class FlowGenerator(ShapeGenerator):
@@ -51,7 +50,7 @@ class FlowGenerator(ShapeGenerator):
         self.settings.update(sampler=sampler, coupling=coupling, distil=distil, distil_pairs=distil_pairs,
                              distil_steps=distil_steps, distil_sample_steps=distil_sample_steps, distil_lr=distil_lr)
         if distil == "progressive" and self.settings["sample_steps"] != AUTO:
-            halvings(self.settings["sample_steps"], distil_sample_steps)
+            check_halving(self.settings["sample_steps"], distil_sample_steps)
 
     def sampler_options(self) -> dict:
         return {"method": self.settings["sampler"]}
@@ -90,7 +89,7 @@ class FlowGenerator(ShapeGenerator):
             pairs = teacher_pairs(self.module, rows, n, k, g, st["sampler"], gen, progress)
             self.module = self._student(pairs, seed, progress)
         else:
-            halvings(k, target)
+            check_halving(k, target)
             drawn, steps, guidance = drawn_rows(self.module, rows, n, gen), k, g
             while steps > target:
                 self.module = self._student(halving_targets(self.module, drawn, steps, guidance, progress), seed,
