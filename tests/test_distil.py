@@ -49,17 +49,22 @@ def conditions(model: FlowGenerator, n: int) -> torch.Tensor:
     return model._condition(props, np.log(np.full(n, 1.5)))
 
 
+def errors_at_one_step(teacher: FlowGenerator, student: FlowGenerator) -> tuple[torch.Tensor, torch.Tensor]:
+    """From the same noise: the squared error of the teacher's one Euler step and of the student's
+    one step, each from the teacher's 16 steps."""
+    cond = conditions(teacher, 200)
+    mask = torch.ones(len(cond), 1, teacher.size)
+    z = torch.randn(mask.shape, generator=torch.Generator().manual_seed(5))
+    target = teacher.module.integrate(z, cond, mask, 16)
+    return tuple(((m.module.integrate(z, cond, mask, 1) - target) ** 2).mean() for m in (teacher, student))
+
+
 def test_the_students_one_step_lands_nearer_the_teachers_many_than_the_teachers_own_one(teacher_and_student):
     """From the same noise: the teacher's one Euler step gives about the middle of the two peaks
     (squared error 0.17 from its 16 steps, whose samples spread 0.6 sd a point), the student's about half
     that (0.09); an untrained copy of the teacher would sit at 1x."""
     _, teacher, student = teacher_and_student
-    cond = conditions(teacher, 200)
-    mask = torch.ones(len(cond), 1, teacher.size)
-    z = torch.randn(mask.shape, generator=torch.Generator().manual_seed(5))
-    target = teacher.module.integrate(z, cond, mask, 16)
-    few = ((teacher.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
-    distilled = ((student.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
+    few, distilled = errors_at_one_step(teacher, student)
     assert distilled < 0.7 * few
 
 
@@ -111,12 +116,7 @@ def test_progressive_students_land_nearer_the_teachers_many_steps_than_its_own_f
     student = FlowGenerator(**COMMON, distil="progressive", distil_pairs=4, distil_steps=150,
                             distil_sample_steps=1).fit(data, STUDY, seed=0)
     assert student.chosen == "1 steps distilled from the teacher's 16x1 (fixed)"
-    cond = conditions(teacher, 200)
-    mask = torch.ones(len(cond), 1, teacher.size)
-    z = torch.randn(mask.shape, generator=torch.Generator().manual_seed(5))
-    target = teacher.module.integrate(z, cond, mask, 16)
-    few = ((teacher.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
-    distilled = ((student.module.integrate(z, cond, mask, 1) - target) ** 2).mean()
+    few, distilled = errors_at_one_step(teacher, student)
     assert distilled < 0.7 * few, (float(distilled), float(few))
 
 
