@@ -68,16 +68,14 @@ def halving_targets(teacher: ShapeModule, drawn: tuple, steps: int, guidance: fl
     (x_{i+2} - x_i) / 2h, as (x1, mask, condition, person, x0, t)."""
     mask, cond, who, z = drawn
     h = 1.0 / steps
-    states = [z]
-    teacher.eval()
+    chunks = []
     with torch.no_grad():
         full = _full_condition(teacher, cond, who)
-        for i in bar(range(steps), desc=f"teacher trajectories ({steps} steps)", unit="step", disable=not progress):
-            x = states[-1]
-            t = torch.full((len(x),), i * h)
-            states.append(torch.cat([x[j:j + CHUNK] + h * teacher.guided(x[j:j + CHUNK], t[j:j + CHUNK],
-                                                                        full[j:j + CHUNK], mask[j:j + CHUNK], guidance)
-                                     for j in range(0, len(x), CHUNK)]))
+        for j in bar(range(0, len(z), CHUNK), desc=f"teacher trajectories ({steps} steps)", unit="chunk",
+                     disable=not progress):
+            part = slice(j, j + CHUNK)
+            chunks.append([z[part], *teacher.states(z[part], full[part], mask[part], steps, guidance)])
+    states = [torch.cat(at) for at in zip(*chunks)]
     x1s, x0s, ts = [], [], []
     for i in range(0, steps - 1, 2):
         t, v = i * h, (states[i + 2] - states[i]) / (2 * h)

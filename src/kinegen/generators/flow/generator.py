@@ -68,12 +68,11 @@ class FlowGenerator(ShapeGenerator):
         base = super().sampling_settings()
         return base | {"sampler"} if base else base
 
-    def resampled(self, settings) -> "FlowGenerator":
+    def _sampler_after(self, fitted: Choice) -> Choice:
+        """A distilled flow's sampler is its student's: its steps, guidance 1 (in the pairs already)."""
         if self.settings["distil"] == "none":
-            return super().resampled(settings)
-        other = self._with_settings(settings)
-        other.sampler = Choice(other.settings["distil_sample_steps"], 1.0, self.sampler.scores, self.sampler.distilled)
-        return other
+            return super()._sampler_after(fitted)
+        return Choice(self.settings["distil_sample_steps"], 1.0, fitted.scores, fitted.distilled)
 
     def _refine(self, rows: TensorDataset, seed: int, progress: bool) -> None:
         """With `distil`: the fitted flow (its sampler as set or chosen) teaches a copy of it to sample

@@ -18,6 +18,8 @@ against 13 for independent noise, since pairing ignores the condition.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import torch
 from scipy.optimize import linear_sum_assignment
 
@@ -66,17 +68,27 @@ class FlowMatching(ShapeModule):
                               guidance, method)
 
     @torch.no_grad()
-    def integrate(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
-                  guidance: float = 1.0, method: str = "euler") -> torch.Tensor:
-        """The ODE from the noise x at t = 0 to a shape at t = 1."""
+    def states(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
+               guidance: float = 1.0, method: str = "euler") -> Iterator[torch.Tensor]:
+        """The ODE's states from the noise x at t = 0, one per step (t = 1/steps, ..., 1), yielded so
+        that sampling keeps only the last and progressive distillation every one."""
         was_training = self.training
         self.eval()
         dt = 1.0 / steps
-        for i in range(steps):
-            t = torch.full((len(x),), i * dt, device=x.device)
-            v = self.guided(x, t, cond, mask, guidance)
-            if method == "heun" and i < steps - 1:
-                v = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
-            x = x + dt * v
-        self.train(was_training)
+        try:
+            for i in range(steps):
+                t = torch.full((len(x),), i * dt, device=x.device)
+                v = self.guided(x, t, cond, mask, guidance)
+                if method == "heun" and i < steps - 1:
+                    v = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
+                x = x + dt * v
+                yield x
+        finally:
+            self.train(was_training)
+
+    def integrate(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
+                  guidance: float = 1.0, method: str = "euler") -> torch.Tensor:
+        """The ODE from the noise x at t = 0 to a shape at t = 1."""
+        for x in self.states(x, cond, mask, steps, guidance, method):
+            pass
         return x

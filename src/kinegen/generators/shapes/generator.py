@@ -162,8 +162,13 @@ class ShapeGenerator(Generator):
 
     def resampled(self, settings) -> "ShapeGenerator":
         other = self._with_settings(settings)
-        other.sampler = Choice(other.settings["sample_steps"], float(other.settings["guidance"]))
+        other.sampler = other._sampler_after(self.sampler)
         return other
+
+    def _sampler_after(self, fitted: Choice) -> Choice:
+        """The sampler of a copy whose sampling settings were changed (`fitted`: the fit's): the
+        fixed steps and guidance now set. A family whose fit fixes part of its sampler keeps it."""
+        return Choice(self.settings["sample_steps"], float(self.settings["guidance"]))
 
     def _with_settings(self, settings) -> "ShapeGenerator":
         """A shallow copy (the same fitted network) whose settings are updated by `settings`."""
