@@ -150,6 +150,37 @@ def test_local_smoothing_auto_is_the_least_noise_as_new_as_unseen_trials():
     assert np.array_equal(again.draw(5, "P2", np.random.default_rng(4)), auto.draw(5, "P2", np.random.default_rng(4)))
 
 
+def test_match_radius_judges_the_smoothing_with_the_fitted_models_neighbourhoods():
+    """The inner split fits about half of the trials: with `match_radius` its k is scaled by that
+    share, its neighbourhoods tighter than with the fitted model's k, so reaching the same novelty
+    takes more smoothing (and the fitted model keeps the k it was asked for)."""
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        centres = 3 * rng.normal(0, 1, (6, 4))
+        persons = np.repeat([f"P{k}" for k in range(6)], 60)
+        x = rng.normal(0, 1, (len(persons), 4)) + centres[np.repeat(np.arange(6), 60)]
+        matched, same = (LocalDensity(neighbours=10, shrunk=False, match_radius=m).fit(x, persons, seed=0)
+                         for m in (True, False))
+        assert matched.k == same.k == 10
+        assert matched.h > same.h, (seed, matched.h, same.h)
+    auto = LocalDensity(neighbour_choices=[3, 6], shrunk=False).fit(x, persons, seed=0)
+    assert set(auto.ratios) == {"3", "6"} and auto.k in (3, 6)
+
+
+def test_source_duration_keeps_each_samples_duration_its_source_trials():
+    """`source_duration`: the (log) duration is kept with the fine detail, so every drawn duration is
+    a training trial's own and a sample's length is its source's; without it the durations move."""
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=15)
+    durations = {}
+    for kept in (True, False):
+        model = FPCA(source_duration=kept, smoothing=1.0).fit(real, scheme, seed=0)
+        fitted = np.asarray(model.density.x)[:, -2]
+        drawn = model.density.draw(60, None, np.random.default_rng(0))[:, -2]
+        durations[kept] = np.isclose(drawn[:, None], fitted[None, :], rtol=0, atol=1e-12).any(1)
+    assert durations[True].all() and not durations[False].any()
+
+
 def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=4, per_person=15)

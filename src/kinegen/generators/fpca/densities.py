@@ -198,7 +198,7 @@ class MixtureDensity(Density):
 # ---------------------------------------------------------------------------- the local smoothed bootstrap
 
 SMOOTHING_GRID = (0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0)  # candidates of `smoothing: auto`
-NEIGHBOURS_GRID = (5, 10, 20, 40)  # candidates of `neighbours: auto`
+NEIGHBOURS_GRID = (5, 10, 20, 40, 80)  # default candidates of `neighbours: auto` (the fitted model's k)
 
 
 def least_reaching(ratios: dict, target: float) -> float:
@@ -255,12 +255,15 @@ def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> f
 @dataclass
 class LocalDensity(Density):
     name: ClassVar[str] = "local"
-    SETTINGS: ClassVar[tuple[str, ...]] = ("neighbours", "smoothing", "shrunk", "novelty", "ridge")
+    SETTINGS: ClassVar[tuple[str, ...]] = ("neighbours", "smoothing", "shrunk", "novelty", "ridge", "match_radius",
+                                           "neighbour_choices")
     neighbours: int | str = "auto"
     smoothing: float | str = "auto"
     shrunk: bool = True  # the noise shrunk towards the neighbourhood's mean, so the spread is kept
     novelty: float = 1.0  # auto: the least smoothing whose novelty ratio on the inner split reaches this
     ridge: float = 1e-3
+    match_radius: bool = True  # auto: the inner model's neighbourhoods as wide as the fitted model's (k scaled by its share of the trials)
+    neighbour_choices: list = field(default_factory=lambda: list(NEIGHBOURS_GRID))  # the k tried by `neighbours: auto`
     k: int = 0  # the neighbours used
     h: float = 0.0  # the smoothing used
     ratios: dict = field(default_factory=dict)  # auto: neighbours -> smoothing -> novelty ratio on the inner split
@@ -297,7 +300,7 @@ class LocalDensity(Density):
 
     def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "LocalDensity":
         self.coarse = (np.ones(x.shape[1], bool) if detail is None else ~np.asarray(detail, bool)).tolist()
-        ks = NEIGHBOURS_GRID if self.neighbours == "auto" else (int(self.neighbours),)
+        ks = tuple(int(k) for k in self.neighbour_choices) if self.neighbours == "auto" else (int(self.neighbours),)
         if self.smoothing == "auto" or len(ks) > 1:
             self.k, self.h, self.ratios, self.precision = self.choose(x, persons, seed, ks)
         else:
@@ -320,13 +323,18 @@ class LocalDensity(Density):
         (a stricter rule than a copying check against halves of a set the model saw, where half of
         its sources lie in the other half). Of the k that reach it, the most precise: the largest
         share of samples inside some fitted trial's 5-nearest-neighbour ball (prdc's precision);
-        where none reaches it, the k that comes nearest, at its largest smoothing."""
+        where none reaches it, the k that comes nearest, at its largest smoothing.
+        `match_radius`: the inner model, fitted on about half of the trials, takes k times its share
+        of them, so its neighbourhoods span what the fitted model's k do on all of them (with the
+        same k they are twice as wide, its noise larger, and the fitted model's samples came out
+        nearer their sources than new trials: the battery's copying check on handovers)."""
         fit = person_halves(persons, np.random.default_rng(seed))
         hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
         ratios, prec, at = {}, {}, {}
+        share = fit.sum() / len(x) if self.match_radius else 1.0
         for k in ks:
-            inner = LocalDensity(k, 0.0, self.shrunk, ridge=self.ridge).fit(x[fit], persons[fit], seed,
-                                                                           ~np.asarray(self.coarse))
+            inner = LocalDensity(max(1, int(round(k * share))), 0.0, self.shrunk, ridge=self.ridge).fit(
+                x[fit], persons[fit], seed, ~np.asarray(self.coarse))
             ratios[str(k)] = {}
             for h in hs:
                 inner.h = h

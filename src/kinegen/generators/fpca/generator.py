@@ -15,6 +15,7 @@ cubic spline through the grid points, scaled to its peak.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render, shapes_of
-from kinegen.generators.fpca.densities import DENSITIES, Density
+from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Density
 from kinegen.generators.persons import trial_persons
 from kinegen.scheme import Scheme
 
@@ -44,9 +45,10 @@ class FPCA(Generator):
     takes_person = True
 
     def __init__(self, grid: int | str = "auto", variance: float = 1.0, max_components: int = 512,
-                 density: str = "local", coarse: float = 0.99, neighbours: int | str = "auto",
+                 density: str = "local", coarse: float = 0.9, source_duration: bool = False, neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
-                 max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3) -> None:
+                 max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
+                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -64,9 +66,15 @@ class FPCA(Generator):
         require(0 < holdout < 1, f + "holdout", holdout, "a share in (0, 1)")
         require(ridge > 0, f + "ridge", ridge, "a number > 0")
         require(0 < coarse <= 1, f + "coarse", coarse, "a share in (0, 1]")
+        require(isinstance(source_duration, bool), f + "source_duration", source_duration, "true | false")
+        require(isinstance(match_radius, bool), f + "match_radius", match_radius, "true | false")
+        choices = list(neighbour_choices)
+        require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
+                neighbour_choices, "a list of integers >= 1")
         self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density,
-                             coarse=coarse, neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty,
-                             max_mixture=max_mixture, holdout=holdout, ridge=ridge)
+                             coarse=coarse, source_duration=source_duration, neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty,
+                             max_mixture=max_mixture, holdout=holdout, ridge=ridge, match_radius=match_radius,
+                             neighbour_choices=choices)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -91,7 +99,9 @@ class FPCA(Generator):
         k = len(self.basis.components)
         share = np.cumsum(self.basis.variances) / max(np.sum(self.basis.variances), 1e-12)
         coarse = int(min(np.searchsorted(share, self.settings["coarse"]) + 1, k))
-        detail = np.r_[np.arange(k) >= coarse, False, False]  # duration and peak are never detail
+        # the peak is never detail; the duration is where the fine detail should keep the sample
+        # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
+        detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail)
         return self
 
