@@ -325,9 +325,10 @@ class LocalDensity(Density):
         share of samples inside some fitted trial's 5-nearest-neighbour ball (prdc's precision);
         where none reaches it, the k that comes nearest, at its largest smoothing.
         `match_radius`: the inner model, fitted on about half of the trials, takes k times its share
-        of them, so its neighbourhoods span what the fitted model's k do on all of them (with the
-        same k they are twice as wide, its noise larger, and the fitted model's samples came out
-        nearer their sources than new trials: the battery's copying check on handovers)."""
+        of them, meant to span with its neighbourhoods what the fitted model's k do on all of them.
+        With the same k the fitted model's samples came out nearer their sources than new trials
+        (the battery's copying check on handovers); the scaled k takes more noise, which fixes that
+        there, but on a toy of Gaussian people it over-shoots the novelty (docs/evaluation.md round 8)."""
         fit = person_halves(persons, np.random.default_rng(seed))
         hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
         ratios, prec, at = {}, {}, {}
