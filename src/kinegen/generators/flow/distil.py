@@ -42,21 +42,16 @@ def drawn_rows(teacher: ShapeModule, rows: TensorDataset, n: int,
     return mask, cond, who, torch.randn(mask.shape, generator=generator)
 
 
-def _full_condition(teacher: ShapeModule, cond: torch.Tensor, who: torch.Tensor) -> torch.Tensor:
-    return teacher.with_person(cond, None if teacher.persons is None else teacher.persons(who))
-
-
 def teacher_pairs(teacher: ShapeModule, rows: TensorDataset, n: int, steps: int, guidance: float, method: str,
                   generator: torch.Generator, progress: bool = False) -> TensorDataset:
     """reflow: n pairs (x1, mask, condition, person, z), z the noise and x1 where the teacher's
     sampler takes it, for training rows (x, mask, condition, person) drawn with replacement."""
     mask, cond, who, z = drawn_rows(teacher, rows, n, generator)
     out = []
-    teacher.eval()
     with torch.no_grad():
         for i in bar(range(0, n, CHUNK), desc=f"reflow pairs ({steps} steps)", unit="chunk", disable=not progress):
             part = slice(i, i + CHUNK)
-            out.append(teacher.integrate(z[part], _full_condition(teacher, cond[part], who[part]), mask[part], steps,
+            out.append(teacher.integrate(z[part], teacher.person_condition(cond[part], who[part]), mask[part], steps,
                                          guidance, method))
     return TensorDataset(torch.cat(out), mask, cond, who, z)
 
@@ -70,7 +65,7 @@ def halving_targets(teacher: ShapeModule, drawn: tuple, steps: int, guidance: fl
     h = 1.0 / steps
     chunks = []
     with torch.no_grad():
-        full = _full_condition(teacher, cond, who)
+        full = teacher.person_condition(cond, who)
         for j in bar(range(0, len(z), CHUNK), desc=f"teacher trajectories ({steps} steps)", unit="chunk",
                      disable=not progress):
             part = slice(j, j + CHUNK)

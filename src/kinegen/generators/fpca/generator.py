@@ -45,7 +45,8 @@ class FPCA(Generator):
     takes_person = True
 
     def __init__(self, grid: int | str = "auto", variance: float = 1.0, max_components: int = 512,
-                 density: str = "local", coarse: float = 0.9, source_duration: bool = False, neighbours: int | str = "auto",
+                 density: str = "local", coarse: float = 0.9, source_duration: bool = False,
+                 neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID) -> None:
@@ -72,8 +73,8 @@ class FPCA(Generator):
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
         self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density,
-                             coarse=coarse, source_duration=source_duration, neighbours=neighbours, smoothing=smoothing, shrunk=shrunk, novelty=novelty,
-                             max_mixture=max_mixture, holdout=holdout, ridge=ridge, match_radius=match_radius,
+                             coarse=coarse, source_duration=source_duration, neighbours=neighbours,
+                             smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture, holdout=holdout, ridge=ridge, match_radius=match_radius,
                              neighbour_choices=choices)
         self.fs = 0.0
         self.basis: Basis | None = None

@@ -69,6 +69,11 @@ class ShapeModule(L.LightningModule):
         persons: unchanged)."""
         return cond if self.persons is None else torch.cat([cond, vectors], dim=-1)
 
+    def person_condition(self, cond: torch.Tensor, person: torch.Tensor) -> torch.Tensor:
+        """Conditions with the embedding of each row's person index appended (0: none); unchanged
+        for a model without persons."""
+        return cond if self.persons is None else self.with_person(cond, self.persons(person))
+
     def person_table(self) -> torch.Tensor:
         """(persons, person_dim) the learnt embeddings of the training persons (row 0, "none", left out)."""
         return self.persons.weight[1:].detach()
@@ -85,11 +90,10 @@ class ShapeModule(L.LightningModule):
 
     def training_step(self, batch, batch_idx: int) -> torch.Tensor:
         x1, mask, cond, person, *given = batch
-        vectors = None
-        if self.persons is not None:
+        if self.persons is not None:  # a p_person share of the rows as "no person given" (index 0)
             keep = torch.rand(len(person), device=person.device) >= self.hparams.p_person
-            vectors = self.persons(torch.where(keep, person, torch.zeros_like(person)))
-        loss = self.loss(x1, mask, self.with_person(self.dropped(cond), vectors), *given)
+            person = torch.where(keep, person, torch.zeros_like(person))
+        loss = self.loss(x1, mask, self.person_condition(self.dropped(cond), person), *given)
         self.log("train/loss", loss, prog_bar=True)
         return loss
 
