@@ -18,15 +18,17 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field, fields
-from typing import ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.stats import multivariate_normal
 
+from kinegen.data.preprocessing import pad_to_longest
 from kinegen.generators.persons import NEW, checked_person, named_persons, person_halves
 
 PERSONS = "persons"
+Render = Callable[[np.ndarray], list[np.ndarray]]  # standardised vectors -> the profiles they stand for
 
 
 def within_person(x: np.ndarray, persons: np.ndarray) -> tuple[list[str], np.ndarray, np.ndarray]:
@@ -43,9 +45,12 @@ class Density(ABC):
     SETTINGS: ClassVar[tuple[str, ...]]  # the generator.model settings it is built from
 
     @abstractmethod
-    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "Density":
+    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None,
+            render: Render | None = None) -> "Density":
         """Fit on (n, d) vectors with each trial's person ("" for none). `detail`: a mask of the columns
-        that carry the shape's fine detail (a density may keep them from a source trial)."""
+        that carry the shape's fine detail (a density may keep them from a source trial). `render`:
+        the profiles of vectors, where a density judges its samples' novelty among profiles (as the
+        battery's copying check does) rather than among vectors."""
 
     @abstractmethod
     def draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
@@ -137,7 +142,8 @@ class MixtureDensity(Density):
     mixture: dict = field(default_factory=dict)
     persons: dict = field(default_factory=dict)  # names, their mixture, and the distribution of person means
 
-    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "MixtureDensity":
+    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None,
+            render: Render | None = None) -> "MixtureDensity":
         self.persons, each = self._person_model(x, persons)
         self.picked, mixture = self._choose(x, persons, seed, each)
         self.mixture = mixture.to_dict()
@@ -247,9 +253,20 @@ def local_spread(x: np.ndarray, hoods: list[np.ndarray], ridge: float) -> tuple[
 
 def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> float:
     """Median distance of samples to their nearest fitted trial over the same for new trials of the
-    same people: 1 for samples as new as new trials, 0 for copies."""
+    same people: 1 for samples as new as new trials, 0 for copies. Rows of any widths: a narrower
+    set is zero-padded (profiles padded with zeros keep their distances)."""
+    width = max(a.shape[1] for a in (samples, fitted, new))
+    samples, fitted, new = (np.pad(a, ((0, 0), (0, width - a.shape[1]))) for a in (samples, fitted, new))
     ref = np.median(cdist(new, fitted).min(1))
     return float(np.median(cdist(samples, fitted).min(1)) / max(ref, 1e-12))
+
+
+def rows_of(render: Render | None) -> Callable[[np.ndarray], np.ndarray]:
+    """Where novelty is measured: the vectors themselves, or their zero-padded profiles (m/s, the
+    battery's copying check's space, kinegen.evaluation.two_sample.nearest_distances)."""
+    if render is None:
+        return lambda v: v
+    return lambda v: pad_to_longest(render(v))[0]
 
 
 @dataclass
@@ -298,11 +315,12 @@ class LocalDensity(Density):
             self._cache = (x, persons, factors, centres, coarse)
         return self._cache
 
-    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None) -> "LocalDensity":
+    def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None,
+            render: Render | None = None) -> "LocalDensity":
         self.coarse = (np.ones(x.shape[1], bool) if detail is None else ~np.asarray(detail, bool)).tolist()
         ks = tuple(int(k) for k in self.neighbour_choices) if self.neighbours == "auto" else (int(self.neighbours),)
         if self.smoothing == "auto" or len(ks) > 1:
-            self.k, self.h, self.ratios, self.precision = self.choose(x, persons, seed, ks)
+            self.k, self.h, self.ratios, self.precision = self.choose(x, persons, seed, ks, render)
         else:
             self.k, self.h, self.ratios, self.precision = ks[0], float(self.smoothing), {}, {}
         self.x, self.persons, self._cache, self._between = x.tolist(), [str(p) for p in persons], None, None
@@ -315,7 +333,8 @@ class LocalDensity(Density):
             line += f" (novelty {self.novelty:g} not reached: at most {max(reached):.2f})"
         return line
 
-    def choose(self, x: np.ndarray, persons: np.ndarray, seed: int, ks) -> tuple[int, float, dict, dict]:
+    def choose(self, x: np.ndarray, persons: np.ndarray, seed: int, ks,
+               render: Render | None = None) -> tuple[int, float, dict, dict]:
         """Neighbours and smoothing on an inner split of the training trials (`person_halves`), never
         on held-out people. Per neighbours k: the least smoothing on SMOOTHING_GRID (interpolated
         between its points; or the one given) at which the samples are as new as the other half is,
@@ -328,8 +347,11 @@ class LocalDensity(Density):
         of them, meant to span with its neighbourhoods what the fitted model's k do on all of them.
         With the same k the fitted model's samples came out nearer their sources than new trials
         (the battery's copying check on handovers); the scaled k takes more noise, which fixes that
-        there, but on a toy of Gaussian people it over-shoots the novelty (docs/evaluation.md round 8)."""
+        there, but on a toy of Gaussian people it over-shoots the novelty (docs/evaluation.md round 8).
+        `render`: distances among the vectors' profiles rather than among the vectors (`rows_of`)."""
         fit = person_halves(persons, np.random.default_rng(seed))
+        rows = rows_of(render)
+        fitted, new = rows(x[fit]), rows(x[~fit])
         hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
         ratios, prec, at = {}, {}, {}
         share = fit.sum() / len(x) if self.match_radius else 1.0
@@ -340,7 +362,7 @@ class LocalDensity(Density):
             for h in hs:
                 inner.h = h
                 draws = inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k, int(1000 * h)]))
-                ratios[str(k)][str(h)] = novelty_ratio(draws, x[fit], x[~fit])
+                ratios[str(k)][str(h)] = novelty_ratio(rows(draws), fitted, new)
             at[k] = least_reaching(ratios[str(k)], self.novelty)
             inner.h = at[k]
             prec[str(k)] = inner_precision(inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k])), x[fit])

@@ -29,6 +29,8 @@ from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Densit
 from kinegen.generators.persons import trial_persons
 from kinegen.scheme import Scheme
 
+NOVELTY_SPACES = ("vectors", "profiles")  # where `smoothing: auto` measures how new its samples are
+
 
 def scales(z: np.ndarray, k: int) -> np.ndarray:
     """Each column's unit: one for all k shape scores (the root of their summed variance, so a
@@ -49,7 +51,7 @@ class FPCA(Generator):
                  neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
-                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID) -> None:
+                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "vectors") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -69,13 +71,14 @@ class FPCA(Generator):
         require(0 < coarse <= 1, f + "coarse", coarse, "a share in (0, 1]")
         require(isinstance(source_duration, bool), f + "source_duration", source_duration, "true | false")
         require(isinstance(match_radius, bool), f + "match_radius", match_radius, "true | false")
+        require(novelty_space in NOVELTY_SPACES, f + "novelty_space", novelty_space, " | ".join(NOVELTY_SPACES))
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
         self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density,
                              coarse=coarse, source_duration=source_duration, neighbours=neighbours,
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture, holdout=holdout, ridge=ridge, match_radius=match_radius,
-                             neighbour_choices=choices)
+                             neighbour_choices=choices, novelty_space=novelty_space)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -103,7 +106,8 @@ class FPCA(Generator):
         # the peak is never detail; the duration is where the fine detail should keep the sample
         # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
         detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
-        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail)
+        render = self._standardised_profiles if self.settings["novelty_space"] == "profiles" else None
+        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         return self
 
     @property
@@ -113,7 +117,12 @@ class FPCA(Generator):
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         self.check_condition(condition)
-        z = self.density.draw(int(n), condition.person, rng) * self.z_std + self.z_mean
+        return self._standardised_profiles(self.density.draw(int(n), condition.person, rng))
+
+    def _standardised_profiles(self, v: np.ndarray) -> list[np.ndarray]:
+        """The profiles of standardised vectors [scores, log duration, log peak]: shapes through the
+        basis, each rendered at its own length and peak."""
+        z = v * self.z_std + self.z_mean
         k = len(self.basis.components)
         shapes = self.basis.shapes(z[:, :k])
         return [render(shape, max(2, int(round(np.exp(log_d) * self.fs))), float(np.exp(log_peak)))
