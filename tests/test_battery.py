@@ -93,6 +93,26 @@ def test_a_set_that_copies_training_trials_is_flagged(population):
     assert any("Copying" in line and "copy on c" in line for line in battery_lines(result))
 
 
+def test_rescaled_copies_pass_the_copying_ratio_but_a_classifier_reads_them_nearer(population):
+    """Training trials at another peak (x N(1, 0.15)) are far from their sources in m/s, so the copying
+    ratio calls them new; the native-rate features are peak-normalised, so each one looks like its
+    source in the other fold and the classifier's AUC falls below the real-vs-real floor: `nearer`,
+    marked ▽ and said in a line. New trials of the same kind of people are not flagged."""
+    train, test = population
+    rng = np.random.default_rng(0)
+    rescaled = [train.profiles[i] * rng.normal(1, 0.15) for i in rng.choice(len(train), 150, replace=False)]
+    fresh = people(9, 20, seed=5).profiles[:150]
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"rescaled": {"c": rescaled}, "fresh": {"c": fresh}}, FS,
+                                settings(tests=["native"]), seed=0)
+    got = result["generators"]
+    assert got["rescaled"]["copies"] == [] and got["rescaled"]["nearer"] == ["native (c)"], got["rescaled"]["nearer"]
+    assert got["fresh"]["nearer"] == []
+    table = battery_tables(result)[1]
+    row = next(r for r in table[2] if r[0].startswith("rescaled"))
+    assert row[table[1].index(result["tests"]["native"])].endswith("▽")
+    assert any(line.startswith("Nearer") and "rescaled on native (c)" in line for line in battery_lines(result))
+
+
 @pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_the_floor_of_two_halves_of_one_distribution_contains_half_and_new_people_sit_within_theirs():
     """Training-people ways: two halves of one population read 0.5. New-people way: its floor (the

@@ -167,6 +167,32 @@ def test_match_radius_judges_the_smoothing_with_the_fitted_models_neighbourhoods
     assert set(auto.ratios) == {"3", "6"} and auto.k in (3, 6)
 
 
+def test_novelty_among_profiles_reads_the_distances_of_what_render_returns():
+    """`render` moves the inner split's novelty from the vectors to their profiles. Profiles that are
+    the vectors themselves (ragged lists, zero-padded) give the same ratios; profiles that leave out
+    the fine-detail columns (which a sample copies from its source) need less smoothing to be as
+    new as new trials, since the coarse noise no longer makes up the detail's distance."""
+    rng = np.random.default_rng(0)
+    persons = np.repeat([f"P{k}" for k in range(6)], 40)
+    x = rng.normal(0, 1, (len(persons), 8)) + 3 * rng.normal(0, 1, (6, 8))[np.repeat(np.arange(6), 40)]
+    detail = np.arange(8) >= 4
+
+    def fitted(render=None) -> LocalDensity:
+        return LocalDensity(neighbours=8, shrunk=False).fit(x, persons, 0, detail, render)
+
+    vectors = fitted()
+    same = fitted(lambda v: list(v))
+    assert same.ratios == vectors.ratios and same.h == vectors.h
+    coarse = fitted(lambda v: [row[:4] for row in v])
+    assert coarse.h < vectors.h, (coarse.h, vectors.h)
+    hs = sorted(float(h) for h in coarse.ratios["8"])
+    assert coarse.ratios["8"][str(hs[-1])] > vectors.ratios["8"][str(hs[-1])]
+    assert novelty_ratio(x[:5, :3], x[5:, :4], x[5:9]) == novelty_ratio(np.c_[x[:5, :3], np.zeros(5)], x[5:, :4],
+                                                                       x[5:9])  # narrower rows zero-padded
+    with pytest.raises(Exception, match="novelty_space"):
+        FPCA(novelty_space="shapes")
+
+
 def test_source_duration_keeps_each_samples_duration_its_source_trials():
     """`source_duration`: the (log) duration is kept with the fine detail, so every drawn duration is
     a training trial's own and a sample's length is its source's; without it the durations move."""

@@ -37,7 +37,12 @@ def seed_spread(b: dict, keys: list[str], mode: str) -> str:
     m = np.array([b["generators"][k]["verdicts"][mode]["worst_excess"] for k in keys])
     apart = sum(not b["generators"][k]["verdicts"][mode]["within"] for k in keys)
     sd = f" ± {m.std(ddof=1):.1f} [{m.min():+.1f}, {m.max():+.1f}]" if len(m) > 1 else ""
-    return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}"
+    flags = ""
+    if mode == "fitted":  # the copying ratio, and classifiers below their floor (kinegen.evaluation.battery.nearer)
+        copies = sum(bool(b["generators"][k].get("copies")) for k in keys)
+        near = sum(bool(b["generators"][k].get("nearer")) for k in keys)
+        flags = f" · copies in {copies}, nearer in {near}"
+    return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}{flags}"
 
 
 def _fit_cell(cost: dict) -> str:
@@ -64,7 +69,8 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
                 spread_rows.append([row, *[seed_spread(b, [k for _, k in keys], m) for m in b["modes"]]])
         if spread_rows:
             out.append((f"{name}: each setting's worst margin over its floor across {len(seeded(d, row))} training "
-                        "seeds (mean ± SD [min, max], floor spreads) and the seeds in which it is told apart",
+                        "seeds (mean ± SD [min, max], floor spreads) and the seeds in which it is told apart (training "
+                        "people: and flagged by the copying ratio or by a classifier below its floor, ▽)",
                         ["setting", *[SHORT_LABEL.get(m, m) for m in b["modes"]]], spread_rows))
         out.append((f"{name} ({d['kind']}; {d['n_train']} training, {d['n_test']} held-out trials"
                     + (f"; {d['note']}" if d.get("note") else "") + "): each setting's "

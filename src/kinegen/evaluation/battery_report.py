@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, generator_floor
+from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, NEARER_TESTS, generator_floor
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -24,7 +24,8 @@ def shown_cell(scores: dict, floor: dict, mode: str, tests) -> tuple[str, str]:
 
 def cell_text(scores: dict, floor: dict, mode: str, test: str, c: str, name_test: bool = False) -> str:
     s, f = scores[c][mode][test], floor[c][mode][test]
-    mark = " ✗" if s["lo"] > f["hi"] else ""
+    mark = (" ✗" if s["lo"] > f["hi"] else
+            " ▽" if mode == "fitted" and test in NEARER_TESTS and s["hi"] < f["lo"] else "")
     return f"{test + ' ' if name_test else ''}{_iv(s)} vs floor {_iv(f)} ({c}){mark}"
 
 
@@ -82,8 +83,10 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
                " (the held-out split only)" if mode == "new_people" else "")
         out.append((f"Battery {MODE_LABEL[mode]}{how}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
                     f"worst class per test, beside the floor ({FLOOR_LABEL[mode]}: mean [central 95 % of "
-                    f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. ★ best, only where "
-                    "its interval separates from every other generator's", header, rows))
+                    f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. "
+                    + ("▽: a classifier's interval wholly below it (nearer the fitted trials than a real half is: "
+                       "near-copies in its features). " if mode == "fitted" else "")
+                    + "★ best, only where its interval separates from every other generator's", header, rows))
     return out
 
 
@@ -118,4 +121,10 @@ def battery_lines(result: dict) -> list[str]:
     if copiers:
         lines.append("Copying (closer to the training trials than new trials of the same people are): "
                      + "; ".join(f"{g} on {', '.join(c)}" for g, c in copiers.items()) + ".")
+    near = {g: r["nearer"] for g, r in result["generators"].items() if r.get("nearer")}
+    if near:
+        lines.append("Nearer the training trials than a real half of them is, by a classifier (interval wholly below "
+                     "the floor's range, trial-level folds: near-copies in that test's features, which the copying "
+                     "ratio between whole profiles can miss): "
+                     + "; ".join(f"{g} on {', '.join(c)}" for g, c in near.items()) + ".")
     return lines

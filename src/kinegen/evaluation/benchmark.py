@@ -86,7 +86,8 @@ def _num(v, digits: int = 2) -> str:
 def way_cell(battery: dict, g: str, mode: str, labelled: bool = False) -> str:
     """One way of one generator, compactly: within / ✗ told apart, cells told apart of cells judged,
     its worst margin over the floor in floor spreads with that (test, class), its people folds where
-    fewer than the dataset's; `labelled`: led by the way's name."""
+    fewer than the dataset's, and against the training people the copying flags (the copying ratio's
+    classes; ▽ cells a classifier reads below its floor); `labelled`: led by the way's name."""
     r = battery["generators"][g]
     v = r["verdicts"][mode]
     n = v.get("tested") or len(r["scores"]) * len(battery["tests"])
@@ -95,6 +96,10 @@ def way_cell(battery: dict, g: str, mode: str, labelled: bool = False) -> str:
     text = f"{head} · {len(v['told_apart'])}/{n} · worst {v['worst_excess']:+.1f} sd ({worst})"
     if mode == "new_people" and folds_note(battery, g):
         text += f" · {folds_note(battery, g)}"
+    if mode == "fitted" and r.get("copies"):
+        text += f" · copies ({', '.join(r['copies'])})"
+    if mode == "fitted" and r.get("nearer"):  # classifiers below their floor: near-copies (battery.nearer)
+        text += f" · ▽ nearer {len(r['nearer'])}/{n} ({r['nearer'][0]}{', …' if len(r['nearer']) > 1 else ''})"
     if labelled:
         text = f"{SHORT_LABEL[mode]}: {text}"
     return text + (" ★" if battery["best"].get(mode) == g else "")
