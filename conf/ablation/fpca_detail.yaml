@@ -11,7 +11,9 @@ defaults:
 
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
-first: &first {match_radius: false, neighbour_choices: [5, 10, 20, 40]}
+# the inner rule these rows were measured with (the first design; since: match_radius, k up to 80,
+# novelty among profiles: ablation=fpca_radius, fpca_novelty)
+first: &first {match_radius: false, neighbour_choices: [5, 10, 20, 40], novelty_space: vectors}
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "fpca, noise in 99 % of the shape variance (the first local design)": {model: fpca, settings: {<<: *first, coarse: 0.99}}
   "fpca, noise in 90 %": {model: fpca, settings: {<<: *first, coarse: 0.9}}

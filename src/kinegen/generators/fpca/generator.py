@@ -51,7 +51,7 @@ class FPCA(Generator):
                  neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
-                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "vectors") -> None:
+                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
