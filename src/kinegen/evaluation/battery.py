@@ -509,14 +509,19 @@ def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
 NEARER_TESTS = ("shape", "native", "sequence", "dtw")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
 
 
-def nearer(scores: dict[str, dict], floor: dict[str, dict], mode: str = "fitted") -> list[str]:
-    """"test (class)" cells where a classifier's interval lies wholly below the floor's range in the
-    trial-level way: the samples are nearer the trials they were fitted to than one real half of
-    those trials is to the other (a sample and its source, in different folds, look alike), near-copies
-    in that test's features. The copying ratio, a distance between whole profiles in m/s, can miss
-    them: a sample with its source's shape at another peak is far from it in m/s."""
-    return [f"{t} ({c})" for c in scores for t in NEARER_TESTS
-            if t in scores[c].get(mode, {}) and scores[c][mode][t]["hi"] < floor[c][mode][t]["lo"]]
+def below_floor(test: str, mode: str, s: dict, f: dict) -> bool:
+    """A classifier's interval wholly below its floor's range in the trial-level way: the samples
+    are nearer the trials they were fitted to than one real half of those trials is to the other (a
+    sample and its source, in different folds, look alike), near-copies in that test's features."""
+    return mode == "fitted" and test in NEARER_TESTS and s["hi"] < f["lo"]
+
+
+def nearer(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
+    """"test (class)" cells `below_floor` against the training people. The copying ratio, a distance
+    between whole profiles in m/s, can miss them: a sample with its source's shape at another peak
+    is far from it in m/s."""
+    return [f"{t} ({c})" for c in scores for t, s in scores[c].get("fitted", {}).items()
+            if below_floor(t, "fitted", s, floor[c]["fitted"][t])]
 
 
 def best_separated(verdicts: dict[str, Verdict]) -> str | None:
@@ -611,7 +616,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
         judged[g] = {m: verdict(scores, mine, m) for m in modes}
         gens[g] = {"scores": scores, "floor": mine, "verdicts": {m: v.as_dict() for m, v in judged[g].items()},
                    "copies": copies(scores, mine),
-                   "nearer": nearer(scores, mine) if "fitted" in modes else [],
+                   "nearer": nearer(scores, mine),
                    "folds": sorted({k for c in classes for k in scores[c].get("folds", [])})}
     best = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
     shared = {c: {k: v for k, v in f.items() if k != "new_people_folds"} for c, f in floor.items()}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, NEARER_TESTS, generator_floor
+from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, below_floor, generator_floor
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -24,8 +24,7 @@ def shown_cell(scores: dict, floor: dict, mode: str, tests) -> tuple[str, str]:
 
 def cell_text(scores: dict, floor: dict, mode: str, test: str, c: str, name_test: bool = False) -> str:
     s, f = scores[c][mode][test], floor[c][mode][test]
-    mark = (" ✗" if s["lo"] > f["hi"] else
-            " ▽" if mode == "fitted" and test in NEARER_TESTS and s["hi"] < f["lo"] else "")
+    mark = " ✗" if s["lo"] > f["hi"] else " ▽" if below_floor(test, mode, s, f) else ""
     return f"{test + ' ' if name_test else ''}{_iv(s)} vs floor {_iv(f)} ({c}){mark}"
 
 

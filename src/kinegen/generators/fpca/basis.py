@@ -68,7 +68,23 @@ class Basis:
         return np.clip(self.mean + scores @ self.components, 0, None)
 
 
+def render_many(shapes: np.ndarray, lengths, peaks) -> list[np.ndarray]:
+    """Grid shapes (n, grid) each at its own number of samples through a cubic spline, scaled to its
+    peak, speeds kept >= 0. The shapes share their knots, so one spline fit solves them all (a
+    spline object per shape spent ~0.5 ms each on input checks: 12 of fpca's 13 s fit on handovers);
+    each profile is then evaluated from its own coefficients, the end pieces extended as scipy's
+    PPoly does."""
+    shapes, lengths = np.atleast_2d(np.asarray(shapes, float)), np.asarray(lengths, int)
+    spline = CubicSpline(phases(shapes.shape[1]), shapes, axis=1)
+    c, knots = spline.c, spline.x  # c: (4, grid - 1, n), highest power first
+    t = np.concatenate([(np.arange(n) + 0.5) / n for n in lengths])
+    who = np.repeat(np.arange(len(shapes)), lengths)
+    j = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+    dx = t - knots[j]
+    speed = np.clip(((c[0, j, who] * dx + c[1, j, who]) * dx + c[2, j, who]) * dx + c[3, j, who], 0, None)
+    return [v * peak / max(float(v.max()), 1e-12) for v, peak in zip(np.split(speed, np.cumsum(lengths)[:-1]), peaks)]
+
+
 def render(shape: np.ndarray, length: int, peak: float) -> np.ndarray:
-    """A grid shape at `length` samples through a cubic spline, scaled to `peak`, speeds kept >= 0."""
-    speed = np.clip(CubicSpline(phases(len(shape)), shape)((np.arange(length) + 0.5) / length), 0, None)
-    return speed * peak / max(float(speed.max()), 1e-12)
+    """One grid shape at `length` samples (`render_many`)."""
+    return render_many(shape[None, :], [length], [peak])[0]

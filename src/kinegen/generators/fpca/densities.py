@@ -251,14 +251,19 @@ def local_spread(x: np.ndarray, hoods: list[np.ndarray], ridge: float) -> tuple[
     return factors, centres
 
 
-def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray) -> float:
+def nearest_median(rows: np.ndarray, fitted: np.ndarray) -> float:
+    """Median distance of rows to their nearest fitted row. Rows of any widths: the narrower side is
+    zero-padded (profiles padded with zeros keep their distances)."""
+    width = max(rows.shape[1], fitted.shape[1])
+    rows, fitted = (np.pad(a, ((0, 0), (0, width - a.shape[1]))) for a in (rows, fitted))
+    return float(np.median(cdist(rows, fitted).min(1)))
+
+
+def novelty_ratio(samples: np.ndarray, fitted: np.ndarray, new: np.ndarray, ref: float | None = None) -> float:
     """Median distance of samples to their nearest fitted trial over the same for new trials of the
-    same people: 1 for samples as new as new trials, 0 for copies. Rows of any widths: a narrower
-    set is zero-padded (profiles padded with zeros keep their distances)."""
-    width = max(a.shape[1] for a in (samples, fitted, new))
-    samples, fitted, new = (np.pad(a, ((0, 0), (0, width - a.shape[1]))) for a in (samples, fitted, new))
-    ref = np.median(cdist(new, fitted).min(1))
-    return float(np.median(cdist(samples, fitted).min(1)) / max(ref, 1e-12))
+    same people (`ref`, where already known): 1 for samples as new as new trials, 0 for copies."""
+    ref = nearest_median(new, fitted) if ref is None else ref
+    return float(nearest_median(samples, fitted) / max(ref, 1e-12))
 
 
 def rows_of(render: Render | None) -> Callable[[np.ndarray], np.ndarray]:
@@ -352,6 +357,7 @@ class LocalDensity(Density):
         fit = person_halves(persons, np.random.default_rng(seed))
         rows = rows_of(render)
         fitted, new = rows(x[fit]), rows(x[~fit])
+        ref = nearest_median(new, fitted)  # the same for every (k, h)
         hs = SMOOTHING_GRID if self.smoothing == "auto" else (float(self.smoothing),)
         ratios, prec, at = {}, {}, {}
         share = fit.sum() / len(x) if self.match_radius else 1.0
@@ -362,7 +368,7 @@ class LocalDensity(Density):
             for h in hs:
                 inner.h = h
                 draws = inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k, int(1000 * h)]))
-                ratios[str(k)][str(h)] = novelty_ratio(rows(draws), fitted, new)
+                ratios[str(k)][str(h)] = novelty_ratio(rows(draws), fitted, new, ref)
             at[k] = least_reaching(ratios[str(k)], self.novelty)
             inner.h = at[k]
             prec[str(k)] = inner_precision(inner.draw(int((~fit).sum()), None, np.random.default_rng([seed, k])), x[fit])

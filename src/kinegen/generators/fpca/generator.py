@@ -24,7 +24,7 @@ from kinegen.config_checks import require
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
-from kinegen.generators.fpca.basis import Basis, grid_size, render, shapes_of
+from kinegen.generators.fpca.basis import Basis, grid_size, render_many, shapes_of
 from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Density
 from kinegen.generators.persons import trial_persons
 from kinegen.scheme import Scheme
@@ -77,8 +77,9 @@ class FPCA(Generator):
                 neighbour_choices, "a list of integers >= 1")
         self.settings = dict(grid=grid, variance=variance, max_components=max_components, density=density,
                              coarse=coarse, source_duration=source_duration, neighbours=neighbours,
-                             smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture, holdout=holdout, ridge=ridge, match_radius=match_radius,
-                             neighbour_choices=choices, novelty_space=novelty_space)
+                             smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
+                             holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
+                             novelty_space=novelty_space)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -124,9 +125,8 @@ class FPCA(Generator):
         basis, each rendered at its own length and peak."""
         z = v * self.z_std + self.z_mean
         k = len(self.basis.components)
-        shapes = self.basis.shapes(z[:, :k])
-        return [render(shape, max(2, int(round(np.exp(log_d) * self.fs))), float(np.exp(log_peak)))
-                for shape, log_d, log_peak in zip(shapes, z[:, k], z[:, k + 1])]
+        lengths = np.maximum(2, np.round(np.exp(z[:, k]) * self.fs).astype(int))
+        return render_many(self.basis.shapes(z[:, :k]), lengths, np.exp(z[:, k + 1]))
 
     def save(self, folder: Path) -> None:
         state = {"settings": self.settings, "fs": self.fs, "pca_mean": self.basis.mean.tolist(),
