@@ -117,15 +117,17 @@ def test_generalise_refuses_what_cannot_hold_out_a_level(tmp_path, stage_error, 
 
 def test_the_seed_spread_counts_the_seeds_flagged_as_copies_and_as_nearer():
     """Against the training people the spread line also says in how many seeds the copying ratio
-    flagged the row and in how many a classifier read it below its floor (battery.nearer)."""
+    flagged the row, in how many a classifier read it below its floor (battery.nearer), and in how
+    many it is within: neither told apart nor flagged."""
     from kinegen.evaluation.ablation import seed_spread
 
-    def gen(excess: float, within: bool, copies: list, nearer: list) -> dict:
-        return {"verdicts": {m: {"worst_excess": excess, "within": within} for m in ("fitted", "new_people")},
+    def gen(excess: float, apart: list, copies: list, nearer: list) -> dict:
+        return {"verdicts": {m: {"worst_excess": excess, "told_apart": apart} for m in ("fitted", "new_people")},
                 "copies": copies, "nearer": nearer}
 
-    b = {"generators": {"r · seed 0": gen(1.0, True, [], ["native (c)"]), "r · seed 1": gen(3.0, False, ["c"], []),
-                        "r · seed 2": gen(2.0, True, [], ["shape (c)", "dtw (c)"])}}
+    b = {"generators": {"r · seed 0": gen(1.0, [], [], ["native (c)"]), "r · seed 1": gen(3.0, ["shape (c)"], ["c"], []),
+                        "r · seed 2": gen(2.0, [], [], ["shape (c)", "dtw (c)"]), "r · seed 3": gen(2.0, [], [], [])}}
     keys = list(b["generators"])
-    assert seed_spread(b, keys, "fitted") == "+2.0 ± 1.0 [+1.0, +3.0] sd · told apart in 1 of 3 · copies in 1, nearer in 2"
-    assert seed_spread(b, keys, "new_people") == "+2.0 ± 1.0 [+1.0, +3.0] sd · told apart in 1 of 3"
+    assert seed_spread(b, keys, "fitted") == ("+2.0 ± 0.8 [+1.0, +3.0] sd · told apart in 1 of 4 · copies in 1, "
+                                              "nearer in 2 · within in 1")
+    assert seed_spread(b, keys, "new_people") == "+2.0 ± 0.8 [+1.0, +3.0] sd · told apart in 1 of 4"

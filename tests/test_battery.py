@@ -3,12 +3,14 @@ weak, and its floors behave like floors."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
 from kinegen.evaluation import battery as B
-from kinegen.evaluation.battery_report import battery_lines, battery_tables, power_line
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, power_line, state, verdict_text
 
 FS = 60.0
 
@@ -61,6 +63,18 @@ def surrogate_class(dataset, name: str = "W1-NC"):
     return cls.select(~held), cls.select(held)
 
 
+def test_a_generator_flagged_as_near_copies_is_never_the_best():
+    """The smallest margin is starred only where it separates; a near-copy's small margin is its
+    copying, so it is left out and the best of the others is starred (or none)."""
+    def v(excess: float, **flags) -> B.Verdict:
+        return B.Verdict("fitted", worst_excess=excess, worst_interval=(excess - 0.5, excess + 0.5), **flags)
+
+    assert B.best_separated({"near": v(-1.0), "good": v(1.0), "bad": v(4.0)}) == "near"
+    assert B.best_separated({"near": v(-1.0, nearer=["native (c)"]), "good": v(1.0), "bad": v(4.0)}) == "good"
+    assert B.best_separated({"near": v(-1.0, copies=["c"]), "good": v(1.0), "bad": v(1.5)}) is None
+    assert B.best_separated({"near": v(-1.0, copies=["c"])}) is None
+
+
 @pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_promps_upsampling_kinks_are_caught_by_the_battery_though_the_shape_auc_misses_them(surrogate_dataset):
     """ProMP fits weights on a 64-point phase grid and resamples linearly to the native length: a kink
@@ -97,7 +111,9 @@ def test_rescaled_copies_pass_the_copying_ratio_but_a_classifier_reads_them_near
     """Training trials at another peak (x N(1, 0.15)) are far from their sources in m/s, so the copying
     ratio calls them new; the native-rate features are peak-normalised, so each one looks like its
     source in the other fold and the classifier's AUC falls below the real-vs-real floor: `nearer`,
-    marked ▽ and said in a line. New trials of the same kind of people are not flagged."""
+    marked ▽ and said in a line, and not within the floor (near-copies, not told apart), so never
+    best. New trials of other people of the same kind are not flagged (told apart instead: at trial
+    level the training people's own structure tells other people apart)."""
     train, test = population
     rng = np.random.default_rng(0)
     rescaled = [train.profiles[i] * rng.normal(1, 0.15) for i in rng.choice(len(train), 150, replace=False)]
@@ -107,6 +123,17 @@ def test_rescaled_copies_pass_the_copying_ratio_but_a_classifier_reads_them_near
     got = result["generators"]
     assert got["rescaled"]["copies"] == [] and got["rescaled"]["nearer"] == ["native (c)"], got["rescaled"]["nearer"]
     assert got["fresh"]["nearer"] == []
+    fitted = {g: got[g]["verdicts"]["fitted"] for g in got}
+    assert not fitted["rescaled"]["within"] and not fitted["rescaled"]["told_apart"], fitted["rescaled"]
+    assert state(fitted["rescaled"]) == "near-copies" and "near-copies" in verdict_text(fitted["rescaled"])
+    assert state(fitted["fresh"]) == "told apart" and "near-copies" not in verdict_text(fitted["fresh"])
+    assert fitted["rescaled"]["worst_excess"] < fitted["fresh"]["worst_excess"]  # smaller margin, yet not best
+    stored = json.loads(json.dumps(result))  # as an earlier run stored it, judged by the rule before the flags
+    for r in stored["generators"].values():
+        r["verdicts"]["fitted"] = {k: v for k, v in r["verdicts"]["fitted"].items() if k not in ("nearer", "copies")}
+        r["verdicts"]["fitted"]["within"], r["nearer"] = not r["verdicts"]["fitted"]["told_apart"], []
+    again = B.rejudged(stored)
+    assert again["generators"] == result["generators"] and again["best"] == result["best"]
     table = battery_tables(result)[1]
     row = next(r for r in table[2] if r[0].startswith("rescaled"))
     assert row[table[1].index(result["tests"]["native"])].endswith("▽")

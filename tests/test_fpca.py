@@ -12,7 +12,7 @@ from kinegen.evaluation import battery as B
 from kinegen.generators.base import Condition
 from kinegen.generators.fpca import FPCA
 from kinegen.generators.fpca.basis import on_grid, render
-from kinegen.generators.fpca.densities import LocalDensity, MixtureDensity, novelty_ratio
+from kinegen.generators.fpca.densities import LocalDensity, MixtureDensity, blend_detail, novelty_ratio
 from kinegen.scheme import Scheme
 
 FS = 60.0
@@ -205,6 +205,35 @@ def test_source_duration_keeps_each_samples_duration_its_source_trials():
         drawn = model.density.draw(60, None, np.random.default_rng(0))[:, -2]
         durations[kept] = np.isclose(drawn[:, None], fitted[None, :], rtol=0, atol=1e-12).any(1)
     assert durations[True].all() and not durations[False].any()
+
+
+def test_detail_mix_blends_a_neighbours_detail_at_the_sources_roughness():
+    """`detail_mix`: a sample's fine-detail columns are no longer its source's copy (nor any fitted
+    trial's) but a blend with a trial of the source's neighbourhood, at exactly the source's norm;
+    the coarse columns are untouched by it, and 0 draws the samples it drew before."""
+    rng = np.random.default_rng(0)
+    persons = np.repeat([f"P{k}" for k in range(4)], 30)
+    x = rng.normal(0, 1, (len(persons), 8)) + 3 * rng.normal(0, 1, (4, 8))[np.repeat(np.arange(4), 30)]
+    detail = np.arange(8) >= 5
+    fitted = {m: LocalDensity(neighbours=6, smoothing=0.0, detail_mix=m).fit(x, persons, 0, detail)
+              for m in (0.0, 0.5)}
+    plain, mixed = (fitted[m].draw(200, None, np.random.default_rng(1)) for m in (0.0, 0.5))
+    assert np.array_equal(plain[:, ~detail], mixed[:, ~detail])  # the same sources, no coarse noise
+    own = np.isclose(plain[:, None, detail], x[None, :, detail], atol=1e-12).all(2).any(1)
+    copied = np.isclose(mixed[:, None, detail], x[None, :, detail], atol=1e-12).all(2).any(1)
+    assert own.all() and not copied.any()
+    assert np.allclose(np.linalg.norm(mixed[:, detail], axis=1), np.linalg.norm(plain[:, detail], axis=1))
+    assert np.array_equal(fitted[0.0].draw(20, "P1", np.random.default_rng(2)),
+                          LocalDensity(neighbours=6, smoothing=0.0).fit(x, persons, 0, detail)
+                          .draw(20, "P1", np.random.default_rng(2)))
+    # the partner is of the source's neighbourhood; a trial alone keeps its own detail
+    hoods = [np.array([0, 1]), np.array([1, 0]), np.array([2])]
+    d = np.array([[1.0, 0.0], [0.0, 2.0], [3.0, 4.0]])
+    out = blend_detail(d, np.array([0, 1, 2]), hoods, 0.5, np.random.default_rng(0))
+    r5 = np.sqrt(5.0)  # both blends are [1, 2] / sqrt(2), rescaled to their source's norm (1, then 2)
+    assert np.allclose(out, [[1 / r5, 2 / r5], [2 / r5, 4 / r5], [3.0, 4.0]])
+    with pytest.raises(Exception, match="detail_mix"):
+        FPCA(detail_mix=1.5)
 
 
 def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):

@@ -32,16 +32,20 @@ def seeded(d: dict, row: str) -> list[tuple[int, str]]:
 
 def seed_spread(b: dict, keys: list[str], mode: str) -> str:
     """A row's worst margin over its floor (floor spreads) across its training seeds: mean ± SD [min,
-    max], and in how many seeds it is told apart. A difference between rows smaller than this spread
-    is not a result."""
-    m = np.array([b["generators"][k]["verdicts"][mode]["worst_excess"] for k in keys])
-    apart = sum(not b["generators"][k]["verdicts"][mode]["within"] for k in keys)
+    max], and in how many seeds it is told apart (and, against the training people, flagged as
+    copies or nearer, and within: neither). A difference between rows smaller than this spread is
+    not a result."""
+    verdicts = [b["generators"][k]["verdicts"][mode] for k in keys]
+    m = np.array([v["worst_excess"] for v in verdicts])
+    apart = sum(bool(v["told_apart"]) for v in verdicts)
     sd = f" ± {m.std(ddof=1):.1f} [{m.min():+.1f}, {m.max():+.1f}]" if len(m) > 1 else ""
     flags = ""
     if mode == "fitted":  # the copying ratio, and classifiers below their floor (kinegen.evaluation.battery.nearer)
         copies = sum(bool(b["generators"][k].get("copies")) for k in keys)
         near = sum(bool(b["generators"][k].get("nearer")) for k in keys)
-        flags = f" · copies in {copies}, nearer in {near}"
+        within = sum(not v["told_apart"] and not g.get("copies") and not g.get("nearer")
+                     for v, g in zip(verdicts, (b["generators"][k] for k in keys)))
+        flags = f" · copies in {copies}, nearer in {near} · within in {within}"
     return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}{flags}"
 
 

@@ -463,7 +463,11 @@ def margin(s: dict, f: dict, key: str = "mean") -> float:
 
 @dataclass
 class Verdict:
-    """One generator in one way: told apart by which tests (and classes), its worst margin."""
+    """One generator in one way: told apart by which tests (and classes), flagged as near-copies by
+    which, its worst margin. Within the floor only where every interval reaches into its floor's
+    range: none above it (told apart) and, against the training people, none below it (`nearer`)
+    and no copying ratio below its floor (`copies`), since samples nearer the trials than new trials
+    are copies, not a reproduction."""
 
     mode: str
     told_apart: list[str] = field(default_factory=list)  # "test (class)"
@@ -471,21 +475,29 @@ class Verdict:
     worst: tuple[str, str] | None = None  # (test, class) farthest above its floor's mean, in floor spreads
     worst_excess: float = 0.0  # that margin: (generator mean - floor mean) / floor SD
     worst_interval: tuple[float, float] = (0.0, 0.0)  # its bootstrap interval in the same units
+    nearer: list[str] = field(default_factory=list)  # "test (class)" wholly below the floor's range (`below_floor`)
+    copies: list[str] = field(default_factory=list)  # classes whose copying ratio lies below its floor's range
+
+    @property
+    def flagged(self) -> bool:
+        """Near-copies by a classifier or by the copying ratio (the trial-level way only)."""
+        return bool(self.nearer or self.copies)
 
     @property
     def within(self) -> bool:
-        return not self.told_apart
+        return not self.told_apart and not self.flagged
 
     def as_dict(self) -> dict:
         return {"mode": self.mode, "within": self.within, "told_apart": list(self.told_apart), "tested": self.tested,
                 "worst": list(self.worst) if self.worst else None, "worst_excess": self.worst_excess,
-                "worst_interval": list(self.worst_interval)}
+                "worst_interval": list(self.worst_interval), "nearer": list(self.nearer), "copies": list(self.copies)}
 
 
 def verdict(scores: dict[str, dict], floor: dict[str, dict], mode: str) -> Verdict:
     """scores / floor: class -> (score / floors output). Told apart where the interval lies wholly
-    above the floor's range, on any class. The worst cell is ranked by its margin in floor spreads,
-    so an AUC and a log ratio are never compared raw."""
+    above the floor's range, on any class; nearer where a classifier's lies wholly below it, and
+    copies where the copying ratio's does (the trial-level way). The worst cell is ranked by its
+    margin in floor spreads, so an AUC and a log ratio are never compared raw."""
     out = Verdict(mode)
     for c in scores:
         for t, s in scores[c][mode].items():
@@ -493,17 +505,22 @@ def verdict(scores: dict[str, dict], floor: dict[str, dict], mode: str) -> Verdi
             out.tested += 1
             if s["lo"] > f["hi"]:
                 out.told_apart.append(f"{t} ({c})")
+            elif below_floor(t, mode, s, f):
+                out.nearer.append(f"{t} ({c})")
             excess = margin(s, f)
             if out.worst is None or excess > out.worst_excess:
                 out.worst, out.worst_excess = (t, c), excess
                 out.worst_interval = (margin(s, f, "lo"), margin(s, f, "hi"))
+    if mode == "fitted":
+        out.copies = copies(scores, floor)
     return out
 
 
 def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
     """Classes whose copying ratio interval lies wholly below the floor's range (closer to the
     training trials than new trials of the same people are)."""
-    return [c for c in scores if scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
+    return [c for c in scores if "copying" in scores[c] and "copying" in floor[c]
+            and scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
 
 
 NEARER_TESTS = ("shape", "native", "sequence", "dtw")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
@@ -512,21 +529,18 @@ NEARER_TESTS = ("shape", "native", "sequence", "dtw")  # two-sample classifiers:
 def below_floor(test: str, mode: str, s: dict, f: dict) -> bool:
     """A classifier's interval wholly below its floor's range in the trial-level way: the samples
     are nearer the trials they were fitted to than one real half of those trials is to the other (a
-    sample and its source, in different folds, look alike), near-copies in that test's features."""
+    sample and its source, in different folds, look alike), near-copies in that test's features.
+    The copying ratio, a distance between whole profiles in m/s, can miss them: a sample with its
+    source's shape at another peak is far from it in m/s."""
     return mode == "fitted" and test in NEARER_TESTS and s["hi"] < f["lo"]
-
-
-def nearer(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
-    """"test (class)" cells `below_floor` against the training people. The copying ratio, a distance
-    between whole profiles in m/s, can miss them: a sample with its source's shape at another peak
-    is far from it in m/s."""
-    return [f"{t} ({c})" for c in scores for t, s in scores[c].get("fitted", {}).items()
-            if below_floor(t, "fitted", s, floor[c]["fitted"][t])]
 
 
 def best_separated(verdicts: dict[str, Verdict]) -> str | None:
     """The generator with the smallest worst margin (in floor spreads, the same scale for every
-    test), only where that interval lies wholly below every other generator's (overlap: none)."""
+    test), only where that interval lies wholly below every other generator's (overlap: none). A
+    generator flagged as near-copies is never best (its small margin is the copying's), and the
+    others are not compared with it."""
+    verdicts = {g: v for g, v in verdicts.items() if not v.flagged}
     if not verdicts:
         return None
     order = sorted(verdicts, key=lambda g: (verdicts[g].worst_excess, g))
@@ -606,25 +620,37 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                                           seed, smallest, False, mode))
     power = run_jobs(power_work, jobs, "battery power check", progress)
     gens: dict[str, dict] = {}
-    judged: dict[str, dict[str, Verdict]] = {}
     for g in synthetic:
         scores, mine = {}, {}
         for c in classes:
             scores[c] = done[("score", g, c)]
             mine[c] = {m: floor_for(floor[c], m, scores[c].get("folds", []), size[c]) for m in modes}
             mine[c]["copying"] = floor[c]["copying"]
-        judged[g] = {m: verdict(scores, mine, m) for m in modes}
-        gens[g] = {"scores": scores, "floor": mine, "verdicts": {m: v.as_dict() for m, v in judged[g].items()},
-                   "copies": copies(scores, mine),
-                   "nearer": nearer(scores, mine),
+        gens[g] = {"scores": scores, "floor": mine,
                    "folds": sorted({k for c in classes for k in scores[c].get("folds", [])})}
-    best = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
     shared = {c: {k: v for k, v in f.items() if k != "new_people_folds"} for c, f in floor.items()}
-    return {"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
-            "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
-            "people_folds": ([list(g) for g in people] if people else
-                             [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
-            "generators": gens, "best": best, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)}
+    return rejudged({"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
+                     "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
+                     "people_folds": ([list(g) for g in people] if people else
+                                      [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
+                     "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)})
+
+
+def rejudged(result: dict) -> dict:
+    """A battery result judged by the current rule from its scores and floors (no test is rerun):
+    each generator's verdicts per way, its copied classes and nearer cells, and each way's starred
+    best. The battery ends with it, and boards built from results stored by earlier runs call it,
+    so every dataset on them is judged alike."""
+    modes = result.get("modes", MODES)
+    judged: dict[str, dict[str, Verdict]] = {}
+    for g, r in result["generators"].items():
+        mine = generator_floor(result, g)
+        judged[g] = {m: verdict(r["scores"], mine, m) for m in modes}
+        r["verdicts"] = {m: v.as_dict() for m, v in judged[g].items()}
+        r["copies"] = copies(r["scores"], mine)
+        r["nearer"] = judged[g]["fitted"].nearer if "fitted" in judged[g] else []
+    result["best"] = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
+    return result
 
 
 def generator_floor(result: dict, g: str) -> dict:

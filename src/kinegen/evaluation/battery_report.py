@@ -34,12 +34,32 @@ def worst_cell(scores: dict, floor: dict, mode: str, test: str) -> str:
     return cell_text(scores, floor, mode, test, c)
 
 
+STATE_HEAD = {"within": "within", "told apart": "✗ told apart", "near-copies": "▽ near-copies"}
+
+
+def state(v: dict) -> str:
+    """One verdict in a word: told apart (an interval above its floor's range), near-copies (none
+    above, but a classifier's below it or the copying ratio's, against the training people) or
+    within. Verdicts stored before the near-copies flag joined the verdict have neither list."""
+    if v.get("told_apart"):
+        return "told apart"
+    return "near-copies" if v.get("nearer") or v.get("copies") else "within"
+
+
+def _listed(cells: list[str]) -> str:
+    return ", ".join(cells[:4]) + (" …" if len(cells) > 4 else "")
+
+
 def verdict_text(v: dict) -> str:
-    if v["within"]:
+    if state(v) == "within":
         return "within the floor on every test and class"
-    apart = v["told_apart"]
     of = f" of {v['tested']}" if v.get("tested") else ""
-    return f"told apart by {len(apart)}{of}: " + ", ".join(apart[:4]) + (" …" if len(apart) > 4 else "")
+    parts = [f"told apart by {len(v['told_apart'])}{of}: {_listed(v['told_apart'])}"] if v["told_apart"] else []
+    if v.get("nearer"):
+        parts.append(f"below the floor (near-copies) by {len(v['nearer'])}{of}: {_listed(v['nearer'])}")
+    if v.get("copies"):
+        parts.append(f"copying ratio below its floor on {_listed(v['copies'])}")
+    return "; ".join(parts)
 
 
 def ordered(names, order=()) -> list[str]:

@@ -21,7 +21,7 @@ import numpy as np
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
 from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples
-from kinegen.evaluation.battery_report import battery_lines, battery_tables, folds_note, ordered
+from kinegen.evaluation.battery_report import STATE_HEAD, battery_lines, battery_tables, folds_note, ordered, state
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.effects import effect_cells
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
@@ -41,12 +41,14 @@ def per_class(sets: ProfileSet, scheme: Scheme) -> dict[str, list[np.ndarray]]:
 
 def best_generator(battery: dict) -> str | None:
     """The generator whose worst test sits least above its floor, in the worse of the two ways
-    (ties by name): the one replayed on iCub. It is starred only where the battery separates it."""
+    (ties by name), of those no way flags as near-copies where any is not: the one replayed on
+    iCub. It is starred only where the battery separates it."""
     gens = battery["generators"]
     if not gens:
         return None
     worst = lambda g: max(v["worst_excess"] for v in gens[g]["verdicts"].values())
-    return min(gens, key=lambda g: (round(worst(g), 3), g))
+    flagged = lambda g: any(state(v) == "near-copies" for v in gens[g]["verdicts"].values())
+    return min(gens, key=lambda g: (flagged(g), round(worst(g), 3), g))
 
 
 def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, dict[str, ProfileSet]],
@@ -91,7 +93,7 @@ def way_cell(battery: dict, g: str, mode: str, labelled: bool = False) -> str:
     r = battery["generators"][g]
     v = r["verdicts"][mode]
     n = v.get("tested") or len(r["scores"]) * len(battery["tests"])
-    head = "within" if v["within"] else "✗ told apart"
+    head = STATE_HEAD[state(v)]
     worst = f"{v['worst'][0]} {v['worst'][1]}" if v.get("worst") else "?"
     text = f"{head} · {len(v['told_apart'])}/{n} · worst {v['worst_excess']:+.1f} sd ({worst})"
     if mode == "new_people" and folds_note(battery, g):
@@ -128,9 +130,11 @@ def verdict_table(datasets: dict[str, dict], order: list[str] | tuple = ()) -> T
     rows = [[g, *[way_cell(datasets[n]["battery"], g, m) if g in datasets[n]["battery"]["generators"] else "—"
                   for n, m in cols]] for g in _gens(datasets, order)]
     rows.append(["power (a known 10 % stretch and added jerk)", *[_power(datasets[n]["battery"], m) for n, m in cols]])
-    return ("Verdict: within / ✗ told apart (an interval wholly above its floor's range), (test, class) cells told "
-            "apart / judged, the worst cell's margin over its floor in floor spreads (one scale for every test); "
-            "★ best of that way, only where separated from every other generator",
+    return ("Verdict: within / ✗ told apart (an interval wholly above its floor's range) / ▽ near-copies (none above, "
+            "but against the training people a classifier's interval wholly below its floor's range, or the copying "
+            "ratio's), (test, class) cells told apart / judged, the worst cell's margin over its floor in floor "
+            "spreads (one scale for every test); ★ best of that way, only where separated from every other generator "
+            "not flagged as near-copies",
             ["generator", *[f"{n} ({datasets[n]['kind']}): {SHORT_LABEL[m]}" for n, m in cols]], rows)
 
 
@@ -188,8 +192,11 @@ def board_lines(datasets: dict[str, dict]) -> list[str]:
         if d.get("best") is None:
             continue
         lines += [f"{n}: {t}" for t in battery_lines(d["battery"])]
+        now = best_generator(d["battery"])
         lines.append(f"{n}: replayed on iCub: {d['best']} (its worst margin over its floor, in floor spreads, is the "
-                     "smallest in the worse of its ways).")
+                     "smallest in the worse of its ways, of the generators not flagged as near-copies)"
+                     + (f"; chosen when it was scored, by an earlier rule: today's would replay {now} "
+                        f"(python run.py stage=benchmark data={n})." if now != d["best"] else "."))
         hidden = sorted({r["property"] for r in d.get("effects", [])} -
                         {r["property"] for r in d.get("effects", []) if r["visible"]})
         if hidden:

@@ -25,7 +25,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from kinegen.errors import located
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import class_samples, evaluate_battery, tracked
+from kinegen.evaluation.battery import class_samples, evaluate_battery, rejudged, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
 from kinegen.stages.common import battery_workers, data_kind, scored_sets, sweep_parent
@@ -145,6 +145,8 @@ def ablation_stage(cfg: DictConfig) -> dict:
     _track(cfg, name, entry)
     with FileLock(str(root / ".report.lock")):
         done = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
+        for d in done.values():  # stored by earlier runs too: judged by today's rule
+            d["battery"] = rejudged(d["battery"])
         write_ablation(done, root)
     log.info("ablation: %s (%s, %.0f s)", root / "report.md", name, entry["wall_s"])
     return entry

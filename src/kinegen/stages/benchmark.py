@@ -21,7 +21,7 @@ from omegaconf import DictConfig
 
 from kinegen.errors import KinegenError
 from kinegen.evaluation import figures
-from kinegen.evaluation.battery import tracked
+from kinegen.evaluation.battery import rejudged, tracked
 from kinegen.data.prepare import class_profiles
 from kinegen.evaluation.effects import property_effects
 from kinegen.evaluation.forest import forest_plot
@@ -102,6 +102,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
                 log.warning("%s: scored by an older kinegen (no two-sample battery), left off the board; rescore it "
                             "(python run.py stage=benchmark data=%s)", p, p.parent.name)
                 continue
+            scored["battery"] = rejudged(scored["battery"])  # stored by an earlier run: judged by today's rule
             board[p.parent.name] = scored
         order = [str(d) for d in cfg.benchmark.datasets]
         board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))

@@ -31,7 +31,7 @@ from kinegen.evaluation.fidelity import fidelity, fidelity_floor
 from kinegen.data.split import load_parts
 from kinegen.evaluation.interpolation import interpolate
 from kinegen.evaluation.protocol import build_pool
-from kinegen.evaluation.battery_report import ordered
+from kinegen.evaluation.battery_report import ordered, state
 from kinegen.evaluation.report import BATTERY_FIGURE, write_report
 from kinegen.evaluation.scores import timegan_scores
 from kinegen.evaluation.seeds import load_and_combine
@@ -80,7 +80,7 @@ def benchmark_pointer(folder: Path, report: Path) -> str:
 
 def _ways(d: dict) -> str:
     verdicts = d["battery"]["generators"][d["best"]]["verdicts"]
-    return ", ".join(f"{SHORT_LABEL.get(m, m)}: {'within the floor' if v['within'] else 'told apart'}"
+    return ", ".join(f"{SHORT_LABEL.get(m, m)}: {'within the floor' if state(v) == 'within' else state(v)}"
                      for m, v in verdicts.items())
 
 

@@ -278,7 +278,7 @@ def rows_of(render: Render | None) -> Callable[[np.ndarray], np.ndarray]:
 class LocalDensity(Density):
     name: ClassVar[str] = "local"
     SETTINGS: ClassVar[tuple[str, ...]] = ("neighbours", "smoothing", "shrunk", "novelty", "ridge", "match_radius",
-                                           "neighbour_choices")
+                                           "neighbour_choices", "detail_mix")
     neighbours: int | str = "auto"
     smoothing: float | str = "auto"
     shrunk: bool = True  # the noise shrunk towards the neighbourhood's mean, so the spread is kept
@@ -286,6 +286,7 @@ class LocalDensity(Density):
     ridge: float = 1e-3
     match_radius: bool = True  # auto: the inner model's neighbourhoods as wide as the fitted model's (k scaled by its share of the trials)
     neighbour_choices: list = field(default_factory=lambda: list(NEIGHBOURS_GRID))  # the k tried by `neighbours: auto`
+    detail_mix: float = 0.0  # the share of a sample's fine detail (in variance) from a neighbour of its source (`blend_detail`)
     k: int = 0  # the neighbours used
     h: float = 0.0  # the smoothing used
     ratios: dict = field(default_factory=dict)  # auto: neighbours -> smoothing -> novelty ratio on the inner split
@@ -306,10 +307,10 @@ class LocalDensity(Density):
             self._between = (means, np.cov(means, rowvar=False) + self.ridge * np.eye(x.shape[1]))
         return self._between
 
-    def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
         """Vectors, persons, each neighbourhood's covariance factor over the coarse columns (the only
         ones with noise: a full (n, d, d) factor would be mostly zeros, 0.7 GB for handovers' whole
-        basis), its mean, and the coarse mask."""
+        basis), its mean, the coarse mask and the neighbourhoods (each trial's index first)."""
         if self._cache is None:
             x, persons = np.asarray(self.x, float), np.asarray(self.persons, str)
             coarse = np.asarray(self.coarse, bool) if self.coarse else np.ones(x.shape[1], bool)
@@ -317,7 +318,7 @@ class LocalDensity(Density):
             factors, means = local_spread(x[:, coarse], hoods, self.ridge)
             centres = x.copy()
             centres[:, coarse] = means
-            self._cache = (x, persons, factors, centres, coarse)
+            self._cache = (x, persons, factors, centres, coarse, hoods)
         return self._cache
 
     def fit(self, x: np.ndarray, persons: np.ndarray, seed: int, detail: np.ndarray | None = None,
@@ -362,7 +363,8 @@ class LocalDensity(Density):
         ratios, prec, at = {}, {}, {}
         share = fit.sum() / len(x) if self.match_radius else 1.0
         for k in ks:
-            inner = LocalDensity(max(1, int(round(k * share))), 0.0, self.shrunk, ridge=self.ridge).fit(
+            inner = LocalDensity(max(1, int(round(k * share))), 0.0, self.shrunk, ridge=self.ridge,
+                                 detail_mix=self.detail_mix).fit(
                 x[fit], persons[fit], seed, ~np.asarray(self.coarse))
             ratios[str(k)] = {}
             for h in hs:
@@ -387,7 +389,7 @@ class LocalDensity(Density):
         """A source trial (of the population, or of the person asked) plus h times its local noise. A
         new person: one training person's trials as the template of the within-person structure, moved
         to a person mean drawn from a Gaussian over the training people's means (random effects)."""
-        x, persons, factors, centres, coarse = self._prepared()
+        x, persons, factors, centres, coarse, hoods = self._prepared()
         names = named_persons(persons) if person is not None else []  # the population needs no names
         shift = np.zeros(x.shape[1])
         if checked_person(person, names, "fpca") == NEW:
@@ -399,10 +401,32 @@ class LocalDensity(Density):
         z = rng.standard_normal((len(src), x.shape[1]))  # one draw per column, as before: the same samples
         noise = np.zeros_like(z)
         noise[:, coarse] = np.einsum("nij,nj->ni", factors[src], z[:, coarse])
+        base = x[src]
+        if self.detail_mix > 0 and not coarse.all():
+            base = base.copy()
+            base[:, ~coarse] = blend_detail(x[:, ~coarse], src, hoods, self.detail_mix, rng)
         if not self.shrunk:
-            return x[src] + self.h * noise + shift
+            return base + self.h * noise + shift
         centre = centres[src]
-        return centre + (x[src] - centre + self.h * noise) / np.sqrt(1 + self.h ** 2) + shift
+        centre[:, ~coarse] = base[:, ~coarse]
+        return centre + (base - centre + self.h * noise) / np.sqrt(1 + self.h ** 2) + shift
+
+
+def blend_detail(detail: np.ndarray, src: np.ndarray, hoods: list[np.ndarray], mix: float,
+                 rng: np.random.Generator) -> np.ndarray:
+    """Each source's fine-detail columns blended with those of one trial drawn from its neighbourhood
+    (same person, near in the coarse shape): sqrt(1 - mix) of the source's and sqrt(mix) of the
+    partner's, rescaled to the source's own norm. A sample's detail then is no trial's (its source's
+    own detail left it a near-copy at native rate: the surrogate's samples read below the floor in 3 of
+    3 seeds), yet exactly as rough as its source (noise would make it rougher, an average smoother).
+    A trial alone in its neighbourhood keeps its own."""
+    u = rng.random(len(src))
+    partner = np.array([hoods[i][1 + int(r * (len(hoods[i]) - 1))] if len(hoods[i]) > 1 else i
+                        for i, r in zip(src, u)])
+    own, other = detail[src], detail[partner]
+    mixed = np.sqrt(1 - mix) * own + np.sqrt(mix) * other
+    norm = np.linalg.norm(mixed, axis=1, keepdims=True)
+    return mixed * np.linalg.norm(own, axis=1, keepdims=True) / np.maximum(norm, 1e-12)
 
 
 DENSITIES: dict[str, type[Density]] = {d.name: d for d in (MixtureDensity, LocalDensity)}

@@ -51,7 +51,8 @@ class FPCA(Generator):
                  neighbours: int | str = "auto",
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
-                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles") -> None:
+                 neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
+                 detail_mix: float = 0.0) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -72,6 +73,8 @@ class FPCA(Generator):
         require(isinstance(source_duration, bool), f + "source_duration", source_duration, "true | false")
         require(isinstance(match_radius, bool), f + "match_radius", match_radius, "true | false")
         require(novelty_space in NOVELTY_SPACES, f + "novelty_space", novelty_space, " | ".join(NOVELTY_SPACES))
+        require(isinstance(detail_mix, (int, float)) and 0 <= detail_mix <= 1, f + "detail_mix", detail_mix,
+                "a share in [0, 1] (0: a sample's fine detail is its source trial's own)")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -79,7 +82,7 @@ class FPCA(Generator):
                              coarse=coarse, source_duration=source_duration, neighbours=neighbours,
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
-                             novelty_space=novelty_space)
+                             novelty_space=novelty_space, detail_mix=float(detail_mix))
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
