@@ -111,6 +111,11 @@ def test_the_replayed_generator_is_the_one_least_above_its_floor_in_the_worse_wa
     assert best_generator(battery) == "b"
     battery["generators"]["c"] = gen(0.09, 0.01)
     assert best_generator(battery) == "c"
+    battery["generators"]["c"]["verdicts"]["fitted"]["nearer"] = ["native (W1-C)"]  # its small margin is copying
+    assert best_generator(battery) == "b"
+    for g in "ab":
+        battery["generators"][g]["verdicts"]["fitted"]["copies"] = ["W1-C"]
+    assert best_generator(battery) == "c"  # all flagged: the smallest margin again
     assert best_generator({"generators": {}}) is None
 
 

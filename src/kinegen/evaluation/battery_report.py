@@ -37,13 +37,19 @@ def worst_cell(scores: dict, floor: dict, mode: str, test: str) -> str:
 STATE_HEAD = {"within": "within", "told apart": "✗ told apart", "near-copies": "▽ near-copies"}
 
 
+def flagged(v: dict) -> bool:
+    """Near-copies somewhere (a classifier below its floor's range, or the copying ratio below its
+    floor), told apart elsewhere or not: `battery.Verdict.flagged` of a stored verdict."""
+    return bool(v.get("nearer") or v.get("copies"))
+
+
 def state(v: dict) -> str:
     """One verdict in a word: told apart (an interval above its floor's range), near-copies (none
     above, but a classifier's below it or the copying ratio's, against the training people) or
     within. Verdicts stored before the near-copies flag joined the verdict have neither list."""
     if v.get("told_apart"):
         return "told apart"
-    return "near-copies" if v.get("nearer") or v.get("copies") else "within"
+    return "near-copies" if flagged(v) else "within"
 
 
 def _listed(cells: list[str]) -> str:

@@ -21,7 +21,7 @@ import numpy as np
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import leaderboard
 from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples
-from kinegen.evaluation.battery_report import STATE_HEAD, battery_lines, battery_tables, folds_note, ordered, state
+from kinegen.evaluation.battery_report import STATE_HEAD, battery_lines, battery_tables, flagged, folds_note, ordered, state
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.effects import effect_cells
 from kinegen.evaluation.fidelity import fidelity, fidelity_floor
@@ -41,14 +41,13 @@ def per_class(sets: ProfileSet, scheme: Scheme) -> dict[str, list[np.ndarray]]:
 
 def best_generator(battery: dict) -> str | None:
     """The generator whose worst test sits least above its floor, in the worse of the two ways
-    (ties by name), of those no way flags as near-copies where any is not: the one replayed on
-    iCub. It is starred only where the battery separates it."""
+    (ties by name), of those with no cell flagged as near-copies where any has none: the one
+    replayed on iCub. It is starred only where the battery separates it."""
     gens = battery["generators"]
     if not gens:
         return None
     worst = lambda g: max(v["worst_excess"] for v in gens[g]["verdicts"].values())
-    flagged = lambda g: any(state(v) == "near-copies" for v in gens[g]["verdicts"].values())
-    return min(gens, key=lambda g: (flagged(g), round(worst(g), 3), g))
+    return min(gens, key=lambda g: (any(flagged(v) for v in gens[g]["verdicts"].values()), round(worst(g), 3), g))
 
 
 def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, dict[str, ProfileSet]],
