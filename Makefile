@@ -77,7 +77,7 @@ test: $(STAMP)
 	$(PY) -m pytest $(XDIST)
 
 test-slow: $(STAMP)
-	$(PY) -m pytest -m slow $(XDIST)
+	$(PY) -m pytest -m slow --durations=12 $(XDIST)
 
 test-all: $(STAMP)
 	$(PY) -m pytest -m '' $(XDIST)

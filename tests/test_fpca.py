@@ -193,6 +193,22 @@ def test_novelty_among_profiles_reads_the_distances_of_what_render_returns():
         FPCA(novelty_space="shapes")
 
 
+def test_novelty_among_the_coarse_columns_leaves_the_copied_detail_out():
+    """`novelty_space: coarse` measures the inner split's novelty among the columns that take noise
+    (coarse scores, log duration, log peak). Where every trial has its own fine wiggle, which a
+    sample copies from its source, the wiggle counts among all the vectors for new trials only, so
+    there it takes more smoothing than among the coarse columns."""
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=6, per_person=20)
+    rng = np.random.default_rng(1)
+    wiggly = ProfileSet([p * (1 + 0.05 * np.sin(2 * np.pi * rng.uniform(6, 9) * np.linspace(0, 1, len(p))
+                                                 + rng.uniform(0, 2 * np.pi))) for p in real.profiles],
+                        real.fs, real.meta)
+    fitted = {space: FPCA(novelty_space=space, neighbours=8, shrunk=False).fit(wiggly, scheme, seed=0)
+              for space in ("coarse", "vectors")}
+    assert fitted["coarse"].density.h < fitted["vectors"].density.h, {k: v.chosen for k, v in fitted.items()}
+
+
 def test_source_duration_keeps_each_samples_duration_its_source_trials():
     """`source_duration`: the (log) duration is kept with the fine detail, so every drawn duration is
     a training trial's own and a sample's length is its source's; without it the durations move."""

@@ -29,7 +29,7 @@ from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Densit
 from kinegen.generators.persons import trial_persons
 from kinegen.scheme import Scheme
 
-NOVELTY_SPACES = ("vectors", "profiles")  # where `smoothing: auto` measures how new its samples are
+NOVELTY_SPACES = ("vectors", "profiles", "coarse")  # where `smoothing: auto` measures how new its samples are
 
 
 def scales(z: np.ndarray, k: int) -> np.ndarray:
@@ -110,7 +110,8 @@ class FPCA(Generator):
         # the peak is never detail; the duration is where the fine detail should keep the sample
         # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
         detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
-        render = self._standardised_profiles if self.settings["novelty_space"] == "profiles" else None
+        render = {"profiles": self._standardised_profiles, "vectors": None,
+                  "coarse": lambda v: list(v[:, ~detail])}[self.settings["novelty_space"]]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         return self
 
