@@ -1,11 +1,14 @@
 """How often the battery's trial-level verdict flags an ideal generator: new trials of the same people.
 
 python benchmarks/verdict_calibration.py --data reach_size --seeds 0 1 2 3 4 5
+python benchmarks/verdict_calibration.py --data surrogate --fresh-trials 1 2   # the simulator's own new trials
 Each class's training trials are split by `person_halves`: one half stands for the training people,
 the other for a generator's samples (as new as new trials can be), judged by `evaluate_battery`'s
-trial-level way at the sizes that leaves (half the generators' where the class is small). Prints
-per split the cells told apart, nearer and copied, and the share of splits within. A verdict with
-no false alarms is within in every split; docs/evaluation.md round 10 has the figures.
+trial-level way at the sizes that leaves (half the generators' where the class is small). On the
+surrogate, `--fresh-trials k ...` instead draws new trials of the same people from the simulator
+(`SurrogateRecordings.trial_seed`) and judges those of the training people against all the training
+trials, at the generators' size. Prints per set the cells told apart, nearer and copied, and the
+share within. A verdict with no false alarms is within every time; docs/evaluation.md round 10.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from kinegen.data.prepare import prepare_dataset
 from kinegen.evaluation.battery import Sample, evaluate_battery
 from kinegen.generators.persons import person_halves, trial_persons
 from kinegen.stages.common import scored_sets
@@ -36,12 +40,33 @@ def halves_as_generator(training, classes, seed: int) -> tuple[dict, dict]:
     return train, synthetic
 
 
+def as_sample(data, c: str) -> Sample:
+    return Sample(data.of_class(c).profiles, data.of_class(c).meta["subject"].astype(str))
+
+
+def fresh_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
+    """Every training trial as the training people; the simulator's new trials of the same people
+    (written once under the outputs) as the samples."""
+    node = OmegaConf.to_container(cfg.data, resolve=True)
+    if node.get("surrogate") is None:
+        raise SystemExit(f"--fresh-trials: data={cfg.data.name} is not simulated (data=surrogate is)")
+    node["surrogate"]["trial_seed"] = int(trial_seed)
+    folder = Path(cfg.paths.outputs) / "data" / "surrogate_fresh" / str(trial_seed)
+    fresh = prepare_dataset(OmegaConf.create({**node, "root": str(folder / "raw"),
+                                              "processed": str(folder / "processed.npz")}))
+    people = list(set(training.meta["subject"].astype(str)))
+    fresh = fresh.select(np.isin(fresh.meta["subject"].astype(str), people))
+    return {c: as_sample(training, c) for c in classes}, {c: fresh.of_class(c).profiles for c in classes}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default="surrogate")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--tests", nargs="+", default=None, help="the battery's tests (default: evaluation.battery.tests)")
     ap.add_argument("--draws", type=int, default=None, help="repeats and floor draws (default: the battery's)")
+    ap.add_argument("--fresh-trials", type=int, nargs="+", default=None,
+                    help="surrogate: trial seeds of the simulator's new trials of the same people (instead of halves)")
     args = ap.parse_args()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"data={args.data}", "profile=quick", "logger=none"])
@@ -49,18 +74,19 @@ def main() -> None:
     over = {"modes": ["fitted"], "jobs": 1, **({"tests": args.tests} if args.tests else {}),
             **({"repeats": args.draws, "floor_draws": args.draws} if args.draws else {})}
     settings = OmegaConf.merge(cfg.evaluation.battery, over)
-    held = {c: Sample(test.of_class(c).profiles, test.of_class(c).meta["subject"].astype(str))
-            for c in parts.scheme.classes}
-    within = 0
-    for seed in args.seeds:
-        train, synthetic = halves_as_generator(training, parts.scheme.classes, seed)
+    classes = parts.scheme.classes
+    held = {c: as_sample(test, c) for c in classes}
+    within, runs = 0, args.fresh_trials or args.seeds
+    for seed in runs:
+        train, synthetic = (fresh_trials(cfg, training, classes, seed) if args.fresh_trials
+                            else halves_as_generator(training, classes, seed))
         result = evaluate_battery(train, held, {"new trials": synthetic}, training.fs, settings, seed, held_out=False)
         v = result["generators"]["new trials"]["verdicts"]["fitted"]
         within += bool(v["within"])
         sizes = {c: s["fitted"] for c, s in result["sizes"].items()}
-        print(f"{args.data} split {seed} ({sizes} a side): told apart {v['told_apart']}, nearer {v['nearer']}, "
+        print(f"{args.data} {'fresh trials' if args.fresh_trials else 'split'} {seed} ({sizes} a side): told apart {v['told_apart']}, nearer {v['nearer']}, "
               f"copies {v['copies']}, worst {v['worst_excess']:+.1f} sd {v['worst']}", flush=True)
-    print(f"{args.data}: within in {within} of {len(args.seeds)} splits")
+    print(f"{args.data}: within in {within} of {len(runs)} {'sets of fresh trials' if args.fresh_trials else 'splits'}")
 
 
 if __name__ == "__main__":

@@ -77,6 +77,17 @@ def test_deterministic_for_a_seed(tmp_path):
     assert len(list(a.glob("P*/trial_*.csv"))) == 24
 
 
+def test_a_trial_seed_draws_new_trials_of_the_same_people(tmp_path):
+    """`trial_seed`: the people (speed, care, markers...) stay those of `seed`, the recorded trials
+    are new ones, and the same trial seed writes the same recordings."""
+    small = {name: {**t, "n_trials": 6} for name, t in SurrogateRecordings().targets.items()}
+    make = lambda k: SurrogateRecordings(seed=3, n_subjects=2, targets=small, trial_seed=k)
+    people = [make(k)._subjects(np.random.default_rng(3)) for k in (None, 1)]
+    assert all(np.array_equal(a["markers"], b["markers"]) and a["speed"] == b["speed"] for a, b in zip(*people))
+    base, fresh, again = (make(k).write(tmp_path / name) for k, name in ((None, 'a'), (1, 'b'), (1, 'c')))
+    assert _digest(base) != _digest(fresh) == _digest(again) and len(list(fresh.glob("P*/trial_*.csv"))) == 24
+
+
 def test_the_fast_csv_writer_writes_what_pandas_writes():
     import pandas as pd
 

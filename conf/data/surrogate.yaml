@@ -11,6 +11,7 @@ surrogate:
   _target_: kinegen.data.surrogate.SurrogateRecordings
   seed: 0
   n_subjects: 16
+  trial_seed: null    # null: people and trials from `seed` | k: the same people, their trials drawn afresh (new trials of the same people: benchmarks/verdict_calibration.py --fresh-trials)
 reader:
   _target_: kinegen.data.readers.LastricoReader
   root: ${data.root}

@@ -87,6 +87,7 @@ class SurrogateRecordings:
     ripple: float = 0.03
     rest_s: tuple[float, float] = (0.3, 0.7)
     targets: dict = field(default_factory=_default_targets)
+    trial_seed: int | None = None  # None: one stream for people and trials | k: the same people, new trials (a calibration's new trials of the same people)
 
     # -- public API -------------------------------------------------------------------------
     def write(self, root: str | Path) -> Path:
@@ -98,6 +99,8 @@ class SurrogateRecordings:
         try:
             rng = np.random.default_rng(self.seed)
             subjects = self._subjects(rng)
+            if self.trial_seed is not None:  # the same people, their trials drawn afresh
+                rng = np.random.default_rng([self.seed, self.trial_seed])
             sheets: dict[int, list[dict]] = {s: [] for s in range(self.n_subjects)}
             for name in paper.CLASSES:
                 for trial in self._class_trials(name, subjects, rng):
