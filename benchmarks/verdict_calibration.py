@@ -21,8 +21,8 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from kinegen.data.prepare import prepare_dataset
-from kinegen.evaluation.battery import Sample, evaluate_battery
-from kinegen.generators.persons import person_halves, trial_persons
+from kinegen.evaluation.battery import class_samples, evaluate_battery
+from kinegen.generators.persons import person_halves
 from kinegen.stages.common import scored_sets
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -31,17 +31,10 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 def halves_as_generator(training, classes, seed: int) -> tuple[dict, dict]:
     """Per class: one person-stratified half as the training people, the other as samples."""
     train, synthetic = {}, {}
-    for c in classes:
-        real = training.of_class(c)
-        fit = person_halves(trial_persons(real), np.random.default_rng(seed))
-        subjects = real.meta["subject"].astype(str)
-        train[c] = Sample([p for p, f in zip(real.profiles, fit) if f], subjects[fit])
-        synthetic[c] = [p for p, f in zip(real.profiles, fit) if not f]
+    for c, real in class_samples(training, classes).items():
+        fit = person_halves(real.subjects, np.random.default_rng(seed))
+        train[c], synthetic[c] = real.take(np.flatnonzero(fit)), real.take(np.flatnonzero(~fit)).profiles
     return train, synthetic
-
-
-def as_sample(data, c: str) -> Sample:
-    return Sample(data.of_class(c).profiles, data.of_class(c).meta["subject"].astype(str))
 
 
 def fresh_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
@@ -56,7 +49,7 @@ def fresh_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
                                               "processed": str(folder / "processed.npz")}))
     people = list(set(training.meta["subject"].astype(str)))
     fresh = fresh.select(np.isin(fresh.meta["subject"].astype(str), people))
-    return {c: as_sample(training, c) for c in classes}, {c: fresh.of_class(c).profiles for c in classes}
+    return class_samples(training, classes), {c: fresh.of_class(c).profiles for c in classes}
 
 
 def main() -> None:
@@ -75,7 +68,7 @@ def main() -> None:
             **({"repeats": args.draws, "floor_draws": args.draws} if args.draws else {})}
     settings = OmegaConf.merge(cfg.evaluation.battery, over)
     classes = parts.scheme.classes
-    held = {c: as_sample(test, c) for c in classes}
+    held = class_samples(test, classes)
     within, runs = 0, args.fresh_trials or args.seeds
     for seed in runs:
         train, synthetic = (fresh_trials(cfg, training, classes, seed) if args.fresh_trials

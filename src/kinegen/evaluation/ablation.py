@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from kinegen.evaluation.battery import SHORT_LABEL, generator_floor
-from kinegen.evaluation.battery_report import battery_lines, battery_tables, worst_cell
+from kinegen.evaluation.battery_report import battery_lines, battery_tables, state, worst_cell
 from kinegen.evaluation.benchmark import way_cell
 from kinegen.evaluation.report import markdown_table
 from kinegen.files import atomic_write
@@ -43,8 +43,8 @@ def seed_spread(b: dict, keys: list[str], mode: str) -> str:
     if mode == "fitted":  # the copying ratio, and classifiers below their floor (kinegen.evaluation.battery.nearer)
         copies = sum(bool(b["generators"][k].get("copies")) for k in keys)
         near = sum(bool(b["generators"][k].get("nearer")) for k in keys)
-        within = sum(not v["told_apart"] and not g.get("copies") and not g.get("nearer")
-                     for v, g in zip(verdicts, (b["generators"][k] for k in keys)))
+        within = sum(state({**v, "copies": b["generators"][k].get("copies"), "nearer": b["generators"][k].get("nearer")})
+                     == "within" for v, k in zip(verdicts, keys))
         flags = f" · copies in {copies}, nearer in {near} · within in {within}"
     return f"{m.mean():+.1f}{sd} sd · told apart in {apart} of {len(m)}{flags}"
 

@@ -487,6 +487,18 @@ class Verdict:
     def within(self) -> bool:
         return not self.told_apart and not self.flagged
 
+    @property
+    def state(self) -> str:
+        """The verdict in a word: told apart (an interval above its floor's range), near-copies (none
+        above, but flagged) or within."""
+        return "told apart" if self.told_apart else "near-copies" if self.flagged else "within"
+
+    @classmethod
+    def of(cls, d: dict) -> "Verdict":
+        """The verdict of a stored `as_dict` (its lists only; fields a stored verdict lacks are empty)."""
+        return cls(d.get("mode", ""), told_apart=list(d.get("told_apart") or []), nearer=list(d.get("nearer") or []),
+                   copies=list(d.get("copies") or []))
+
     def as_dict(self) -> dict:
         return {"mode": self.mode, "within": self.within, "told_apart": list(self.told_apart), "tested": self.tested,
                 "worst": list(self.worst) if self.worst else None, "worst_excess": self.worst_excess,
@@ -519,8 +531,7 @@ def verdict(scores: dict[str, dict], floor: dict[str, dict], mode: str) -> Verdi
 def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
     """Classes whose copying ratio interval lies wholly below the floor's range (closer to the
     training trials than new trials of the same people are)."""
-    return [c for c in scores if "copying" in scores[c] and "copying" in floor[c]
-            and scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
+    return [c for c in scores if scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
 
 
 NEARER_TESTS = ("shape", "native", "sequence", "dtw")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
@@ -647,8 +658,9 @@ def rejudged(result: dict) -> dict:
         mine = generator_floor(result, g)
         judged[g] = {m: verdict(r["scores"], mine, m) for m in modes}
         r["verdicts"] = {m: v.as_dict() for m, v in judged[g].items()}
-        r["copies"] = copies(r["scores"], mine)
-        r["nearer"] = judged[g]["fitted"].nearer if "fitted" in judged[g] else []
+        fitted = judged[g].get("fitted")
+        r["copies"] = fitted.copies if fitted else copies(r["scores"], mine)
+        r["nearer"] = fitted.nearer if fitted else []
     result["best"] = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
     return result
 

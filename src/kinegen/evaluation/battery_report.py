@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, below_floor, generator_floor
+from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, Verdict, below_floor, generator_floor
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -38,18 +38,13 @@ STATE_HEAD = {"within": "within", "told apart": "✗ told apart", "near-copies":
 
 
 def flagged(v: dict) -> bool:
-    """Near-copies somewhere (a classifier below its floor's range, or the copying ratio below its
-    floor), told apart elsewhere or not: `battery.Verdict.flagged` of a stored verdict."""
-    return bool(v.get("nearer") or v.get("copies"))
+    """A stored verdict flagged as near-copies somewhere, told apart elsewhere or not (`battery.Verdict.flagged`)."""
+    return Verdict.of(v).flagged
 
 
 def state(v: dict) -> str:
-    """One verdict in a word: told apart (an interval above its floor's range), near-copies (none
-    above, but a classifier's below it or the copying ratio's, against the training people) or
-    within. Verdicts stored before the near-copies flag joined the verdict have neither list."""
-    if v.get("told_apart"):
-        return "told apart"
-    return "near-copies" if flagged(v) else "within"
+    """A stored verdict in a word: told apart, near-copies or within (`battery.Verdict.state`)."""
+    return Verdict.of(v).state
 
 
 def _listed(cells: list[str]) -> str:
