@@ -1,14 +1,19 @@
 """How often the battery's trial-level verdict flags an ideal generator: new trials of the same people.
 
 python benchmarks/verdict_calibration.py --data reach_size --seeds 0 1 2 3 4 5
-python benchmarks/verdict_calibration.py --data surrogate --fresh-trials 1 2   # the simulator's own new trials
+python benchmarks/verdict_calibration.py --data surrogate --fresh-trials 4 5 6   # the simulator's own new trials
 Each class's training trials are split by `person_halves`: one half stands for the training people,
 the other for a generator's samples (as new as new trials can be), judged by `evaluate_battery`'s
 trial-level way at the sizes that leaves (half the generators' where the class is small). On the
 surrogate, `--fresh-trials k ...` instead draws new trials of the same people from the simulator
 (`SurrogateRecordings.trial_seed`) and judges those of the training people against all the training
-trials, at the generators' size. Prints per set the cells told apart, nearer and copied, and the
-share within. A verdict with no false alarms is within every time; docs/evaluation.md round 10.
+trials, at the generators' size (the floor's own trial seeds, `evaluation.battery.fresh_trial_seeds`,
+are refused). The floor is the battery's (`fitted_floor`: on the surrogate the simulator's new
+trials by default; `--fitted-floor halves` for two halves of the training trials). Each set is
+judged once and read by every floor range (`battery.Rule`: per cell and family-wise). Prints per
+set the cells told apart, nearer and copied, whether the power check's known differences were
+detected, and the share within. A verdict with no false alarms is within every time;
+docs/evaluation.md rounds 10 and 11.
 """
 
 from __future__ import annotations
@@ -20,8 +25,8 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from kinegen.data.prepare import prepare_dataset
-from kinegen.evaluation.battery import class_samples, evaluate_battery
+from kinegen.data.fresh import fresh_dataset, fresh_trials, simulated
+from kinegen.evaluation.battery import FLOOR_RANGES, Rule, class_samples, evaluate_battery, rejudged
 from kinegen.generators.persons import person_halves
 from kinegen.stages.common import scored_sets
 
@@ -37,16 +42,12 @@ def halves_as_generator(training, classes, seed: int) -> tuple[dict, dict]:
     return train, synthetic
 
 
-def fresh_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
+def new_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
     """Every training trial as the training people; the simulator's new trials of the same people
-    (written once under the outputs) as the samples."""
-    node = OmegaConf.to_container(cfg.data, resolve=True)
-    if node.get("surrogate") is None:
+    (`kinegen.data.fresh`, written once under the outputs) as the samples."""
+    if not simulated(cfg.data):
         raise SystemExit(f"--fresh-trials: data={cfg.data.name} is not simulated (data=surrogate is)")
-    node["surrogate"]["trial_seed"] = int(trial_seed)
-    folder = Path(cfg.paths.outputs) / "data" / "surrogate_fresh" / str(trial_seed)
-    fresh = prepare_dataset(OmegaConf.create({**node, "root": str(folder / "raw"),
-                                              "processed": str(folder / "processed.npz")}))
+    fresh = fresh_dataset(cfg.data, cfg.paths.outputs, trial_seed)
     people = list(set(training.meta["subject"].astype(str)))
     fresh = fresh.select(np.isin(fresh.meta["subject"].astype(str), people))
     return class_samples(training, classes), {c: fresh.of_class(c).profiles for c in classes}
@@ -58,28 +59,49 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--tests", nargs="+", default=None, help="the battery's tests (default: evaluation.battery.tests)")
     ap.add_argument("--draws", type=int, default=None, help="repeats and floor draws (default: the battery's)")
+    ap.add_argument("--floor-draws", type=int, default=None, help="floor draws only (default: the battery's)")
+    ap.add_argument("--fitted-floor", default=None, help="evaluation.battery.fitted_floor (default: the config's, auto)")
     ap.add_argument("--fresh-trials", type=int, nargs="+", default=None,
                     help="surrogate: trial seeds of the simulator's new trials of the same people (instead of halves)")
     args = ap.parse_args()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"data={args.data}", "profile=quick", "logger=none"])
+        cfg = compose(config_name="config", overrides=[f"data={args.data}", "profile=quick", "logger=none",
+                                                       *([f"evaluation.battery.fitted_floor={args.fitted_floor}"]
+                                                         if args.fitted_floor else [])])
     parts, training, test = scored_sets(cfg)
     over = {"modes": ["fitted"], "jobs": 1, **({"tests": args.tests} if args.tests else {}),
-            **({"repeats": args.draws, "floor_draws": args.draws} if args.draws else {})}
+            **({"repeats": args.draws, "floor_draws": args.draws} if args.draws else {}),
+            **({"floor_draws": args.floor_draws} if args.floor_draws else {})}
     settings = OmegaConf.merge(cfg.evaluation.battery, over)
     classes = parts.scheme.classes
     held = class_samples(test, classes)
-    within, runs = 0, args.fresh_trials or args.seeds
+    rules = [Rule(r, float(settings.alpha)) for r in FLOOR_RANGES]
+    within, runs = {r: 0 for r in rules}, args.fresh_trials or args.seeds
+    floor_trials = fresh_trials(cfg, training, classes)  # the floor's new trials, where the data is simulated
+    used = set(args.fresh_trials or []) & {int(k) for k in cfg.evaluation.battery.fresh_trial_seeds}
+    if floor_trials is not None and used:
+        raise SystemExit(f"--fresh-trials {sorted(used)}: the floor's own trial seeds "
+                         "(evaluation.battery.fresh_trial_seeds); judge others")
     for seed in runs:
-        train, synthetic = (fresh_trials(cfg, training, classes, seed) if args.fresh_trials
+        train, synthetic = (new_trials(cfg, training, classes, seed) if args.fresh_trials
                             else halves_as_generator(training, classes, seed))
-        result = evaluate_battery(train, held, {"new trials": synthetic}, training.fs, settings, seed, held_out=False)
-        v = result["generators"]["new trials"]["verdicts"]["fitted"]
-        within += bool(v["within"])
+        result = evaluate_battery(train, held, {"new trials": synthetic}, training.fs, settings, seed, held_out=False,
+                                  fresh=floor_trials)
         sizes = {c: s["fitted"] for c, s in result["sizes"].items()}
-        print(f"{args.data} {'fresh trials' if args.fresh_trials else 'split'} {seed} ({sizes} a side): told apart {v['told_apart']}, nearer {v['nearer']}, "
-              f"copies {v['copies']}, worst {v['worst_excess']:+.1f} sd {v['worst']}", flush=True)
-    print(f"{args.data}: within in {within} of {len(runs)} {'sets of fresh trials' if args.fresh_trials else 'splits'}")
+        for rule in rules:  # the same draws, each floor's range read by each rule
+            judged = rejudged(result, rule)
+            v = judged["generators"]["new trials"]["verdicts"]["fitted"]
+            power = {label: d["detected"] for label, d in judged["power"]["fitted"]["differences"].items()}
+            within[rule] += bool(v["within"])
+            print(f"{args.data} {'fresh trials' if args.fresh_trials else 'split'} {seed} ({sizes} a side), "
+                  f"range {rule.floor_range}: told apart {v['told_apart']}, nearer {v['nearer']}, "
+                  f"copies {v['copies']}, worst {v['worst_excess']:+.1f} sd {v['worst']}; known differences detected {power}",
+                  flush=True)
+    floor = "new trials (trial seeds " + ", ".join(map(str, cfg.evaluation.battery.fresh_trial_seeds)) + ")" \
+        if floor_trials is not None else "two halves of the training trials"
+    for rule, k in within.items():
+        print(f"{args.data}, floor {floor}, range {rule.floor_range} (alpha {rule.alpha}): within in {k} of {len(runs)} "
+              f"{'sets of fresh trials' if args.fresh_trials else 'splits'}")
 
 
 if __name__ == "__main__":

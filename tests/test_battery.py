@@ -17,7 +17,7 @@ FS = 60.0
 
 def settings(**over) -> OmegaConf:
     base = {"tests": ["shape", "native", "sequence", "dtw"], "folds": 5, "grid": 32, "kernels": 84, "dtw_window": 0.1,
-            "repeats": 3, "floor_draws": 6, "max_per_side": 60, "rounds": 30,
+            "repeats": 3, "floor_draws": 6, "max_per_side": 60, "rounds": 30, "floor_range": "draws",
             "power": {"stretch": 0.1, "jerk_noise": 0.02, "draws": 2}}
     return OmegaConf.merge(OmegaConf.create(base), OmegaConf.create(over))
 
@@ -331,3 +331,99 @@ def test_precision_and_coverage_agree_with_prdc():
     ours = manifold_scores(fake, real, 5)
     assert ours["precision"] == pytest.approx(ref["precision"]) and ours["coverage"] == pytest.approx(ref["coverage"])
     assert 0 < ours["coverage"] < 1 and 0 < ours["precision"] < 1
+
+
+def test_the_familywise_range_keeps_new_trials_of_the_same_people_within_a_way_of_many_cells():
+    """Simulated floors: per cell 10 real draws and one new draw of the same distribution (new trials
+    of the same people, one number per cell). Read per cell (the central 95 % of 10 draws), a way of
+    28 cells fails such a set most of the time; read family-wise, about alpha of the time."""
+    rng = np.random.default_rng(0)
+    sims, cells = 2000, 28
+    fails = {r: 0 for r in B.FLOOR_RANGES}
+    for _ in range(sims):
+        floors, new = rng.normal(0.5, 0.03, (cells, 10)), rng.normal(0.5, 0.03, cells)
+        for r in B.FLOOR_RANGES:
+            rule = B.Rule(r, 0.05)
+            fails[r] += any(not (lo <= x <= hi) for x, (lo, hi) in zip(new, (rule.range(f, 2 * cells) for f in floors)))
+    assert fails["draws"] / sims > 0.8, fails
+    assert 0.01 < fails["familywise"] / sims < 0.08, fails
+    draws = rng.normal(0.5, 0.03, 10)
+    wide, narrow = B.Rule("familywise", 0.05).range(draws, 48), B.Rule("familywise", 0.05).range(draws, 4)
+    assert wide[0] < narrow[0] < narrow[1] < wide[1]  # more judgements, a wider range for each
+    with pytest.raises(Exception, match="floor_range"):
+        B.Rule.of(OmegaConf.create({"floor_range": "percentile"}))
+    with pytest.raises(Exception, match="alpha"):
+        B.Rule.of(OmegaConf.create({"alpha": 1.5}))
+
+
+def test_rejudged_reads_every_floor_range_by_the_rule_it_is_given(population):
+    """One stored result, judged per cell and then family-wise: the family-wise floors are wider
+    everywhere (shared, the generator's, the power check's), the result says by which rule, and a
+    generator told apart by a margin the per-cell rule calls real but the family-wise one does not
+    turns within; one told apart by far stays told apart."""
+    train, test = population
+    idx = np.random.default_rng(1).choice(len(train), 60, replace=False)
+    slower = [B.stretched(train.profiles[i], 1.06) for i in idx]  # told apart by shape per cell (+2.7 floor SDs)
+    much = [B.stretched(train.profiles[i], 1.13) for i in idx]  # +6 floor SDs
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"slower": {"c": slower}, "much": {"c": much}}, FS,
+                                settings(tests=["shape", "native"], floor_draws=10), seed=0, held_out=False)
+    assert result["rule"]["floor_range"] == "draws"
+    per_cell = json.loads(json.dumps(result))
+    wide = B.rejudged(json.loads(json.dumps(result)), B.Rule("familywise", 0.05))
+    assert wide["rule"] == {"floor_range": "familywise", "alpha": 0.05}
+    for t, f in wide["floor"]["c"]["fitted"].items():
+        old = per_cell["floor"]["c"]["fitted"][t]
+        assert f["lo"] < old["lo"] and f["hi"] > old["hi"] and f["draws"] == old["draws"], (t, f, old)
+        assert wide["generators"]["slower"]["floor"]["c"]["fitted"][t]["hi"] == f["hi"]
+    for d in wide["power"]["fitted"]["differences"].values():
+        assert all(v["floor_hi"] == wide["floor"]["c"]["fitted"][t]["hi"] for t, v in d["tests"].items())
+    assert wide["generators"]["much"]["verdicts"]["fitted"]["told_apart"]
+    assert per_cell["generators"]["slower"]["verdicts"]["fitted"]["told_apart"] == ["shape (c)"]
+    assert wide["generators"]["slower"]["verdicts"]["fitted"]["within"]
+    again = B.rejudged(json.loads(json.dumps(wide)))  # judged again by the rule it carries: unchanged
+    assert again["generators"] == wide["generators"] and again["floor"] == wide["floor"]
+
+
+def conditions(n_people: int, n_cond: int, trial_seed: int) -> B.Sample:
+    """Like the surrogate: each person does each of n_cond conditions once per set, and a condition
+    (its own duration and skew) matters more than a trial's noise, so the same condition drawn
+    again (trial_seed) is a near-twin; the people and their conditions are fixed."""
+    fixed, rng = np.random.default_rng(42), np.random.default_rng(trial_seed)
+    profiles, subjects = [], []
+    for k in range(n_people):
+        for dur, skew in zip(fixed.normal(1.0, 0.15, n_cond), fixed.normal(1.0, 0.15, n_cond)):
+            n = int(round(FS * dur * rng.normal(1, 0.015)))
+            profiles.append(bell(n, skew * rng.normal(1, 0.015), rng.normal(1.0, 0.02)))
+            subjects.append(f"P{k}")
+    return B.Sample(profiles, np.array(subjects))
+
+
+def test_where_each_condition_appears_once_the_floor_of_new_trials_sits_where_new_trials_read():
+    """Two halves of such a set hold no repeat of a condition; new trials of the same people do, so
+    they read nearer the training trials than one half does to the other (the surrogate's case,
+    docs/evaluation.md round 10: there the simulator's new trials read below the halves' floor).
+    The floor drawn from other new trials (`fresh`) sits lower, where a third set of new trials
+    reads, and that set is within it."""
+    train, fresh, new = conditions(10, 16, 0), [conditions(10, 16, 1), conditions(10, 16, 2)], conditions(10, 16, 3)
+    cfg = settings(tests=["native"], floor_draws=10, repeats=5, max_per_side=120)
+    run = lambda **kw: B.evaluate_battery({"c": train}, {"c": conditions(2, 16, 9)}, {"new": {"c": new.profiles}}, FS,
+                                          cfg, seed=0, held_out=False, **kw)
+    halves, judged = run(), run(fresh={"c": fresh})
+    assert halves["fitted_floor"] == "halves" and judged["fitted_floor"] == "fresh"
+    reads = judged["generators"]["new"]["scores"]["c"]["fitted"]["native"]["mean"]
+    lower, upper = (r["floor"]["c"]["fitted"]["native"]["mean"] for r in (judged, halves))
+    assert lower < upper - 0.03 and abs(reads - lower) < abs(reads - upper), (reads, lower, upper)
+    assert judged["generators"]["new"]["verdicts"]["fitted"]["within"], judged["generators"]["new"]["verdicts"]
+
+
+def test_the_fitted_floor_setting_is_checked_against_the_data():
+    from kinegen.data.fresh import wants_fresh
+
+    recorded, simulated = OmegaConf.create({"name": "handovers"}), OmegaConf.create({"name": "s", "surrogate": {"seed": 0}})
+    assert wants_fresh(simulated, OmegaConf.create({"fitted_floor": "auto"}))
+    assert not wants_fresh(recorded, OmegaConf.create({"fitted_floor": "auto"}))
+    assert not wants_fresh(simulated, OmegaConf.create({"fitted_floor": "halves"}))
+    with pytest.raises(Exception, match="fitted_floor"):
+        wants_fresh(recorded, OmegaConf.create({"fitted_floor": "fresh"}))
+    with pytest.raises(Exception, match="fitted_floor"):
+        wants_fresh(simulated, OmegaConf.create({"fitted_floor": "twins"}))

@@ -28,7 +28,11 @@ battery:               # the verdict (kinegen.evaluation.battery): several two-s
   tests: [shape, native, sequence, dtw, spread, coverage, precision]  # classifiers: 0.5 cannot be told apart, 1 separable; spread: |log SD ratio| of durations, 0 = same; coverage / precision: 1 - coverage / 1 - precision of the real trials by the other set (k-NN balls)
   modes: [new_people, fitted]  # new_people: cross-fitted over people, folds grouped by person | fitted: the training people, trial-level folds | fitted_grouped: the training people, person-grouped folds (what holds across them)
   repeats: 5           # draws per generator, class and way (mean with a bootstrap 95 % interval of it)
-  floor_draws: 10      # real-vs-real draws per class and way (the floor's mean and the central 95 % of its draws)
+  floor_draws: 30      # real-vs-real draws per class and way (the floor's mean, SD and range); 10 until round 11, whose per-cell range flagged new trials of the same people in up to 1 of 3 splits
+  floor_range: draws   # how the range is read from the draws: draws (the central 95 % of the draws, per cell) | familywise (a t prediction interval of one new real draw at alpha / the way's judgements: new trials of the same people fail none with probability ~1 - alpha; less power: docs/evaluation.md round 11)
+  alpha: 0.05          # familywise: the chance that new trials of the same people are told apart or flagged on some cell of a way
+  fitted_floor: auto   # the training-people floor: halves (two random halves of the training trials) | fresh (a simulator's new trials of the training people against the training trials, read as a generator's samples are) | auto (fresh on simulated data, halves on recordings)
+  fresh_trial_seeds: [1, 2, 3]  # fresh: the simulator's trial seeds (data.surrogate.trial_seed) whose new trials are pooled (benchmarks/verdict_calibration.py --fresh-trials should use others)
   max_per_side: 150    # rows per side at most; below it both sides are matched to the smaller one
   folds: 5             # at most; grouped ways keep each subject's trials together, as many as the side with the fewest subjects allows
   grid: ${..two_sample.grid}

@@ -49,6 +49,7 @@ SHORT_LABEL = {"new_people": "new people", "fitted": "training people", "fitted_
 FLOOR_LABEL = {"new_people": "a random half of the other people against each people fold's, pooled over the folds",
                "fitted": "two random halves of the training trials",
                "fitted_grouped": "two random halves of the training trials"}
+FRESH_FLOOR_LABEL = "the simulator's new trials of the training people against the training trials"
 GROUPED = {"new_people": True, "fitted": False, "fitted_grouped": True}  # folds keep a person's trials together
 
 
@@ -192,6 +193,54 @@ def mean_interval(values: list[float], seed: int = 0, resamples: int = 2000) -> 
             "draws": v.tolist()}
 
 
+FLOOR_RANGES = ("draws", "familywise")  # evaluation.battery.floor_range
+
+
+@dataclass(frozen=True)
+class Rule:
+    """How a floor's range is read from its draws (`evaluation.battery.floor_range`, `alpha`).
+    draws: the central 95 % of the draws, per cell. familywise: the Student-t prediction interval
+    of one new real draw (from the draws' mean and SD) at level alpha / m, m the way's judgements
+    (every test and class above, each classifier and copying ratio below): a new set of trials of
+    the same people then fails none of them with probability about 1 - alpha, at a cost in power
+    (docs/evaluation.md round 11)."""
+
+    floor_range: str = "draws"
+    alpha: float = 0.05
+
+    @classmethod
+    def of(cls, cfg) -> "Rule":
+        rule = cls(str(cfg.get("floor_range", cls.floor_range)), float(cfg.get("alpha", cls.alpha)))
+        _known([rule.floor_range], FLOOR_RANGES, "floor range", "evaluation.battery.floor_range")
+        if not 0 < rule.alpha < 1:
+            from kinegen.errors import located
+
+            raise located(f"alpha {rule.alpha} must lie in (0, 1)", field="evaluation.battery.alpha")
+        return rule
+
+    def as_dict(self) -> dict:
+        return {"floor_range": self.floor_range, "alpha": self.alpha}
+
+    def range(self, draws: list[float], judgements: int) -> tuple[float, float]:
+        """(lo, hi) of a floor with these draws in a way of `judgements` one-sided judgements."""
+        v = np.asarray(draws, float)
+        if self.floor_range == "draws" or len(v) < 3:
+            return float(np.percentile(v, 2.5)), float(np.percentile(v, 97.5))
+        from scipy.stats import t
+
+        half = float(t.ppf(1 - self.alpha / max(judgements, 1), len(v) - 1)) * v.std(ddof=1) * np.sqrt(1 + 1 / len(v))
+        return float(v.mean() - half), float(v.mean() + half)
+
+
+def judgements(mode: str, tests, classes: int) -> int:
+    """One-sided judgements of a way: every test above its floor; in the trial-level way also each
+    classifier below it (`NEARER_TESTS`) and each class's copying ratio below its floor."""
+    tests = list(tests)
+    if mode != "fitted":
+        return classes * len(tests)
+    return classes * (len(tests) + sum(t in NEARER_TESTS for t in tests) + 1)
+
+
 def _collect(draws: list[dict[str, float]], how: Callable) -> dict[str, dict]:
     return {t: how([d[t] for d in draws]) for t in draws[0]}
 
@@ -316,18 +365,35 @@ def _fold_draws(folds: dict[int, Fold], size: Sizes, fs: float, cfg, seed: int, 
     return out
 
 
-def real_pairs(mode: str, train: Sample, size: Sizes, rng: np.random.Generator) -> tuple[Sample, Sample]:
-    """One floor draw of a training-people way: two random halves of the training trials at its size."""
+Fresh = list  # sets of new trials of the training people (one class), each drawn as one generator's set
+
+
+def one_set(fresh: Fresh, rng: np.random.Generator) -> Sample:
+    """One of the sets of new trials, at random: pooled sets would hold repeats of one condition on
+    one side (a twin in each of two folds), which no single set of new trials has."""
+    return fresh[int(rng.integers(len(fresh)))]
+
+
+def real_pairs(mode: str, train: Sample, size: Sizes, rng: np.random.Generator,
+               fresh: Fresh | None = None) -> tuple[Sample, Sample]:
+    """One floor draw of a training-people way: two random halves of the training trials at its
+    size; with `fresh` (sets of new trials of the same people, where the data can be simulated) one
+    set's trials, nameless as a synthetic set, against the training trials, as a generator is scored."""
+    if fresh:
+        new = one_set(fresh, rng)
+        n = min(getattr(size, mode), len(new), len(train))
+        return _subsample(new.anonymous(), n, rng), _subsample(train, n, rng)
     a, b = _halves(train, rng)
     n = min(getattr(size, mode), len(a), len(b))
     return _subsample(a, n, rng), _subsample(b, n, rng)
 
 
 def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, seed: int, name: str,
-           progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict]:
+           progress: bool = False, modes: tuple[str, ...] = MODES, fresh: Fresh | None = None) -> dict[str, dict]:
     """Per way and test: the floor as a distribution over `cfg.floor_draws` real-vs-real draws. The
     new-people way keeps its per-fold draws (`new_people_folds`) so that a generator judged on fewer
-    folds gets the floor of the same folds; `new_people` pools every fold."""
+    folds gets the floor of the same folds; `new_people` pools every fold. fresh: new trials of the
+    training people, the training-people ways' and the copying ratio's other side (`real_pairs`)."""
     out: dict[str, dict] = {}
     draws = int(cfg.floor_draws)
     for mode in modes:
@@ -339,10 +405,10 @@ def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, s
         rng = rng_for(seed, name, mode, "floor")
         values = []
         for k in bar(range(draws), desc=f"floor {name} {mode}", leave=False, disable=not progress):
-            a, b = real_pairs(mode, train, size, rng)
+            a, b = real_pairs(mode, train, size, rng, fresh)
             values.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(values, floor_interval)
-    out["copying"] = copying_floor(train, rng_for(seed, name, "copying", "floor"), draws)
+    out["copying"] = copying_floor(train, rng_for(seed, name, "copying", "floor"), draws, fresh, size.fitted)
     return out
 
 
@@ -364,10 +430,16 @@ def copying_ratio(candidate: Sample, train: Sample, n: int, rng: np.random.Gener
                  / max(ref, 1e-12))
 
 
-def copying_floor(train: Sample, rng: np.random.Generator, draws: int) -> dict:
-    """The ratio of a third set of training trials (new trials of the same people): its floor."""
+def copying_floor(train: Sample, rng: np.random.Generator, draws: int, fresh: Fresh | None = None,
+                  n: int | None = None) -> dict:
+    """The ratio of a third set of training trials (new trials of the same people): its floor.
+    With `fresh`: the ratio of one set of those new trials against every training trial, at n a
+    side, as a generator's is read."""
     values = []
     for _ in range(draws):
+        if fresh:
+            values.append(copying_ratio(one_set(fresh, rng), train, int(n or len(train) // 2), rng))
+            continue
         a, b = _halves(train, rng)
         values.append(copying_ratio(a, b, len(a) // 2, rng))
     return floor_interval(values)
@@ -420,7 +492,8 @@ def known_differences(cfg) -> dict[str, Callable[[np.ndarray, np.random.Generato
 
 
 def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[str, dict], fs: float, cfg,
-                seed: int, name: str, progress: bool = False, mode: str = "new_people") -> dict:
+                seed: int, name: str, progress: bool = False, mode: str = "new_people",
+                fresh: Fresh | None = None) -> dict:
     """Does the battery detect known differences at this way's size? Per difference and test: the
     mean over `cfg.power.draws` floor draws of `mode` with one side changed (new people: pooled over
     every fold, as the floor), and whether it is told apart by the verdict's rule (its bootstrap
@@ -436,7 +509,7 @@ def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[
             rng = rng_for(seed, name, "power", label)
             draws = []
             for k in bar(range(draws_n), desc=f"power {label}", leave=False, disable=not progress):
-                a, b = real_pairs(mode, train, size, rng)
+                a, b = real_pairs(mode, train, size, rng, fresh)
                 a = Sample([change(p, rng) for p in a.profiles], a.subjects)
                 draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         per_test = {t: {**mean_interval([d[t] for d in draws], seed), "floor_hi": floor[mode][t]["hi"]}
@@ -590,7 +663,8 @@ def run_jobs(work: dict, jobs: int, desc: str, progress: bool) -> dict:
 def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], synthetic: dict[str, dict[str, list]],
                      fs: float, cfg, seed: int, progress: bool = False, held_out: bool = True,
                      crossfit: dict[str, dict[int, dict[str, list]]] | None = None,
-                     people: list[list[str]] | None = None, jobs: int = 1) -> dict:
+                     people: list[list[str]] | None = None, jobs: int = 1,
+                     fresh: dict[str, Fresh] | None = None) -> dict:
     """The battery of every generator on every class of one dataset, beside floors drawn once.
 
     train / test: class -> real Sample; synthetic: generator -> class -> profiles (fitted on the
@@ -602,9 +676,14 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     scores, the floors it is judged against, verdicts per way and copied classes.
     held_out False (evaluation.holdout=none: the test set is the training set): no new-people way.
     jobs: worker processes (kinegen.evaluation.battery.battery_jobs); the results do not depend on it.
+    fresh: class -> sets of new trials of the training people (a simulated dataset's:
+    `kinegen.data.fresh`); the training-people ways' floors and the copying floor then read one set
+    a draw against the training trials, as a generator is read (`real_pairs`), instead of two
+    halves of the training trials.
     """
     modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
+    Rule.of(cfg)  # a misspelt rule fails before any test runs
     classes = list(train)
     cap = int(cfg.max_per_side)
     crossfit = crossfit or {}
@@ -616,7 +695,9 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
         size[c] = sizes(min(len(s[c]) for s in synthetic.values()) if synthetic else cap, train[c], folds[c], cap, have)
     # every floor and every (generator, class) score is its own seeded job: the same numbers on one
     # worker or several (the tests run on one thread each; `jobs` workers share the cores)
-    work = {("floor", c): (floors, (train[c], folds[c], size[c], fs, cfg, seed, c, False, modes)) for c in classes}
+    fresh = fresh or {}
+    work = {("floor", c): (floors, (train[c], folds[c], size[c], fs, cfg, seed, c, False, modes, fresh.get(c)))
+            for c in classes}
     for g, sets in synthetic.items():
         for c in classes:
             per_fold = {0: Sample.synthetic(sets[c]),
@@ -628,7 +709,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     for mode in modes:  # each way's power at its own size, on its smallest class
         smallest = min(classes, key=lambda c: (getattr(size[c], mode), c))
         power_work[mode] = (power_check, (train[smallest], folds[smallest], size[smallest], floor[smallest], fs, cfg,
-                                          seed, smallest, False, mode))
+                                          seed, smallest, False, mode, fresh.get(smallest)))
     power = run_jobs(power_work, jobs, "battery power check", progress)
     gens: dict[str, dict] = {}
     for g in synthetic:
@@ -644,15 +725,22 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                      "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
                      "people_folds": ([list(g) for g in people] if people else
                                       [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
-                     "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws)})
+                     "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws),
+                     "fitted_floor": "fresh" if fresh else "halves"},
+                    Rule.of(cfg))
 
 
-def rejudged(result: dict) -> dict:
+def rejudged(result: dict, rule: Rule | None = None) -> dict:
     """A battery result judged by the current rule from its scores and floors (no test is rerun):
-    each generator's verdicts per way, its copied classes and nearer cells, and each way's starred
-    best. The battery ends with it, and boards built from results stored by earlier runs call it,
-    so every dataset on them is judged alike."""
+    each floor's range read from its draws by `rule` (default: the one it was judged by, else the
+    per-cell central 95 % every result before the rule was stored with), each generator's verdicts
+    per way, its copied classes and nearer cells, the power check's detections and each way's
+    starred best. The battery ends with it, and boards built from results stored by earlier runs
+    call it with the config's rule, so every dataset on them is judged alike."""
+    rule = rule or Rule(**result.get("rule", {"floor_range": "draws"}))
+    result["rule"] = rule.as_dict()
     modes = result.get("modes", MODES)
+    ranged(result, rule)
     judged: dict[str, dict[str, Verdict]] = {}
     for g, r in result["generators"].items():
         mine = generator_floor(result, g)
@@ -663,6 +751,35 @@ def rejudged(result: dict) -> dict:
         r["nearer"] = fitted.nearer if fitted else []
     result["best"] = {m: best_separated({g: v[m] for g, v in judged.items()}) for m in modes}
     return result
+
+
+def ranged(result: dict, rule: Rule) -> None:
+    """Every floor's lo / hi (shared, each generator's, the power check's) read again from its
+    draws by `rule`, in place; the judgements counted per way over the result's tests and classes."""
+    tests, classes = list(result["tests"]), len(result["floor"])
+    count = {m: judgements(m, tests, classes) for m in result.get("modes", MODES)}
+
+    def redo(floor: dict) -> None:
+        for c in floor.values():
+            for m, per_test in c.items():
+                if m == "copying":
+                    per_test["lo"], per_test["hi"] = rule.range(per_test["draws"], count.get("fitted", classes))
+                elif m in count:
+                    for f in per_test.values():
+                        f["lo"], f["hi"] = rule.range(f["draws"], count[m])
+
+    redo(result["floor"])
+    for r in result["generators"].values():
+        if "floor" in r:
+            redo(r["floor"])
+    for mode, p in (result.get("power") or {}).items():
+        hi = result["floor"][p["class"]][mode]
+        for d in p["differences"].values():
+            for t, v in d["tests"].items():
+                v["floor_hi"] = hi[t]["hi"]
+                v["detected"] = bool(v["lo"] > v["floor_hi"])
+            d["detected"] = any(v["detected"] for v in d["tests"].values())
+        p["enough"] = all(d["detected"] for d in p["differences"].values())
 
 
 def generator_floor(result: dict, g: str) -> dict:

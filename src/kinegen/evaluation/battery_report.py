@@ -2,9 +2,23 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, MODE_LABEL, MODES, Verdict, below_floor, generator_floor
+from kinegen.evaluation.battery import FLOOR_LABEL, FRESH_FLOOR_LABEL, MODE_LABEL, MODES, Verdict, below_floor, generator_floor
 
 Table = tuple[str, list[str], list[list[str]]]
+
+
+def floor_label(result: dict, mode: str) -> str:
+    """What a way's floor compares: two halves of the training trials, or a simulator's new trials."""
+    fresh = result.get("fitted_floor") == "fresh" and mode != "new_people"
+    return FRESH_FLOOR_LABEL if fresh else FLOOR_LABEL[mode]
+
+
+def range_label(result: dict, mode: str) -> str:
+    """How the floor's range was read from its draws (`battery.Rule`)."""
+    rule = result.get("rule") or {"floor_range": "draws"}
+    if rule["floor_range"] == "draws":
+        return "central 95 %"
+    return f"family-wise {100 * (1 - rule['alpha']):.0f} % prediction range"
 
 
 def _iv(d: dict) -> str:
@@ -102,7 +116,7 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
         how = (f" ({folds} people folds, every person held out once)" if mode == "new_people" and folds > 1 else
                " (the held-out split only)" if mode == "new_people" else "")
         out.append((f"Battery {MODE_LABEL[mode]}{how}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
-                    f"worst class per test, beside the floor ({FLOOR_LABEL[mode]}: mean [central 95 % of "
+                    f"worst class per test, beside the floor ({floor_label(result, mode)}: mean [{range_label(result, mode)} of "
                     f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. "
                     + ("▽: a classifier's interval wholly below it (nearer the fitted trials than a real half is: "
                        "near-copies in its features). " if mode == "fitted" else "")

@@ -24,8 +24,9 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from kinegen.errors import located
+from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import class_samples, evaluate_battery, rejudged, tracked
+from kinegen.evaluation.battery import Rule, class_samples, evaluate_battery, rejudged, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
 from kinegen.stages.common import battery_workers, data_kind, scored_sets, sweep_parent
@@ -133,7 +134,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
             log.info("ablation %s: %s %s", name, key, f"samples the fit of {shared}" if shared else f"fitted in {fit_s:.0f} s")
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
-                               jobs=battery_workers(cfg))
+                               jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, scheme.classes))
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
@@ -146,7 +147,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
     with FileLock(str(root / ".report.lock")):
         done = {p.parent.name: json.loads(p.read_text()) for p in sorted(root.glob(f"*/{SCORES}"))}
         for d in done.values():  # stored by earlier runs too: judged by today's rule
-            d["battery"] = rejudged(d["battery"])
+            d["battery"] = rejudged(d["battery"], Rule.of(cfg.evaluation.battery))
         write_ablation(done, root)
     log.info("ablation: %s (%s, %.0f s)", root / "report.md", name, entry["wall_s"])
     return entry

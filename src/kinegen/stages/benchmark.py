@@ -20,8 +20,9 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from kinegen.errors import KinegenError
+from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation import figures
-from kinegen.evaluation.battery import rejudged, tracked
+from kinegen.evaluation.battery import Rule, rejudged, tracked
 from kinegen.data.prepare import class_profiles
 from kinegen.evaluation.effects import property_effects
 from kinegen.evaluation.forest import forest_plot
@@ -55,7 +56,8 @@ def benchmark_stage(cfg: DictConfig) -> dict:
              ", ".join(generators), len(test), ", ".join(parts.holdout.held_subjects), len(people or [1]),
              ", ".join(crossfit) or "none (stage=crossfit)")
     scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed), crossfit=crossfit,
-                           people=people, jobs=battery_workers(cfg))
+                           people=people, jobs=battery_workers(cfg),
+                           fresh=fresh_trials(cfg, training, scheme.classes))
     dataset = parts.dataset
     root = Path(cfg.paths.benchmark)
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
@@ -102,7 +104,7 @@ def benchmark_stage(cfg: DictConfig) -> dict:
                 log.warning("%s: scored by an older kinegen (no two-sample battery), left off the board; rescore it "
                             "(python run.py stage=benchmark data=%s)", p, p.parent.name)
                 continue
-            scored["battery"] = rejudged(scored["battery"])  # stored by an earlier run: judged by today's rule
+            scored["battery"] = rejudged(scored["battery"], Rule.of(cfg.evaluation.battery))  # stored by an earlier run: judged by today's rule
             board[p.parent.name] = scored
         order = [str(d) for d in cfg.benchmark.datasets]
         board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))

@@ -23,6 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
+from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples, tracked
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.discrimination import discriminating_power
@@ -258,7 +259,8 @@ def evaluate(cfg: DictConfig) -> dict:
             battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects),
                                        {g: {n: synthetic[g][n].profiles for n in scheme.classes} for g in generators},
                                        fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled,
-                                       crossfit, people, battery_workers(cfg))
+                                       crossfit, people, battery_workers(cfg),
+                                       fresh_trials(cfg, training_part, scheme.classes))
             for mode in battery["modes"]:
                 figure(f"The battery {MODE_LABEL[mode]}: each test's interval beside its floor's range",
                        f"{BATTERY_FIGURE}{mode}.png", forest_plot(battery, mode, str(cfg.data.name), generators))

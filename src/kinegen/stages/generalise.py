@@ -25,6 +25,7 @@ from filelock import FileLock
 from omegaconf import DictConfig
 
 from kinegen.errors import located
+from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation.ablation import write_ablation
 from kinegen.evaluation.battery import class_samples, evaluate_battery
 from kinegen.files import atomic_write
@@ -94,7 +95,7 @@ def generalise_stage(cfg: DictConfig) -> dict:
         battery = evaluate_battery(
             class_samples(training, held), class_samples(test, held),
             {generator: synthetic, base_name: baseline}, test.fs, cfg.evaluation.battery, seed, progress=True,
-            held_out=parts.holdout.enabled, jobs=battery_workers(cfg))
+            held_out=parts.holdout.enabled, jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, held))
         key = f"{name} without {prop} {label} ({generator})"
         results[key] = {"kind": data_kind(cfg),
                         "note": f"{generator} fitted on {len(seen)} trials of the other levels",

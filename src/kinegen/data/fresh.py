@@ -1,0 +1,78 @@
+"""New trials of the same people, where the data is simulated: the floor an ideal generator meets.
+
+Two halves of a real set's training trials are new trials of the same people for each other,
+since real people repeat each condition many times (handovers: 20-124 trials a person and class).
+The surrogate draws each class's ~250 trials from 256 (person, shelf position, direction) cells,
+so a condition appears about once and two halves hold no repeat of it; its own new trials of the
+same people (`SurrogateRecordings.trial_seed`) read nearer the training trials than one half does
+to the other (docs/evaluation.md round 10). Where the data is simulated, the battery's
+training-people floor is those new trials against the training trials instead
+(`evaluation.battery.fitted_floor`), read as a generator's samples are.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import shutil
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from kinegen.errors import located
+
+FITTED_FLOORS = ("auto", "halves", "fresh")  # evaluation.battery.fitted_floor
+
+
+def simulated(data_cfg: DictConfig) -> bool:
+    return data_cfg.get("surrogate") is not None
+
+
+def wants_fresh(data_cfg: DictConfig, battery_cfg: DictConfig) -> bool:
+    """Whether the training-people floor reads new trials: `fresh`, or `auto` on simulated data."""
+    how = str(battery_cfg.get("fitted_floor", "halves"))
+    if how not in FITTED_FLOORS:
+        raise located(f"unknown fitted floor {how!r}; one of {', '.join(FITTED_FLOORS)}",
+                      field="evaluation.battery.fitted_floor")
+    if how == "fresh" and not simulated(data_cfg):
+        raise located(f"data={data_cfg.name} is recorded, not simulated: it has no new trials of the same people "
+                      "(fitted_floor: halves or auto)", field="evaluation.battery.fitted_floor")
+    return how == "fresh" or (how == "auto" and simulated(data_cfg))
+
+
+def fresh_dataset(data_cfg: DictConfig, outputs: str | Path, trial_seed: int):
+    """The simulator's dataset with the same people and trials drawn afresh (`trial_seed`), built
+    once under `outputs/data/surrogate_fresh/<seed>` through the same reader and preprocessing; the
+    raw recordings (~140 MB a set) are removed once the processed file is written."""
+    from kinegen.data.prepare import prepare_dataset
+
+    node = OmegaConf.to_container(data_cfg, resolve=True)
+    node["surrogate"]["trial_seed"] = int(trial_seed)
+    folder = Path(outputs) / "data" / "surrogate_fresh" / str(trial_seed)
+    built = prepare_dataset(OmegaConf.create({**node, "root": str(folder / "raw"),
+                                              "processed": str(folder / "processed.npz")}))
+    shutil.rmtree(folder / "raw", ignore_errors=True)
+    return built
+
+
+def fresh_trials(cfg: DictConfig, training, classes) -> dict | None:
+    """class -> one Sample of new trials of the training people per trial seed of
+    `evaluation.battery.fresh_trial_seeds` (outliers as `data.outliers`; a floor draw reads one set,
+    `battery.real_pairs`), or None where the floor is two halves of the training trials."""
+    from kinegen.data.prepare import class_profiles
+    from kinegen.evaluation.battery import class_samples
+
+    battery = cfg.evaluation.battery
+    if not wants_fresh(cfg.data, battery):
+        return None
+    seeds = [int(s) for s in battery.get("fresh_trial_seeds") or []]
+    if not seeds:
+        raise located("needs at least one trial seed for the new trials", field="evaluation.battery.fresh_trial_seeds")
+    people = sorted(set(training.meta["subject"].astype(str)))
+    sets: dict[str, list] = {c: [] for c in classes}
+    for seed in seeds:
+        new = fresh_dataset(cfg.data, cfg.paths.outputs, seed)
+        new = class_profiles(new.select(np.isin(new.meta["subject"].astype(str), people)), None, cfg.data.outliers, 1)
+        for c, s in class_samples(new, classes).items():
+            sets[c].append(s)
+    return sets
