@@ -48,9 +48,10 @@ def fresh_dataset(data_cfg: DictConfig, outputs: str | Path, trial_seed: int):
 
     node = OmegaConf.to_container(data_cfg, resolve=True)
     node["surrogate"]["trial_seed"] = int(trial_seed)
-    folder = Path(outputs) / "data" / "surrogate_fresh" / str(trial_seed)
-    built = prepare_dataset(OmegaConf.create({**node, "root": str(folder / "raw"),
-                                              "processed": str(folder / "processed.npz")}))
+    folder = Path(outputs).resolve() / "data" / "surrogate_fresh" / str(trial_seed)  # one cache from scripts and runs
+    node["root"], node["processed"] = str(folder / "raw"), str(folder / "processed.npz")
+    node["reader"]["root"] = node["root"]  # resolved above to the recorded set's folder: read the new trials
+    built = prepare_dataset(OmegaConf.create(node))
     shutil.rmtree(folder / "raw", ignore_errors=True)
     return built
 
