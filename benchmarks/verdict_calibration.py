@@ -8,8 +8,8 @@ trial-level way at the sizes that leaves (half the generators' where the class i
 surrogate, `--fresh-trials k ...` instead draws new trials of the same people from the simulator
 (`SurrogateRecordings.trial_seed`) and judges those of the training people against all the training
 trials, at the generators' size (the floor's own trial seeds, `evaluation.battery.fresh_trial_seeds`,
-are refused). The floor is the battery's (`fitted_floor`: on the surrogate the simulator's new
-trials by default; `--fitted-floor halves` for two halves of the training trials). Each set is
+are refused where the floor reads them). The floor is the battery's (`fitted_floor`: two halves of
+the training trials by default; `--fitted-floor fresh` on the surrogate for the simulator's new trials). Each set is
 judged once and read by every floor range (`battery.Rule`: per cell and family-wise). Prints per
 set the cells told apart, nearer and copied, whether the power check's known differences were
 detected, and the share within. A verdict with no false alarms is within every time;
@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--tests", nargs="+", default=None, help="the battery's tests (default: evaluation.battery.tests)")
     ap.add_argument("--draws", type=int, default=None, help="repeats and floor draws (default: the battery's)")
     ap.add_argument("--floor-draws", type=int, default=None, help="floor draws only (default: the battery's)")
-    ap.add_argument("--fitted-floor", default=None, help="evaluation.battery.fitted_floor (default: the config's, auto)")
+    ap.add_argument("--fitted-floor", default=None, help="evaluation.battery.fitted_floor (default: the config's, halves)")
     ap.add_argument("--fresh-trials", type=int, nargs="+", default=None,
                     help="surrogate: trial seeds of the simulator's new trials of the same people (instead of halves)")
     args = ap.parse_args()

@@ -31,7 +31,7 @@ battery:               # the verdict (kinegen.evaluation.battery): several two-s
   floor_draws: 30      # real-vs-real draws per class and way (the floor's mean, SD and range); 10 until round 11, whose per-cell range flagged new trials of the same people in up to 1 of 3 splits
   floor_range: draws   # how the range is read from the draws: draws (the central 95 % of the draws, per cell) | familywise (a t prediction interval of one new real draw at alpha / the way's judgements: new trials of the same people fail none with probability ~1 - alpha; less power: docs/evaluation.md round 11)
   alpha: 0.05          # familywise: the chance that new trials of the same people are told apart or flagged on some cell of a way
-  fitted_floor: auto   # the training-people floor: halves (two random halves of the training trials) | fresh (a simulator's new trials of the training people against the training trials, read as a generator's samples are) | auto (fresh on simulated data, halves on recordings)
+  fitted_floor: halves # the training-people floor: halves (two random halves of the training trials) | fresh (a simulator's new trials of the training people against the training trials, read as a generator's samples are; simulated data only) | auto (fresh on simulated data, halves on recordings)
   fresh_trial_seeds: [1, 2, 3]  # fresh: the simulator's trial seeds (data.surrogate.trial_seed) whose new trials are pooled (benchmarks/verdict_calibration.py --fresh-trials should use others)
   max_per_side: 150    # rows per side at most; below it both sides are matched to the smaller one
   folds: 5             # at most; grouped ways keep each subject's trials together, as many as the side with the fewest subjects allows
