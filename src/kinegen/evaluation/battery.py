@@ -18,10 +18,10 @@ is noisy (two sets of ~46 give an AUC standard error near 0.06). So every verdic
   - `fitted_grouped` (optional): the training people with person-grouped folds, "what holds
     across the training people"; kept to show what the trial-level way adds.
 - at matched sizes: each side subsampled to the same n, the floor at the generator's n;
-- as distributions: the floor's mean and the 2.5-97.5 % range of its draws (what real people
-  score); a generator's mean over repeated draws with a bootstrap 95 % interval of that mean. A
-  generator is "within the floor" on a test where its interval reaches into the floor's range,
-  "told apart" where it lies wholly above;
+- as distributions: the floor's mean and a range read from its draws (`Rule`: the central 95 %
+  per cell, or a family-wise prediction range; what real people score); a generator's mean over
+  repeated draws with a bootstrap 95 % interval of that mean. A generator is "within the floor" on
+  a test where its interval reaches into the floor's range, "told apart" where it lies wholly above;
 - with a power check per way at its own size: known differences (durations stretched 10 %, added
   jerk) applied to one side of real-vs-real draws must lift at least one test above its floor's
   range, else the report says the way is too small to judge.
