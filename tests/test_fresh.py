@@ -27,7 +27,8 @@ def test_new_trials_are_read_from_their_own_recordings_not_the_recorded_sets(tmp
     """The same people, other trials: no profile of the new set equals one of the recorded set (the
     reader reads the new recordings, not the folder its config was resolved to), every subject is
     one of the recorded set's, the raw recordings are removed once processed, and a second call
-    reads the processed file again instead of simulating anew."""
+    reads the processed file again instead of simulating anew; with `fitted_floor: fresh` the
+    battery gets one set a trial seed, with the default (`halves`) none."""
     cfg = small_cfg(tmp_path)
     recorded = prepare_dataset(cfg.data)
     new = fresh_dataset(cfg.data, cfg.paths.outputs, 1)
@@ -39,5 +40,7 @@ def test_new_trials_are_read_from_their_own_recordings_not_the_recorded_sets(tmp
     fresh_dataset(cfg.data, cfg.paths.outputs, 1)
     assert (folder / "processed.npz").stat().st_mtime_ns == stamp
     cfg.evaluation.battery.fresh_trial_seeds = [1, 2]
+    assert fresh_trials(cfg, recorded, ["W1-NC"]) is None  # the default floor: two halves
+    cfg.evaluation.battery.fitted_floor = "fresh"
     sets = fresh_trials(cfg, recorded, ["W1-NC", "W2-C"])
-    assert all(len(v) == 2 for v in sets.values())
+    assert sorted(sets) == ["W1-NC", "W2-C"] and all(len(v) == 2 for v in sets.values())
