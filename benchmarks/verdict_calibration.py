@@ -25,7 +25,7 @@ import numpy as np
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from kinegen.data.fresh import fresh_dataset, fresh_trials, simulated
+from kinegen.data.fresh import fresh_trials, new_trials_of, simulated
 from kinegen.evaluation.battery import FLOOR_RANGES, Rule, class_samples, evaluate_battery, rejudged
 from kinegen.generators.persons import person_halves
 from kinegen.stages.common import scored_sets
@@ -47,10 +47,8 @@ def new_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
     (`kinegen.data.fresh`, written once under the outputs) as the samples."""
     if not simulated(cfg.data):
         raise SystemExit(f"--fresh-trials: data={cfg.data.name} is not simulated (data=surrogate is)")
-    fresh = fresh_dataset(cfg.data, cfg.paths.outputs, trial_seed)
-    people = list(set(training.meta["subject"].astype(str)))
-    fresh = fresh.select(np.isin(fresh.meta["subject"].astype(str), people))
-    return class_samples(training, classes), {c: fresh.of_class(c).profiles for c in classes}
+    new = new_trials_of(cfg, training, classes, trial_seed)
+    return class_samples(training, classes), {c: new[c].profiles for c in classes}
 
 
 def main() -> None:

@@ -1,20 +1,17 @@
 """New trials of the same people, where the data is simulated: the floor an ideal generator meets.
 
-Two halves of a real set's training trials are new trials of the same people for each other,
-since real people repeat each condition many times (handovers: 20-124 trials a person and class).
-The surrogate draws each class's ~250 trials from 256 (person, shelf position, direction) cells,
-so a condition appears about once and two halves hold no repeat of it; its own new trials of the
-same people (`SurrogateRecordings.trial_seed`) read nearer the training trials than one half does
-to the other (docs/evaluation.md round 10). Where the data is simulated, the battery's
-training-people floor is those new trials against the training trials instead
-(`evaluation.battery.fitted_floor`), read as a generator's samples are.
+Two halves of the training trials are new trials of the same people for each other: the
+battery's training-people floor. Where the data is simulated, the simulator can draw such trials
+itself (`SurrogateRecordings.trial_seed`), and `evaluation.battery.fitted_floor: fresh` (or
+`auto`) builds that floor from them instead, read against the training trials as a generator's
+samples are. On the surrogate both floors judge its new trials alike (docs/evaluation.md round
+11), so `halves` is the default; `benchmarks/verdict_calibration.py --fresh-trials` reads them too.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import shutil
+from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -56,24 +53,27 @@ def fresh_dataset(data_cfg: DictConfig, outputs: str | Path, trial_seed: int):
     return built
 
 
+def new_trials_of(cfg: DictConfig, training, classes, trial_seed: int) -> dict:
+    """class -> Sample of the simulator's new trials (`trial_seed`) of the people of `training`
+    (outliers as `data.outliers`)."""
+    from kinegen.data.prepare import class_profiles
+    from kinegen.evaluation.battery import class_samples
+
+    people = sorted(set(training.meta["subject"].astype(str)))
+    new = fresh_dataset(cfg.data, cfg.paths.outputs, trial_seed)
+    new = class_profiles(new.select(np.isin(new.meta["subject"].astype(str), people)), None, cfg.data.outliers, 1)
+    return class_samples(new, classes)
+
+
 def fresh_trials(cfg: DictConfig, training, classes) -> dict | None:
     """class -> one Sample of new trials of the training people per trial seed of
     `evaluation.battery.fresh_trial_seeds` (outliers as `data.outliers`; a floor draw reads one set,
     `battery.real_pairs`), or None where the floor is two halves of the training trials."""
-    from kinegen.data.prepare import class_profiles
-    from kinegen.evaluation.battery import class_samples
-
     battery = cfg.evaluation.battery
     if not wants_fresh(cfg.data, battery):
         return None
     seeds = [int(s) for s in battery.get("fresh_trial_seeds") or []]
     if not seeds:
         raise located("needs at least one trial seed for the new trials", field="evaluation.battery.fresh_trial_seeds")
-    people = sorted(set(training.meta["subject"].astype(str)))
-    sets: dict[str, list] = {c: [] for c in classes}
-    for seed in seeds:
-        new = fresh_dataset(cfg.data, cfg.paths.outputs, seed)
-        new = class_profiles(new.select(np.isin(new.meta["subject"].astype(str), people)), None, cfg.data.outliers, 1)
-        for c, s in class_samples(new, classes).items():
-            sets[c].append(s)
-    return sets
+    sets = [new_trials_of(cfg, training, classes, seed) for seed in seeds]
+    return {c: [s[c] for s in sets] for c in classes}

@@ -181,8 +181,8 @@ def _subsample(x: Sample, n: int, rng: np.random.Generator) -> Sample:
 def floor_interval(values: list[float]) -> dict:
     """What real people score: mean and the central 95 % of the draws."""
     v = np.asarray(values, float)
-    return {"mean": float(v.mean()), "lo": float(np.percentile(v, 2.5)), "hi": float(np.percentile(v, 97.5)),
-            "draws": v.tolist()}
+    lo, hi = Rule("draws").range(v, 1)
+    return {"mean": float(v.mean()), "lo": lo, "hi": hi, "draws": v.tolist()}
 
 
 def mean_interval(values: list[float], seed: int = 0, resamples: int = 2000) -> dict:
@@ -217,6 +217,11 @@ class Rule:
 
             raise located(f"alpha {rule.alpha} must lie in (0, 1)", field="evaluation.battery.alpha")
         return rule
+
+    @classmethod
+    def stored(cls, result: dict) -> "Rule":
+        """The rule a stored result was judged by; per cell for results stored before it was kept."""
+        return cls(**result.get("rule", {"floor_range": "draws"}))
 
     def as_dict(self) -> dict:
         return {"floor_range": self.floor_range, "alpha": self.alpha}
@@ -683,7 +688,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     """
     modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
-    Rule.of(cfg)  # a misspelt rule fails before any test runs
+    rule = Rule.of(cfg)  # a misspelt rule fails before any test runs
     classes = list(train)
     cap = int(cfg.max_per_side)
     crossfit = crossfit or {}
@@ -726,8 +731,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                      "people_folds": ([list(g) for g in people] if people else
                                       [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
                      "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws),
-                     "fitted_floor": "fresh" if fresh else "halves"},
-                    Rule.of(cfg))
+                     "fitted_floor": "fresh" if fresh else "halves"}, rule)
 
 
 def rejudged(result: dict, rule: Rule | None = None) -> dict:
@@ -737,7 +741,7 @@ def rejudged(result: dict, rule: Rule | None = None) -> dict:
     per way, its copied classes and nearer cells, the power check's detections and each way's
     starred best. The battery ends with it, and boards built from results stored by earlier runs
     call it with the config's rule, so every dataset on them is judged alike."""
-    rule = rule or Rule(**result.get("rule", {"floor_range": "draws"}))
+    rule = rule or Rule.stored(result)
     result["rule"] = rule.as_dict()
     modes = result.get("modes", MODES)
     ranged(result, rule)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import FLOOR_LABEL, FRESH_FLOOR_LABEL, MODE_LABEL, MODES, Verdict, below_floor, generator_floor
+from kinegen.evaluation.battery import (FLOOR_LABEL, FRESH_FLOOR_LABEL, MODE_LABEL, MODES, Rule, Verdict, below_floor,
+                                        generator_floor)
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -15,10 +16,10 @@ def floor_label(result: dict, mode: str) -> str:
 
 def range_label(result: dict, mode: str) -> str:
     """How the floor's range was read from its draws (`battery.Rule`)."""
-    rule = result.get("rule") or {"floor_range": "draws"}
-    if rule["floor_range"] == "draws":
+    rule = Rule.stored(result)
+    if rule.floor_range == "draws":
         return "central 95 %"
-    return f"family-wise {100 * (1 - rule['alpha']):.0f} % prediction range"
+    return f"family-wise {100 * (1 - rule.alpha):.0f} % prediction range"
 
 
 def _iv(d: dict) -> str:

@@ -91,7 +91,9 @@ def scored_sets(cfg):
 
 def data_kind(cfg) -> str:
     """"surrogate" for the engineered data (not evidence), "real" for recordings of people."""
-    return "surrogate" if cfg.data.get("surrogate") is not None else "real"
+    from kinegen.data.fresh import simulated
+
+    return "surrogate" if simulated(cfg.data) else "real"
 
 
 def crossfit_sets(cfg, parts, generators) -> tuple[dict, list[list[str]] | None]:
