@@ -51,7 +51,8 @@ sample:
 # the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
 independent:          # stage=independent: a second test of "within against the training people" (random forests, strict copying)
   generators: [fpca, flow, promp]  # trained synthetic sets read (outputs/.../train/<profile>/<generator>/)
-  draws: 5            # random-forest draws per generator and feature set
+  draws: 20           # random-forest draws per generator and feature set (5 until round 12: its floor was narrow, docs/evaluation.md round 11)
+  energy_resamples: 999  # permutations of the energy test (its p-values' resolution: 1 / (resamples + 1))
 benchmark:
   generators: [timegan, minjerk, promp, fpca, flow, diffusion]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order

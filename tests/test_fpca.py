@@ -3,6 +3,8 @@ likelihood, the people's own clusters kept."""
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 from omegaconf import OmegaConf
@@ -13,6 +15,7 @@ from kinegen.generators.base import Condition
 from kinegen.generators.fpca import FPCA
 from kinegen.generators.fpca.basis import on_grid, render
 from kinegen.generators.fpca.densities import LocalDensity, MixtureDensity, blend_detail, novelty_ratio
+from kinegen.generators.fpca.generator import new_detail
 from kinegen.scheme import Scheme
 
 FS = 60.0
@@ -204,7 +207,7 @@ def test_novelty_among_the_coarse_columns_leaves_the_copied_detail_out():
     wiggly = ProfileSet([p * (1 + 0.05 * np.sin(2 * np.pi * rng.uniform(6, 9) * np.linspace(0, 1, len(p))
                                                  + rng.uniform(0, 2 * np.pi))) for p in real.profiles],
                         real.fs, real.meta)
-    fitted = {space: FPCA(novelty_space=space, neighbours=8, shrunk=False).fit(wiggly, scheme, seed=0)
+    fitted = {space: FPCA(novelty_space=space, neighbours=8, shrunk=False, detail_signs=False).fit(wiggly, scheme, seed=0)
               for space in ("coarse", "vectors")}
     assert fitted["coarse"].density.h < fitted["vectors"].density.h, {k: v.chosen for k, v in fitted.items()}
 
@@ -252,6 +255,58 @@ def test_detail_mix_blends_a_neighbours_detail_at_the_sources_roughness():
         FPCA(detail_mix=1.5)
 
 
+def test_new_detail_keeps_each_frequencys_energy_and_no_trials_pattern():
+    from scipy.fft import dct
+
+    rng = np.random.default_rng(0)
+    detail = rng.normal(0, 1, (20, 64)) * np.exp(-np.arange(64) / 20)[None, :]
+    new = new_detail(detail, rng)
+    assert np.allclose(dct(new, norm="ortho", axis=1) ** 2, dct(detail, norm="ortho", axis=1) ** 2)
+    assert np.all(np.abs(new - detail).max(1) > 0.1)  # every curve's pattern changed
+
+
+def kinked_people(seed: int = 0) -> ProfileSet:
+    """Clustered people whose every trial has the same narrow bump at 30 % of the movement: fine
+    detail that belongs to the movement, as real people's does."""
+    real = clustered_people(n_people=6, per_person=25, seed=seed)
+
+    def kink(p: np.ndarray) -> np.ndarray:
+        t = (np.arange(len(p)) + 0.5) / len(p)
+        return p * (1 + 0.08 * np.exp(-((t - 0.3) / 0.03) ** 2))
+    return ProfileSet([kink(p) for p in real.profiles], real.fs, real.meta)
+
+
+def test_detail_signs_auto_keeps_a_detail_that_belongs_to_the_movement():
+    """Drawn anew, the shared bump is scattered over the movement: the inner split's trial-level
+    tests read the new detail far from 0.5 and keep each source's own."""
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    model = FPCA().fit(kinked_people(), scheme, seed=0)
+    assert model.signs is False and model.signs_scores["drawn anew"] > model.signs_scores["own"] + 0.1, model.chosen
+    assert "detail own" in model.chosen
+
+
+def test_detail_signs_auto_takes_the_option_read_nearer_one_half(monkeypatch):
+    """The rule itself: near-copies (read below 0.5) lose to samples read at 0.5; a tie keeps the
+    source's own detail. The classifier is replaced by one that reads each option's samples at a
+    set AUC (own detail first, as `choose_signs` scores them)."""
+    import kinegen.generators.fpca.generator as G
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=12)
+    per_option = len(G.INNER_SEEDS) * 2
+    for own, anew, signs in ((0.40, 0.52, True), (0.55, 0.70, False), (0.45, 0.55, False)):
+        calls = iter([own] * per_option + [anew] * per_option)
+        monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
+        model = FPCA(neighbours=5, smoothing=0.5).fit(real, scheme, seed=0)
+        assert model.signs is signs, (own, anew, model.signs_scores)
+        condition = Condition.of_class(scheme, scheme.classes[0])
+        drawn = model.sample(3, condition, np.random.default_rng(1))
+        kept = copy.copy(model)
+        kept.signs = False
+        own_drawn = kept.sample(3, condition, np.random.default_rng(1))
+        assert any(len(a) != len(b) or not np.allclose(a, b) for a, b in zip(drawn, own_drawn)) is signs
+
+
 def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=4, per_person=15)
@@ -266,3 +321,8 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
             a = model.sample(4, c, np.random.default_rng(3))
             b = loaded.sample(4, c, np.random.default_rng(3))
             assert all(np.allclose(u, v) for u, v in zip(a, b)), (density, person)
+        model.signs = not model.signs  # the other choice of the fine detail's source is stored too
+        model.save(tmp_path)
+        c = Condition.of_class(scheme, cls)
+        a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (model, FPCA.load(tmp_path)))
+        assert all(np.allclose(u, v) for u, v in zip(a, b)), density

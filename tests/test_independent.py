@@ -38,3 +38,19 @@ def test_strict_copying_reads_about_one_for_new_trials_and_low_for_copies(monkey
     monkeypatch.setattr(package, "FPCA", lambda cls=package.FPCA: cls(smoothing=0.0))  # no noise: copies
     copies = I.strict_copying(real, scheme, scheme.classes[0], splits=2)
     assert copies["fpca"]["max"] < 0.2, copies  # every sample a fitted trial
+
+
+def test_the_energy_test_tells_a_stretch_apart_and_not_new_trials_or_copies():
+    """Exact at the trial level: new trials of the same people (and two halves of the training
+    trials) are not told apart, durations stretched by a third are; copies of the training trials are
+    not either: it tests reproduction of the distribution, not copying."""
+    real = clustered_people(n_people=8, per_person=30, seed=1)
+    order = np.random.default_rng(0).permutation(len(real))
+    train, other = [real.profiles[i] for i in order[:120]], [real.profiles[i] for i in order[120:]]
+    got = I.energy_tests(train, {"same": other, "stretched": [stretched(p, 1.3) for p in other],
+                                 "copies": [p.copy() for p in train[:100]]}, FS, resamples=199)
+    for feats in I.ENERGY_SPACES:
+        cell = got[feats]
+        assert cell["stretched"]["above"] < 0.01 and cell["stretched"]["z"] > 3, cell
+        for g in ("same", "halves", "copies"):
+            assert cell[g]["above"] > 0.01, (g, cell)

@@ -1,6 +1,8 @@
 """A second, independent test of "within the floor against the training people", to try to break
 the battery's verdict: random forests (not the battery's gradient boosting) with random 5-fold
-cross-validation on two feature sets, and a strict copying ratio in profile space.
+cross-validation on two feature sets, an energy-distance permutation test (trial level; exact
+for a generator whose samples are new trials of the same people, so it needs no floor of its own;
+a test of told apart only: copies of the trials do not read low, tests/test_independent.py), and a strict copying ratio in profile space.
 
     python run.py stage=independent data=handovers profile=quick   (kinegen.stages.independent)
 
@@ -17,7 +19,9 @@ import numpy as np
 from scipy.fft import dct
 
 from kinegen.data.preprocessing import to_phase_grid
-from kinegen.evaluation.two_sample import nearest_distances, shape_features
+from kinegen.evaluation.two_sample import native_features, nearest_distances, shape_features
+
+ENERGY_SPACES = ("shape", "dct", "native")  # the energy test's feature sets (each column in the training trials' SDs)
 
 
 def dct_features(profiles: list[np.ndarray], fs: float, grid: int = 32, coefficients: int = 10) -> np.ndarray:
@@ -64,6 +68,57 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
             out[name][g] = spread([forest_auc(fake[rng.choice(len(fake), min(n, len(fake)), replace=False)],
                                               real[rng.choice(len(real), n, replace=False)], seed + d)
                                    for d in range(draws)])
+    return out
+
+
+def energy_statistic(d: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Energy distance (Szekely & Rizzo 2004) between rows a and rows b of a distance matrix d:
+    2 E|X - Y| - E|X - X'| - E|Y - Y'| (0 for sets alike; V-statistic)."""
+    return float(2 * d[np.ix_(a, b)].mean() - d[np.ix_(a, a)].mean() - d[np.ix_(b, b)].mean())
+
+
+def energy_test(a: np.ndarray, b: np.ndarray, resamples: int = 999, seed: int = 0) -> dict:
+    """The energy distance of two sets of feature rows against its permutation null (the rows'
+    labels shuffled: every trial exchangeable, the trial-level question "do these samples reproduce
+    these trials?"). `above`: the share of the null at or above it, the p-value (small: told apart);
+    `z`: its distance above the null's mean in null SDs. Not a copying test: exact copies of 100 of
+    120 trials read z -0.6 to +1.8 (duplicates shrink the null too). scipy's permutation_test."""
+    from scipy.spatial.distance import cdist
+    from scipy.stats import permutation_test
+
+    d = cdist(np.vstack([a, b]), np.vstack([a, b]))
+    stat = lambda ia, ib: energy_statistic(d, ia.astype(int), ib.astype(int))
+    res = permutation_test((np.arange(len(a)), len(a) + np.arange(len(b))), stat, permutation_type="independent",
+                           n_resamples=resamples, alternative="greater", random_state=seed)
+    null = np.asarray(res.null_distribution)
+    return {"energy": round(float(res.statistic), 4), "above": round(float(res.pvalue), 4), "z": round(float((res.statistic - null.mean()) / max(null.std(), 1e-12)), 2),
+            "n": [len(a), len(b)]}
+
+
+def energy_features(fs: float) -> dict:
+    """The energy test's feature sets: the battery's shape and native-rate features and the DCT ones."""
+    return {"shape": lambda ps: shape_features(ps, fs), "dct": lambda ps: dct_features(ps, fs),
+            "native": lambda ps: native_features(ps, fs)}
+
+
+def energy_tests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs: float, resamples: int = 999,
+                 seed: int = 0, cap: int = 300) -> dict:
+    """Per feature set: each generator's samples against the training trials (up to `cap` of each,
+    drawn once), and two random halves of the training trials (a check of the test's calibration:
+    their p-values should spread evenly over (0, 1) across classes and seeds)."""
+    rng = np.random.default_rng(seed)
+    real_idx = rng.permutation(len(train))[:cap]
+    out = {}
+    for name, feats in energy_features(fs).items():
+        real = feats([train[i] for i in real_idx])
+        centre, unit = real.mean(0), real.std(0) + 1e-9
+        real = (real - centre) / unit
+        half = len(real) // 2
+        out[name] = {"halves": energy_test(real[:half], real[half:2 * half], resamples, seed)}
+        for g, profiles in synthetic.items():
+            pick = rng.permutation(len(profiles))[:cap]
+            fake = (feats([profiles[i] for i in pick]) - centre) / unit
+            out[name][g] = energy_test(fake, real, resamples, seed)
     return out
 
 

@@ -14,6 +14,7 @@ cubic spline through the grid points, scaled to its peak.
 
 from __future__ import annotations
 
+import copy
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -23,13 +24,16 @@ import numpy as np
 from kinegen.config_checks import require
 from kinegen.data.profiles import ProfileSet
 from kinegen.errors import KinegenError
+from kinegen.evaluation.two_sample import classifier_auc, native_features, shape_features
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render_many, shapes_of
 from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Density
-from kinegen.generators.persons import trial_persons
+from kinegen.generators.persons import person_halves, trial_persons
 from kinegen.scheme import Scheme
 
-NOVELTY_SPACES = ("vectors", "profiles", "coarse")  # where `smoothing: auto` measures how new its samples are
+NOVELTY_SPACES = ("vectors", "profiles", "coarse", "shape_features")  # where `smoothing: auto` measures how new its samples are
+INNER_SEEDS = (0, 1, 2)  # classifier seeds of `choose_signs`
+SHAPE_GRID = 32  # the battery's shape test's grid (conf/evaluation: battery.grid)
 
 
 def scales(z: np.ndarray, k: int) -> np.ndarray:
@@ -39,6 +43,17 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     the three a block of unit variance)."""
     sd = z.std(0)
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
+
+
+def new_detail(detail: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """(n, grid) fine-detail curves with every cosine coefficient's sign drawn anew: the same energy
+    at each frequency (as rough as the source trial's), the pattern no trial's (a copied detail left
+    samples nearer their sources than new trials at native rate: the surrogate, rounds 9-11). A
+    cosine transform, not a Fourier one, so nothing wraps from one end of the movement to the other."""
+    from scipy.fft import dct, idct
+
+    coef = dct(detail, norm="ortho", axis=1)
+    return idct(coef * rng.choice([-1.0, 1.0], coef.shape), norm="ortho", axis=1)
 
 
 class FPCA(Generator):
@@ -52,7 +67,7 @@ class FPCA(Generator):
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
-                 detail_mix: float = 0.0) -> None:
+                 detail_mix: float = 0.0, detail_signs: bool | str = "auto") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -75,6 +90,8 @@ class FPCA(Generator):
         require(novelty_space in NOVELTY_SPACES, f + "novelty_space", novelty_space, " | ".join(NOVELTY_SPACES))
         require(isinstance(detail_mix, (int, float)) and 0 <= detail_mix <= 1, f + "detail_mix", detail_mix,
                 "a share in [0, 1] (0: a sample's fine detail is its source trial's own)")
+        require(isinstance(detail_signs, bool) or detail_signs == "auto", f + "detail_signs", detail_signs,
+                "true | false | auto (chosen on an inner split of the training trials)")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -82,11 +99,15 @@ class FPCA(Generator):
                              coarse=coarse, source_duration=source_duration, neighbours=neighbours,
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
-                             novelty_space=novelty_space, detail_mix=float(detail_mix))
+                             novelty_space=novelty_space, detail_mix=float(detail_mix),
+                             detail_signs=detail_signs)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
         self.density: Density | None = None
+        self.fine: list[bool] = []  # the components that carry fine detail (not smoothed by `local`)
+        self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
+        self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
 
     def _new_density(self) -> Density:
         return DENSITIES[self.settings["density"]].from_settings(self.settings)
@@ -110,33 +131,95 @@ class FPCA(Generator):
         # the peak is never detail; the duration is where the fine detail should keep the sample
         # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
         detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
+        space = self.settings["novelty_space"]
         render = {"profiles": self._standardised_profiles, "vectors": None,
-                  "coarse": lambda v: list(v[:, ~detail])}[self.settings["novelty_space"]]
+                  "coarse": lambda v: list(v[:, ~detail]),
+                  "shape_features": self._shape_rows(real) if space == "shape_features" else None}[space]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
+        self.fine = detail[:k].tolist()
+        if self.settings["detail_signs"] == "auto":
+            self.signs, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
+
+    def choose_signs(self, real: ProfileSet, scheme: Scheme, seed: int) -> tuple[bool, dict]:
+        """`detail_signs: auto`: whether a sample's fine detail is its source's own or drawn anew, on
+        an inner split of the training trials (`person_halves`; held-out people never read). A model
+        of the same settings is fitted on half of every person's trials and samples as many profiles
+        as that half has, both ways; each is scored by how far the battery's trial-level tests (shape
+        and native-rate gradient boosting, random folds, the samples against the very trials fitted)
+        read from 0.5, |AUC - 0.5| averaged over both tests and INNER_SEEDS classifier seeds: a copied
+        detail reads below 0.5 (near-copies: the surrogate, whose detail is marker noise), a detail
+        no person has reads above it (the real sets, whose detail belongs to the movement). The
+        nearer to 0.5 wins; own detail on a tie."""
+        fit = person_halves(trial_persons(real), np.random.default_rng(seed))
+        half = real.select(fit)
+        inner = FPCA(**{**self.settings, "detail_signs": False}).fit(half, scheme, seed)
+        condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
+        scores = {}
+        for option in (False, True):
+            drawn = inner.resampled({"detail_signs": option}).sample(len(half), condition, np.random.default_rng(seed))
+            aucs = [classifier_auc(f(drawn, real.fs), f(half.profiles, real.fs), s)
+                    for f in (lambda ps, fs: shape_features(ps, fs, SHAPE_GRID), native_features) for s in INNER_SEEDS]
+            scores["drawn anew" if option else "own"] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
+        return scores["drawn anew"] < scores["own"], scores
+
+    def _shape_rows(self, real: ProfileSet):
+        """Standardised vectors -> the battery's shape features of their profiles (SHAPE_GRID points
+        over each one's own duration, then duration, peak, time to peak), each column in units of the
+        training trials' spread: where the battery's shape test found fpca's samples nearer their
+        sources than new trials (the surrogate, round 11)."""
+        own = shape_features(real.profiles, real.fs, SHAPE_GRID)
+        centre, unit = own.mean(0), own.std(0) + 1e-9
+        return lambda v: list((shape_features(self._standardised_profiles(v), self.fs, SHAPE_GRID) - centre) / unit)
 
     @property
     def chosen(self) -> str:
-        """What the fit chose (the density's line): for summaries and tests."""
-        return self.density.chosen() if self.density else ""
+        """What the fit chose (the density's line, and the fine detail's source where `auto` chose it):
+        for summaries and tests."""
+        line = self.density.chosen() if self.density else ""
+        if self.signs_scores:
+            listed = ", ".join(f"{k} {v:.3f}" for k, v in self.signs_scores.items())
+            line += f"; detail {'drawn anew' if self.signs else 'own'} ({listed})"
+        return line
+
+    def sampling_settings(self) -> frozenset[str]:
+        """`detail_signs`, where fixed, changes only how the fitted model renders its samples."""
+        return frozenset() if self.settings["detail_signs"] == "auto" else frozenset({"detail_signs"})
+
+    def resampled(self, settings) -> "FPCA":
+        unknown = set(settings) - self.sampling_settings()
+        if unknown:
+            raise KinegenError(f"FPCA: {', '.join(sorted(unknown))} change the fit, not only sampling")
+        other = copy.copy(self)
+        other.settings = {**self.settings, **dict(settings)}
+        other.signs = other.settings["detail_signs"] is True
+        return other
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
         self.check_condition(condition)
-        return self._standardised_profiles(self.density.draw(int(n), condition.person, rng))
+        v = self.density.draw(int(n), condition.person, rng)
+        return self._standardised_profiles(v, rng if self.signs else None)
 
-    def _standardised_profiles(self, v: np.ndarray) -> list[np.ndarray]:
+    def _standardised_profiles(self, v: np.ndarray, signs: np.random.Generator | None = None) -> list[np.ndarray]:
         """The profiles of standardised vectors [scores, log duration, log peak]: shapes through the
-        basis, each rendered at its own length and peak."""
+        basis, each rendered at its own length and peak. `signs`: the fine detail made new (`new_detail`)."""
         z = v * self.z_std + self.z_mean
         k = len(self.basis.components)
         lengths = np.maximum(2, np.round(np.exp(z[:, k]) * self.fs).astype(int))
-        return render_many(self.basis.shapes(z[:, :k]), lengths, np.exp(z[:, k + 1]))
+        if signs is None or not any(self.fine):
+            shapes = self.basis.shapes(z[:, :k])
+        else:
+            fine, c = np.asarray(self.fine, bool), self.basis.components
+            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs)
+            shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
+        return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
     def save(self, folder: Path) -> None:
         state = {"settings": self.settings, "fs": self.fs, "pca_mean": self.basis.mean.tolist(),
                  "components": self.basis.components.tolist(),
                  "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
-                 "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state()}
+                 "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
+                 "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -148,4 +231,6 @@ class FPCA(Generator):
         gen.basis = Basis(*(np.asarray(stored[k], float) for k in ("pca_mean", "components", "variances")))
         gen.z_mean, gen.z_std = np.asarray(stored["z_mean"], float), np.asarray(stored["z_std"], float)
         gen.density = DENSITIES[gen.settings["density"]].from_state(stored["density"])
+        gen.fine = list(stored.get("fine", []))
+        gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         return gen
