@@ -326,3 +326,11 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
         c = Condition.of_class(scheme, cls)
         a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (model, FPCA.load(tmp_path)))
         assert all(np.allclose(u, v) for u, v in zip(a, b)), density
+
+
+def test_detail_signs_auto_keeps_own_detail_where_half_the_trials_are_too_few():
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=2, per_person=6)  # 12 trials: a half of 6 cannot be fitted
+    model = FPCA(neighbours=3, smoothing=0.5).fit(real, scheme, seed=0)
+    assert model.signs is False and model.signs_scores == {}
+    assert len(model.sample(4, Condition.of_class(scheme, scheme.classes[0]), np.random.default_rng(0))) == 4

@@ -15,6 +15,7 @@ neither tracking nor stages.
 
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -111,6 +112,16 @@ class Generator(ABC):
         """This fitted generator sampling with `settings` (keys of `sampling_settings`) instead: the
         same fitted model, not refitted."""
         raise KinegenError(f"{type(self).__name__} has no settings that change only its sampling")
+
+    def _with_settings(self, settings: Mapping[str, Any]) -> "Generator":
+        """A shallow copy (the same fitted model) whose `settings` dict is updated by `settings`, each
+        of them one of `sampling_settings` (anything else would need a refit): `resampled`'s helper."""
+        unknown = set(settings) - self.sampling_settings()
+        if unknown:
+            raise KinegenError(f"{type(self).__name__}: {', '.join(sorted(unknown))} change the fit, not only sampling")
+        other = copy.copy(self)
+        other.settings = {**self.settings, **dict(settings)}
+        return other
 
     @abstractmethod
     def save(self, folder: Path) -> None:

@@ -14,7 +14,6 @@ cubic spline through the grid points, scaled to its peak.
 
 from __future__ import annotations
 
-import copy
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,6 +31,7 @@ from kinegen.generators.persons import person_halves, trial_persons
 from kinegen.scheme import Scheme
 
 NOVELTY_SPACES = ("vectors", "profiles", "coarse", "shape_features")  # where `smoothing: auto` measures how new its samples are
+MIN_TRIALS = 8  # a class's trials fpca needs to choose its density (and half of them, to choose its detail)
 INNER_SEEDS = (0, 1, 2)  # classifier seeds of `choose_signs`
 SHAPE_GRID = 32  # the battery's shape test's grid (conf/evaluation: battery.grid)
 
@@ -114,9 +114,9 @@ class FPCA(Generator):
 
     def fit(self, real: ProfileSet, scheme: Scheme, seed: int = 0, context: FitContext | None = None) -> "FPCA":
         self._fitted_on(real, scheme)
-        if len(real) < 8:
+        if len(real) < MIN_TRIALS:
             raise KinegenError(f"fpca: {len(real)} profiles are too few to choose its density on held-out trials "
-                               "(need 8)")
+                               f"(need {MIN_TRIALS})")
         self.fs = float(real.fs)
         grid = grid_size(self.settings["grid"], real.lengths)
         shapes, peaks = shapes_of(real.profiles, grid)
@@ -150,8 +150,11 @@ class FPCA(Generator):
         read from 0.5, |AUC - 0.5| averaged over both tests and INNER_SEEDS classifier seeds: a copied
         detail reads below 0.5 (near-copies: the surrogate, whose detail is marker noise), a detail
         no person has reads above it (the real sets, whose detail belongs to the movement). The
-        nearer to 0.5 wins; own detail on a tie."""
+        nearer to 0.5 wins; own detail on a tie, and where half of the trials are too few to fit
+        (under MIN_TRIALS)."""
         fit = person_halves(trial_persons(real), np.random.default_rng(seed))
+        if fit.sum() < MIN_TRIALS:
+            return False, {}
         half = real.select(fit)
         inner = FPCA(**{**self.settings, "detail_signs": False}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
@@ -187,11 +190,7 @@ class FPCA(Generator):
         return frozenset() if self.settings["detail_signs"] == "auto" else frozenset({"detail_signs"})
 
     def resampled(self, settings) -> "FPCA":
-        unknown = set(settings) - self.sampling_settings()
-        if unknown:
-            raise KinegenError(f"FPCA: {', '.join(sorted(unknown))} change the fit, not only sampling")
-        other = copy.copy(self)
-        other.settings = {**self.settings, **dict(settings)}
+        other = self._with_settings(settings)
         other.signs = other.settings["detail_signs"] is True
         return other
 

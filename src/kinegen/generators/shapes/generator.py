@@ -18,7 +18,6 @@ spread). `persons: none` is the first design: properties only.
 
 from __future__ import annotations
 
-import copy
 import json
 from pathlib import Path
 from typing import ClassVar
@@ -169,15 +168,6 @@ class ShapeGenerator(Generator):
         """The sampler of a copy whose sampling settings were changed (`fitted`: the fit's): the
         fixed steps and guidance now set. A family whose fit fixes part of its sampler keeps it."""
         return Choice(self.settings["sample_steps"], float(self.settings["guidance"]))
-
-    def _with_settings(self, settings) -> "ShapeGenerator":
-        """A shallow copy (the same fitted network) whose settings are updated by `settings`."""
-        unknown = set(settings) - self.sampling_settings()
-        if unknown:
-            raise KinegenError(f"{type(self).__name__}: {', '.join(sorted(unknown))} change the fit, not only sampling")
-        other = copy.copy(self)
-        other.settings = {**self.settings, **dict(settings)}
-        return other
 
     def _choose_sampler(self, data: ProfileSet, scheme: Scheme, seed: int) -> Choice:
         """Sampler settings chosen on an inner split (kinegen.generators.shapes.selection): a model of
