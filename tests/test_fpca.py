@@ -263,6 +263,10 @@ def test_new_detail_keeps_each_frequencys_energy_and_no_trials_pattern():
     new = new_detail(detail, rng)
     assert np.allclose(dct(new, norm="ortho", axis=1) ** 2, dct(detail, norm="ortho", axis=1) ** 2)
     assert np.all(np.abs(new - detail).max(1) > 0.1)  # every curve's pattern changed
+    kept = new_detail(detail, rng, start=0.25)  # the lowest quarter keeps its signs
+    low, high = (dct(x, norm="ortho", axis=1) for x in (kept, detail))
+    assert np.allclose(low[:, :16], high[:, :16]) and np.allclose(low ** 2, high ** 2)
+    assert not np.allclose(low[:, 16:], high[:, 16:])
 
 
 def kinked_people(seed: int = 0) -> ProfileSet:

@@ -5,7 +5,8 @@
 # draws every cosine coefficient's sign of that detail anew (its energy per frequency kept);
 # `novelty_space: shape_features` chooses the smoothing by novelty among the battery's shape
 # features; `detail_signs: auto` chooses between own and new detail per class on an inner split of
-# the training trials (the battery's trial-level shape and native tests, nearest 0.5). Three training seeds.
+# the training trials (the battery's trial-level shape and native tests, nearest 0.5); `signs_from`
+# keeps the signs of the detail's lowest cosine coefficients. Three training seeds.
 #   python run.py -m stage=ablation ablation=fpca_new_detail data=surrogate,handovers,reach_size profile=quick logger=none hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 name: fpca_new_detail   # outputs go to outputs/ablation/fpca_new_detail/ (paths.ablation)
 defaults:
@@ -16,5 +17,7 @@ seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "fpca, the source's own detail (round 11's shipped)": {model: fpca, settings: {detail_signs: false}}
   "fpca, the detail's cosine signs drawn anew": {model: fpca, settings: {detail_signs: true}}
+  "fpca, the detail's signs drawn anew above its lowest 10 % of coefficients": {model: fpca, settings: {detail_signs: true, signs_from: 0.1}}
+  "fpca, the detail's signs drawn anew above its lowest 25 % of coefficients": {model: fpca, settings: {detail_signs: true, signs_from: 0.25}}
   "fpca, novelty among the battery's shape features": {model: fpca, settings: {novelty_space: shape_features, detail_signs: false}}
   "fpca, own or new detail chosen on the inner split": {model: fpca, settings: {detail_signs: auto}}

@@ -45,15 +45,18 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
 
 
-def new_detail(detail: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0) -> np.ndarray:
     """(n, grid) fine-detail curves with every cosine coefficient's sign drawn anew: the same energy
     at each frequency (as rough as the source trial's), the pattern no trial's (a copied detail left
     samples nearer their sources than new trials at native rate: the surrogate, rounds 9-11). A
-    cosine transform, not a Fourier one, so nothing wraps from one end of the movement to the other."""
+    cosine transform, not a Fourier one, so nothing wraps from one end of the movement to the other.
+    `start`: the share of the grid's coefficients, lowest first, that keep their signs."""
     from scipy.fft import dct, idct
 
     coef = dct(detail, norm="ortho", axis=1)
-    return idct(coef * rng.choice([-1.0, 1.0], coef.shape), norm="ortho", axis=1)
+    signs = rng.choice([-1.0, 1.0], coef.shape)
+    signs[:, : int(round(start * coef.shape[1]))] = 1.0
+    return idct(coef * signs, norm="ortho", axis=1)
 
 
 class FPCA(Generator):
@@ -67,7 +70,7 @@ class FPCA(Generator):
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
-                 detail_mix: float = 0.0, detail_signs: bool | str = "auto") -> None:
+                 detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -92,6 +95,8 @@ class FPCA(Generator):
                 "a share in [0, 1] (0: a sample's fine detail is its source trial's own)")
         require(isinstance(detail_signs, bool) or detail_signs == "auto", f + "detail_signs", detail_signs,
                 "true | false | auto (chosen on an inner split of the training trials)")
+        require(isinstance(signs_from, (int, float)) and 0 <= signs_from < 1, f + "signs_from", signs_from,
+                "a share in [0, 1) of the cosine coefficients, lowest first, whose signs are kept")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -100,7 +105,7 @@ class FPCA(Generator):
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
                              novelty_space=novelty_space, detail_mix=float(detail_mix),
-                             detail_signs=detail_signs)
+                             detail_signs=detail_signs, signs_from=float(signs_from))
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -187,7 +192,7 @@ class FPCA(Generator):
 
     def sampling_settings(self) -> frozenset[str]:
         """`detail_signs`, where fixed, changes only how the fitted model renders its samples."""
-        return frozenset() if self.settings["detail_signs"] == "auto" else frozenset({"detail_signs"})
+        return frozenset() if self.settings["detail_signs"] == "auto" else frozenset({"detail_signs", "signs_from"})
 
     def resampled(self, settings) -> "FPCA":
         other = self._with_settings(settings)
@@ -209,7 +214,7 @@ class FPCA(Generator):
             shapes = self.basis.shapes(z[:, :k])
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
-            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs)
+            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings.get("signs_from", 0.0))
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
