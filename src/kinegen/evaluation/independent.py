@@ -21,6 +21,7 @@ from scipy.fft import dct
 from kinegen.data.preprocessing import to_phase_grid
 from kinegen.evaluation.two_sample import native_features, nearest_distances, shape_features
 
+FOREST_SPACES = ("shape", "dct")  # the forests' feature sets
 ENERGY_SPACES = ("shape", "dct", "native")  # the energy test's feature sets (each column in the training trials' SDs)
 
 
@@ -30,6 +31,14 @@ def dct_features(profiles: list[np.ndarray], fs: float, grid: int = 32, coeffici
     return np.array([np.r_[np.log(len(p) / fs), np.log(max(p.max(), 1e-12)),
                            dct(to_phase_grid(p, grid) / max(p.max(), 1e-12), norm="ortho")[:coefficients]]
                      for p in profiles])
+
+
+def feature_sets(fs: float, names: tuple[str, ...]) -> dict:
+    """name -> profiles -> feature rows, for the names asked: the battery's shape and native-rate
+    features and the DCT ones (which the battery does not use)."""
+    every = {"shape": lambda ps: shape_features(ps, fs), "dct": lambda ps: dct_features(ps, fs),
+             "native": lambda ps: native_features(ps, fs)}
+    return {n: every[n] for n in names}
 
 
 def forest_auc(a: np.ndarray, b: np.ndarray, seed: int) -> float:
@@ -56,7 +65,7 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
     n = min(len(train) // 2, cap)
     rng = np.random.default_rng(seed)
     out = {}
-    for name, feats in (("shape", lambda ps: shape_features(ps, fs)), ("dct", lambda ps: dct_features(ps, fs))):
+    for name, feats in feature_sets(fs, FOREST_SPACES).items():
         real = feats(train)
         floor = []
         for d in range(draws):
@@ -86,19 +95,14 @@ def energy_test(a: np.ndarray, b: np.ndarray, resamples: int = 999, seed: int = 
     from scipy.spatial.distance import cdist
     from scipy.stats import permutation_test
 
-    d = cdist(np.vstack([a, b]), np.vstack([a, b]))
+    rows = np.vstack([a, b])
+    d = cdist(rows, rows)
     stat = lambda ia, ib: energy_statistic(d, ia.astype(int), ib.astype(int))
     res = permutation_test((np.arange(len(a)), len(a) + np.arange(len(b))), stat, permutation_type="independent",
                            n_resamples=resamples, alternative="greater", random_state=seed)
     null = np.asarray(res.null_distribution)
     return {"energy": round(float(res.statistic), 4), "above": round(float(res.pvalue), 4), "z": round(float((res.statistic - null.mean()) / max(null.std(), 1e-12)), 2),
             "n": [len(a), len(b)]}
-
-
-def energy_features(fs: float) -> dict:
-    """The energy test's feature sets: the battery's shape and native-rate features and the DCT ones."""
-    return {"shape": lambda ps: shape_features(ps, fs), "dct": lambda ps: dct_features(ps, fs),
-            "native": lambda ps: native_features(ps, fs)}
 
 
 def energy_tests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs: float, resamples: int = 999,
@@ -109,7 +113,7 @@ def energy_tests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]]
     rng = np.random.default_rng(seed)
     real_idx = rng.permutation(len(train))[:cap]
     out = {}
-    for name, feats in energy_features(fs).items():
+    for name, feats in feature_sets(fs, ENERGY_SPACES).items():
         real = feats([train[i] for i in real_idx])
         centre, unit = real.mean(0), real.std(0) + 1e-9
         real = (real - centre) / unit

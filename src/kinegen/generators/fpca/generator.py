@@ -33,7 +33,6 @@ from kinegen.scheme import Scheme
 NOVELTY_SPACES = ("vectors", "profiles", "coarse", "shape_features")  # where `smoothing: auto` measures how new its samples are
 MIN_TRIALS = 8  # a class's trials fpca needs to choose its density (and half of them, to choose its detail)
 INNER_SEEDS = (0, 1, 2)  # classifier seeds of `choose_signs`
-SHAPE_GRID = 32  # the battery's shape test's grid (conf/evaluation: battery.grid)
 
 
 def scales(z: np.ndarray, k: int) -> np.ndarray:
@@ -163,22 +162,23 @@ class FPCA(Generator):
         half = real.select(fit)
         inner = FPCA(**{**self.settings, "detail_signs": False}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
+        features = (shape_features, native_features)  # the battery's shape (32-point grid) and native tests
+        fitted = [f(half.profiles, real.fs) for f in features]
         scores = {}
         for option in (False, True):
             drawn = inner.resampled({"detail_signs": option}).sample(len(half), condition, np.random.default_rng(seed))
-            aucs = [classifier_auc(f(drawn, real.fs), f(half.profiles, real.fs), s)
-                    for f in (lambda ps, fs: shape_features(ps, fs, SHAPE_GRID), native_features) for s in INNER_SEEDS]
+            aucs = [classifier_auc(f(drawn, real.fs), rows, s) for f, rows in zip(features, fitted) for s in INNER_SEEDS]
             scores["drawn anew" if option else "own"] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
         return scores["drawn anew"] < scores["own"], scores
 
     def _shape_rows(self, real: ProfileSet):
-        """Standardised vectors -> the battery's shape features of their profiles (SHAPE_GRID points
-        over each one's own duration, then duration, peak, time to peak), each column in units of the
+        """Standardised vectors -> the battery's shape features of their profiles (32 points over
+        each one's own duration, then duration, peak, time to peak), each column in units of the
         training trials' spread: where the battery's shape test found fpca's samples nearer their
         sources than new trials (the surrogate, round 11)."""
-        own = shape_features(real.profiles, real.fs, SHAPE_GRID)
+        own = shape_features(real.profiles, real.fs)
         centre, unit = own.mean(0), own.std(0) + 1e-9
-        return lambda v: list((shape_features(self._standardised_profiles(v), self.fs, SHAPE_GRID) - centre) / unit)
+        return lambda v: list((shape_features(self._standardised_profiles(v), self.fs) - centre) / unit)
 
     @property
     def chosen(self) -> str:
@@ -214,7 +214,7 @@ class FPCA(Generator):
             shapes = self.basis.shapes(z[:, :k])
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
-            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings.get("signs_from", 0.0))
+            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"])
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
