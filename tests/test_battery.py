@@ -427,3 +427,22 @@ def test_the_fitted_floor_setting_is_checked_against_the_data():
         wants_fresh(recorded, OmegaConf.create({"fitted_floor": "fresh"}))
     with pytest.raises(Exception, match="fitted_floor"):
         wants_fresh(simulated, OmegaConf.create({"fitted_floor": "twins"}))
+
+
+def test_the_energy_test_tells_a_changed_population_apart_that_the_same_people_pass(population):
+    """A population one person-level shift off (every trial 15 % longer and more skewed) is above
+    the energy test's floor in the trial-level way; another draw of the same trials is inside it;
+    the statistic is symmetric and 0 for a set against itself."""
+    train, test = population
+    rng = np.random.default_rng(5)
+    shifted = [bell(int(round(len(p) * 1.15)), 1.15, p.max()) for p in train.profiles[:60]]
+    same = train.take(rng.choice(len(train), 60, replace=False)).profiles
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"shifted": {"c": shifted}, "same": {"c": same}}, FS,
+                                settings(tests=["energy"], floor_draws=10), seed=0)
+    floor = result["floor"]["c"]["fitted"]["energy"]
+    got = {g: result["generators"][g]["scores"]["c"]["fitted"]["energy"] for g in ("shifted", "same")}
+    assert got["shifted"]["lo"] > floor["hi"], (got, floor)
+    assert got["same"]["lo"] <= floor["hi"], (got, floor)
+    a, b = B.Sample.synthetic(shifted[:30]), B.Sample.synthetic(same[:30])
+    assert B._energy(a, b, FS, settings(), 0) == pytest.approx(B._energy(b, a, FS, settings(), 0))
+    assert B._energy(a, a, FS, settings(), 0) == pytest.approx(0.0, abs=1e-9)

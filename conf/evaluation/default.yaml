@@ -25,7 +25,7 @@ two_sample:            # real vs synthetic two-sample tests (kinegen.evaluation.
   folds: 5
   dtw_max: 150         # profiles per side in the 1-NN DTW test (subsampled beyond)
 battery:               # the verdict (kinegen.evaluation.battery): several two-sample tests, each beside a floor drawn from real people, both ways
-  tests: [shape, native, sequence, dtw, spread, coverage, precision]  # classifiers: 0.5 cannot be told apart, 1 separable; spread: |log SD ratio| of durations, 0 = same; coverage / precision: 1 - coverage / 1 - precision of the real trials by the other set (k-NN balls)
+  tests: [shape, native, sequence, dtw, energy, spread, coverage, precision]  # classifiers: 0.5 cannot be told apart, 1 separable; energy: energy distance of the standardised DCT + native-rate features, 0 = alike (no classifier, no folds; since round 13); spread: |log SD ratio| of durations, 0 = same; coverage / precision: 1 - coverage / 1 - precision of the real trials by the other set (k-NN balls)
   modes: [new_people, fitted]  # new_people: cross-fitted over people, folds grouped by person | fitted: the training people, trial-level folds | fitted_grouped: the training people, person-grouped folds (what holds across them)
   repeats: 5           # draws per generator, class and way (mean with a bootstrap 95 % interval of it)
   floor_draws: 30      # real-vs-real draws per class and way (the floor's mean, SD and range); 10 until round 11, whose per-cell range flagged new trials of the same people in up to 1 of 3 splits

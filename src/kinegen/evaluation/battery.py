@@ -36,8 +36,8 @@ from typing import Callable
 
 import numpy as np
 
-from kinegen.evaluation.two_sample import (dtw_accuracy, grouped_auc, manifold_scores, native_features,
-                                           nearest_distances, sequence_auc, shape_features)
+from kinegen.evaluation.two_sample import (dct_features, dtw_accuracy, energy_distance, grouped_auc, manifold_scores,
+                                           native_features, nearest_distances, sequence_auc, shape_features)
 from kinegen.progress import bar
 
 MODES = ("new_people", "fitted")  # the default ways (evaluation.battery.modes)
@@ -119,6 +119,16 @@ def _manifold(which: str) -> Test:
     return test
 
 
+def _energy(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
+    """Energy distance of the two sets' DCT and native-rate features, standardised together: a
+    test with no classifier to tune and no folds (so trial level in every way), which tells the
+    flow apart on both real sets where the classifier tests read it within (docs/evaluation.md
+    round 12); copies do not read low on it, so it is no test of nearer."""
+    grid = int(cfg.get("grid", 32))
+    feats = [np.hstack([dct_features(s.profiles, fs, grid), native_features(s.profiles, fs)]) for s in (a, b)]
+    return energy_distance(*feats)
+
+
 def _spread(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     """|log| of the ratio of the two sets' movement-duration standard deviations: 0 for the same
     spread; ln 1.2 = 0.18 for a set whose durations spread 20 % wider (or narrower)."""
@@ -134,6 +144,7 @@ TESTS: dict[str, tuple[Test, str]] = {
     "native": (_native, "native-rate AUC (acceleration, jerk, LDLJ, kinks, low spectrum)"),
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
+    "energy": (_energy, "energy distance of the standardised DCT + native-rate features (0 = alike)"),
     "spread": (_spread, "duration spread: abs log of the ratio of the duration SDs (0 = same)"),
     "coverage": (_manifold("coverage"), "uncovered: 1 − coverage of the real trials by the other set (k-NN balls in "
                                         "the shape features; 0 = every real trial's neighbourhood reached)"),

@@ -18,7 +18,7 @@ from kinegen.evaluation.battery import MODE_LABEL, generator_floor  # noqa: E402
 from kinegen.evaluation.battery_report import ordered, shown_cell  # noqa: E402
 
 
-AXIS = {"spread": "|log SD ratio|", "dtw": "1-NN accuracy", "coverage": "1 − coverage", "precision": "1 − precision"}
+AXIS = {"spread": "|log SD ratio|", "dtw": "1-NN accuracy", "energy": "energy distance", "coverage": "1 − coverage", "precision": "1 − precision"}
 
 
 def forest_plot(result: dict, mode: str, title: str, order: list[str] | tuple = ()) -> plt.Figure:

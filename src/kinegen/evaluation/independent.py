@@ -16,21 +16,12 @@ sources lie in the other half, which hides near-copies.
 from __future__ import annotations
 
 import numpy as np
-from scipy.fft import dct
 
-from kinegen.data.preprocessing import to_phase_grid
-from kinegen.evaluation.two_sample import native_features, nearest_distances, shape_features
+from kinegen.evaluation.two_sample import (dct_features, energy_statistic, native_features, nearest_distances,
+                                           shape_features)
 
 FOREST_SPACES = ("shape", "dct")  # the forests' feature sets
 ENERGY_SPACES = ("shape", "dct", "native")  # the energy test's feature sets (each column in the training trials' SDs)
-
-
-def dct_features(profiles: list[np.ndarray], fs: float, grid: int = 32, coefficients: int = 10) -> np.ndarray:
-    """Log duration, log peak and the first DCT coefficients of the peak-normalised shape: a feature
-    set the battery does not use."""
-    return np.array([np.r_[np.log(len(p) / fs), np.log(max(p.max(), 1e-12)),
-                           dct(to_phase_grid(p, grid) / max(p.max(), 1e-12), norm="ortho")[:coefficients]]
-                     for p in profiles])
 
 
 def feature_sets(fs: float, names: tuple[str, ...]) -> dict:
@@ -78,12 +69,6 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
                                               real[rng.choice(len(real), n, replace=False)], seed + d)
                                    for d in range(draws)])
     return out
-
-
-def energy_statistic(d: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    """Energy distance (Szekely & Rizzo 2004) between rows a and rows b of a distance matrix d:
-    2 E|X - Y| - E|X - X'| - E|Y - Y'| (0 for sets alike; V-statistic)."""
-    return float(2 * d[np.ix_(a, b)].mean() - d[np.ix_(a, a)].mean() - d[np.ix_(b, b)].mean())
 
 
 def energy_test(a: np.ndarray, b: np.ndarray, resamples: int = 999, seed: int = 0) -> dict:

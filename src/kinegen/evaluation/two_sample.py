@@ -17,6 +17,8 @@ recognising a person it saw in training.
   window; 0.5 ideal, 1 separable);
 - precision and coverage (k-nearest-neighbour balls, as prdc) in the shape features: does the other
   set reach every real trial's neighbourhood (coverage), and stay inside the real ones (precision);
+- energy distance (Szekely & Rizzo 2004) between the two sets' standardised DCT and native-rate
+  features: no classifier, no folds, so trial level in every way; 0 for sets alike;
 - memorisation ratio: median distance of each synthetic profile to its nearest training trial
   over the same for the held-out trials; below 1 the generator sits closer to its training data
   than new people do (copying).
@@ -26,6 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 from dtaidistance import dtw
+from scipy.fft import dct
+from scipy.spatial.distance import cdist
 from threadpoolctl import threadpool_limits
 from sklearn.ensemble import HistGradientBoostingClassifier
 from sklearn.metrics import roc_auc_score
@@ -66,6 +70,29 @@ def native_features(profiles: list[np.ndarray], fs: float) -> np.ndarray:
                           jerk.max() / max(jerk.mean(), 1e-12), np.mean(np.diff(np.sign(np.diff(v))) != 0)
                           if len(v) > 2 else 0.0, spectrum])
     return np.array(rows)
+
+
+def dct_features(profiles: list[np.ndarray], fs: float, grid: int = 32, coefficients: int = 10) -> np.ndarray:
+    """Log duration, log peak and the first DCT coefficients of the peak-normalised shape: a smooth
+    summary none of the classifier tests uses (the energy test's and the independent forests')."""
+    return np.array([np.r_[np.log(len(p) / fs), np.log(max(p.max(), 1e-12)),
+                           dct(to_phase_grid(p, grid) / max(p.max(), 1e-12), norm="ortho")[:coefficients]]
+                     for p in profiles])
+
+
+def energy_statistic(d: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Energy distance between rows a and rows b of a distance matrix d:
+    2 E|X - Y| - E|X - X'| - E|Y - Y'| (0 for sets alike; V-statistic)."""
+    return float(2 * d[np.ix_(a, b)].mean() - d[np.ix_(a, a)].mean() - d[np.ix_(b, b)].mean())
+
+
+def energy_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Energy distance of two sets of feature rows, each column in the pooled rows' SDs (so no
+    feature weighs by its units; the same scaling on both sides, whichever is real)."""
+    rows = np.vstack([a, b])
+    rows = (rows - rows.mean(0)) / (rows.std(0) + 1e-9)
+    n = len(a)
+    return energy_statistic(cdist(rows, rows), np.arange(n), n + np.arange(len(b)))
 
 
 def min_leaf(rows: int) -> int:
