@@ -25,6 +25,7 @@ from hydra.utils import instantiate  # noqa: E402
 
 from kinegen.data.split import load_parts  # noqa: E402
 from kinegen.generators.base import Condition, FitContext  # noqa: E402
+from kinegen.generators.flow import module as flow_module  # noqa: E402
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 # name -> (generator config, overrides of its model)
@@ -46,6 +47,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--only", nargs="*", default=None, help="names of CANDIDATES to time")
+    parser.add_argument("--chunks", nargs="*", type=int, default=None,
+                        help="the flow's sampling also timed at these chunk sizes (rows integrated at once; "
+                             "its default: kinegen.generators.flow.module.SAMPLE_CHUNK)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     before = sgemm_gflops()
@@ -81,6 +85,13 @@ def main() -> None:
         fit_s = time.perf_counter() - started
         ms = median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)
         rows.append([name, fit_s, ms])
+        if args.chunks and isinstance(model.module, flow_module.FlowMatching):
+            shipped = flow_module.SAMPLE_CHUNK
+            for chunk in args.chunks:  # the same fitted model, its rows integrated `chunk` at a time
+                flow_module.SAMPLE_CHUNK = chunk
+                rows.append([f"{name}, sampled {chunk} rows at a time", fit_s,
+                             median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)])
+            flow_module.SAMPLE_CHUNK = shipped
     after = sgemm_gflops()
     factor = (before + after) / 2 / REFERENCE_GFLOPS
     print(f"# {args.data}: {len(train)} training profiles, {len(scheme.classes)} classes; {machine()}; "

@@ -128,3 +128,17 @@ def test_progressive_students_land_nearer_the_teachers_many_steps_than_its_own_f
 def test_a_wrong_distillation_setting_is_named(settings, field):
     with pytest.raises(KinegenError, match=f"generator.model.{field}"):
         FlowGenerator(**settings)
+
+
+def test_sampling_in_chunks_integrates_each_row_as_one_batch_does(teacher_and_student):
+    """The sampler integrates SAMPLE_CHUNK rows at a time (for the CPU cache): every row's path is
+    its own, so chunks of 7 give what one batch gives, in the same order."""
+    _, teacher, _ = teacher_and_student
+    cond = conditions(teacher, 40)
+    mask = torch.ones(len(cond), 1, teacher.size)
+    z = torch.randn(mask.shape, generator=torch.Generator().manual_seed(6))
+    whole = teacher.module.integrate(z, cond, mask, 4, chunk=len(z))
+    chunked = teacher.module.integrate(z, cond, mask, 4, chunk=7)
+    assert chunked.shape == whole.shape
+    assert torch.allclose(chunked, whole, atol=1e-5)
+    assert not torch.allclose(chunked[:20], chunked[20:], atol=1e-3)  # the two conditions' rows differ

@@ -26,6 +26,9 @@ from scipy.optimize import linear_sum_assignment
 from kinegen.generators.shapes.module import ShapeModule, masked_mse
 
 COUPLINGS = ("independent", "ot", "ot_within")
+# rows integrated together when sampling: on two CPU cores, 1000 rows in chunks of 250 sampled about
+# a quarter faster than in one batch (their activations fit the cache; benchmarks/RESULTS.md)
+SAMPLE_CHUNK = 250
 
 
 def ot_paired(x0: torch.Tensor, x1: torch.Tensor, mask: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
@@ -87,8 +90,15 @@ class FlowMatching(ShapeModule):
             self.train(was_training)
 
     def integrate(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
-                  guidance: float = 1.0, method: str = "euler") -> torch.Tensor:
-        """The ODE from the noise x at t = 0 to a shape at t = 1."""
-        for x in self.states(x, cond, mask, steps, guidance, method):
-            pass
-        return x
+                  guidance: float = 1.0, method: str = "euler", chunk: int | None = None) -> torch.Tensor:
+        """The ODE from the noise x at t = 0 to a shape at t = 1, `chunk` rows at a time (default
+        SAMPLE_CHUNK on a CPU, all at once on a GPU): each row's path is its own, so the result is the
+        same, and a chunk's activations stay in the cache."""
+        if chunk is None:
+            chunk = SAMPLE_CHUNK if x.device.type == "cpu" else max(1, len(x))
+        out = []
+        for i in range(0, len(x), chunk):
+            for last in self.states(x[i:i + chunk], cond[i:i + chunk], mask[i:i + chunk], steps, guidance, method):
+                pass
+            out.append(last)
+        return torch.cat(out) if out else x
