@@ -36,6 +36,7 @@ CANDIDATES = {
     "flow, grid (first design)": ("flow", {"lengths": "grid", "durations": "kde", "ema": 0.0}),
     "flow (shipped settings)": ("flow", {}),
     "flow, reflow to 4 steps": ("flow", {"distil": "reflow", "distil_sample_steps": 4}),
+    "flow, progressive to 8 steps": ("flow", {"distil": "progressive", "distil_sample_steps": 8, "distil_lr": 5.0e-4}),
     "diffusion (shipped settings)": ("diffusion", {}),
 }
 
