@@ -446,3 +446,25 @@ def test_the_energy_test_tells_a_changed_population_apart_that_the_same_people_p
     a, b = B.Sample.synthetic(shifted[:30]), B.Sample.synthetic(same[:30])
     assert B._energy(a, b, FS, settings(), 0) == pytest.approx(B._energy(b, a, FS, settings(), 0))
     assert B._energy(a, a, FS, settings(), 0) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_centred_new_people_floor_keeps_the_spread_and_takes_the_mean_of_all_the_other_people():
+    """Per fold and test the centred floor's draws are the halves' draws shifted by one constant, to
+    the mean of all the other people against the fold; a misspelt setting is named."""
+    from kinegen.errors import KinegenError
+
+    real = people(12, 15, seed=8)
+    train, test = split(real, held=3)
+    folds, size = B.fold_plan(train, test, 60, 60)
+    common = dict(tests=["shape", "energy"], floor_draws=6, centre_draws=4)
+    halves = B.floors(train, folds, size, FS, settings(new_people_floor="halves", **common), 0, "c", modes=("new_people",))
+    moved = B.floors(train, folds, size, FS, settings(new_people_floor="centred", **common), 0, "c", modes=("new_people",))
+    whole = B._fold_draws(folds, size, FS, settings(**common), 0, 4, ("c", "new_people", "centre"), B.all_other_people)
+    for k, draws in moved["new_people_folds"].items():
+        for t in ("shape", "energy"):
+            shift = np.array([d[t] for d in draws]) - np.array([d[t] for d in halves["new_people_folds"][k]])
+            assert np.allclose(shift, shift[0])  # one shift: the spread is the halves'
+            assert np.mean([d[t] for d in draws]) == pytest.approx(np.mean([d[t] for d in whole[k]]))
+    assert moved["new_people"]["energy"]["mean"] != pytest.approx(halves["new_people"]["energy"]["mean"])
+    with pytest.raises(KinegenError, match="new_people_floor"):
+        B.floors(train, folds, size, FS, settings(new_people_floor="thirds"), 0, "c", modes=("new_people",))

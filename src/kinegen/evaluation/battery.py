@@ -49,6 +49,8 @@ SHORT_LABEL = {"new_people": "new people", "fitted": "training people", "fitted_
 FLOOR_LABEL = {"new_people": "a random half of the other people against each people fold's, pooled over the folds",
                "fitted": "two random halves of the training trials",
                "fitted_grouped": "two random halves of the training trials"}
+CENTRED_FLOOR_LABEL = ("a random half of the other people against each people fold's, moved to the mean of all the other "
+                       "people against it, pooled over the folds")
 FRESH_FLOOR_LABEL = "the simulator's new trials of the training people against the training trials"
 GROUPED = {"new_people": True, "fitted": False, "fitted_grouped": True}  # folds keep a person's trials together
 
@@ -362,6 +364,41 @@ def other_people(k: int, f: Fold, n: int, rng: np.random.Generator) -> Sample:
     return half_of_people(f.others, n, rng).anonymous()
 
 
+def all_other_people(k: int, f: Fold, n: int, rng: np.random.Generator) -> Sample:
+    """Every one of the other people, nameless: the very people a generator of fold k was fitted on."""
+    return f.others.anonymous()
+
+
+NEW_PEOPLE_FLOORS = ("centred", "halves")  # evaluation.battery.new_people_floor
+
+
+def new_people_floor(cfg) -> str:
+    """How the new-people floor is drawn (`evaluation.battery.new_people_floor`). halves (the first
+    design): a random half of the other people against the fold's, whose spread holds which people
+    happened to be the others, but whose mean is lenient, since fewer people sit farther from new
+    ones than the generator fitted on all of them does (round 13: every generator within read below
+    it on the energy test). centred: the same draws moved, per fold and test, so that their mean is
+    that of all the other people against the fold's (`centre_draws` draws): the spread kept, the
+    mean where a generator that reproduces the others reads."""
+    how = str(cfg.get("new_people_floor", "centred"))
+    _known([how], NEW_PEOPLE_FLOORS, "new-people floor", "evaluation.battery.new_people_floor")
+    return how
+
+
+def centred(half: dict[int, list[dict]], whole: dict[int, list[dict]]) -> dict[int, list[dict]]:
+    """Per fold and test, the half-of-people draws shifted by (mean of the all-others draws - their own mean)."""
+    out = {}
+    for k, draws in half.items():
+        shift = {t: float(np.mean([d[t] for d in whole[k]]) - np.mean([d[t] for d in draws])) for t in draws[0]}
+        out[k] = [{t: v + shift[t] for t, v in d.items()} for d in draws]
+    return out
+
+
+def power_side(cfg) -> Side:
+    """The new-people power check's stand-in for a generator: the floor's people, changed."""
+    return all_other_people if new_people_floor(cfg) == "centred" else other_people
+
+
 def _fold_draws(folds: dict[int, Fold], size: Sizes, fs: float, cfg, seed: int, draws: int, names: tuple[str, ...],
                 side: Side, change=None) -> dict[int, list[dict]]:
     """Per fold with rows (`size.folds`), `draws` runs of the grouped tests: `side(...)` against that
@@ -415,6 +452,10 @@ def floors(train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg, s
     for mode in modes:
         if mode == "new_people":
             per_fold = _fold_draws(folds, size, fs, cfg, seed, draws, (name, mode, "floor"), other_people)
+            if new_people_floor(cfg) == "centred":
+                whole = _fold_draws(folds, size, fs, cfg, seed, int(cfg.get("centre_draws", 10)),
+                                    (name, mode, "centre"), all_other_people)
+                per_fold = centred(per_fold, whole)
             out["new_people_folds"] = per_fold
             out[mode] = _collect(pooled(per_fold, size.folds, per_fold), floor_interval)
             continue
@@ -519,7 +560,7 @@ def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[
     draws_n = int(cfg.power.draws)
     for label, change in known_differences(cfg).items():
         if mode == "new_people":
-            per_fold = _fold_draws(folds, size, fs, cfg, seed, draws_n, (name, "power", label), other_people, change)
+            per_fold = _fold_draws(folds, size, fs, cfg, seed, draws_n, (name, "power", label), power_side(cfg), change)
             draws = pooled(per_fold, size.folds, per_fold)
         else:
             rng = rng_for(seed, name, "power", label)
@@ -700,6 +741,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
     rule = Rule.of(cfg)  # a misspelt rule fails before any test runs
+    floor_kind = new_people_floor(cfg)
     classes = list(train)
     cap = int(cfg.max_per_side)
     crossfit = crossfit or {}
@@ -742,7 +784,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                      "people_folds": ([list(g) for g in people] if people else
                                       [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
                      "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws),
-                     "fitted_floor": "fresh" if fresh else "halves"}, rule)
+                     "fitted_floor": "fresh" if fresh else "halves", "new_people_floor": floor_kind}, rule)
 
 
 def rejudged(result: dict, rule: Rule | None = None) -> dict:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from kinegen.evaluation.battery import (FLOOR_LABEL, FRESH_FLOOR_LABEL, MODE_LABEL, MODES, Rule, Verdict, below_floor,
-                                        generator_floor)
+from kinegen.evaluation.battery import (CENTRED_FLOOR_LABEL, FLOOR_LABEL, FRESH_FLOOR_LABEL, MODE_LABEL, MODES, Rule,
+                                        Verdict, below_floor, generator_floor)
 
 Table = tuple[str, list[str], list[list[str]]]
 
@@ -11,6 +11,8 @@ Table = tuple[str, list[str], list[list[str]]]
 def floor_label(result: dict, mode: str) -> str:
     """What a way's floor compares: two halves of the training trials, or a simulator's new trials."""
     fresh = result.get("fitted_floor") == "fresh" and mode != "new_people"
+    if mode == "new_people" and result.get("new_people_floor") == "centred":
+        return CENTRED_FLOOR_LABEL
     return FRESH_FLOOR_LABEL if fresh else FLOOR_LABEL[mode]
 
 
