@@ -78,7 +78,9 @@ def test_a_generator_flagged_as_near_copies_is_never_the_best():
 @pytest.mark.slow  # seconds of fitting or a subprocess: make test-slow (CI runs it)
 def test_promps_upsampling_kinks_are_caught_by_the_battery_though_the_shape_auc_misses_them(surrogate_dataset):
     """ProMP fits weights on a 64-point phase grid and resamples linearly to the native length: a kink
-    at every grid point. The 32-point shape AUC puts it within its floor; the native-rate test does not."""
+    at every grid point. The 32-point shape AUC puts it within its floor; the native-rate test does not
+    (read against the first design's new-people floor, `halves`, where the shape test's small margin
+    stays inside: the centred floor, lower, tells its shapes apart too)."""
     from kinegen.generators.base import Condition
     from kinegen.generators.promp import ProMP
     from kinegen.scheme import scheme_of
@@ -89,7 +91,7 @@ def test_promps_upsampling_kinks_are_caught_by_the_battery_though_the_shape_auc_
     synthetic = promp.sample(len(train_set), Condition.of_class(scheme, "W1-NC"), np.random.default_rng(0))
     train, test = (B.Sample(s.profiles, s.meta["subject"]) for s in (train_set, test_set))
     result = B.evaluate_battery({"W1-NC": train}, {"W1-NC": test}, {"promp": {"W1-NC": synthetic}},
-                                surrogate_dataset.fs, settings(floor_draws=8), seed=0)
+                                surrogate_dataset.fs, settings(floor_draws=8, new_people_floor="halves"), seed=0)
     told = result["generators"]["promp"]["verdicts"]["new_people"]["told_apart"]
     assert "shape (W1-NC)" not in told and "native (W1-NC)" in told, told
     assert not result["generators"]["promp"]["verdicts"]["new_people"]["within"]
