@@ -1,7 +1,13 @@
-"""How often the battery's trial-level verdict flags an ideal generator: new trials of the same people.
+"""How often the battery's verdict flags an ideal generator: new trials of the same people.
 
 python benchmarks/verdict_calibration.py --data reach_size --seeds 0 1 2 3 4 5
 python benchmarks/verdict_calibration.py --data surrogate --fresh-trials 4 5 6   # the simulator's own new trials
+python benchmarks/verdict_calibration.py --data handovers --way new_people --seeds 0 1 2   # the cross-fitted way
+`--way new_people` judges the new-people way instead: for each people fold the ideal cross-fitted
+generator is a person-stratified half of every other person's trials (fold 0: of every training
+person's), against the fold's people, beside the battery's new-people floor
+(`evaluation.battery.new_people_floor`, `--new-people-floor` to compare). Its trials are among the
+floor's other people, so it reads as a generator that reproduces them would.
 Each class's training trials are split by `person_halves`: one half stands for the training people,
 the other for a generator's samples (as new as new trials can be), judged by `evaluate_battery`'s
 trial-level way at the sizes that leaves (half the generators' where the class is small). On the
@@ -42,6 +48,38 @@ def halves_as_generator(training, classes, seed: int) -> tuple[dict, dict]:
     return train, synthetic
 
 
+def others_halves_as_generator(training, test, classes, people: list[list[str]], seed: int) -> tuple[dict, dict]:
+    """The ideal cross-fitted generator: fold 0's set, half of every training person's trials of each
+    class; fold k's, half of every other person's (held-out people included, as `stage=crossfit`
+    fits on them)."""
+    rng = np.random.default_rng(seed)
+    train, held = class_samples(training, classes), class_samples(test, classes)
+    half = lambda s: s.take(np.flatnonzero(person_halves(s.subjects, rng))).profiles
+    synthetic = {c: half(train[c]) for c in classes}
+    crossfit = {k: {c: half((train[c] + held[c]).without_people(group)) for c in classes}
+                for k, group in enumerate(people) if k > 0}
+    return synthetic, crossfit
+
+
+def new_people_way(cfg, parts, training, test, settings, seeds) -> None:
+    """--way new_people: per split seed, the ideal generator's new-people verdict and power."""
+    classes = parts.scheme.classes
+    people = parts.people_folds(int(cfg.evaluation.people_folds))
+    within = 0
+    for seed in seeds:
+        synthetic, crossfit = others_halves_as_generator(training, test, classes, people, seed)
+        result = evaluate_battery(class_samples(training, classes), class_samples(test, classes),
+                                  {"others": synthetic}, training.fs, settings, seed, crossfit={"others": crossfit},
+                                  people=people)
+        v = result["generators"]["others"]["verdicts"]["new_people"]
+        power = {label: d["detected"] for label, d in result["power"]["new_people"]["differences"].items()}
+        within += bool(v["within"])
+        print(f"{cfg.data.name} new people, split {seed} ({len(people)} people folds, floor "
+              f"{result['new_people_floor']}): told apart {v['told_apart']}, worst {v['worst_excess']:+.1f} sd "
+              f"{v['worst']}; known differences detected {power}", flush=True)
+    print(f"{cfg.data.name}, new-people floor {settings.get('new_people_floor')}: within in {within} of {len(seeds)} splits")
+
+
 def new_trials(cfg, training, classes, trial_seed: int) -> tuple[dict, dict]:
     """Every training trial as the training people; the simulator's new trials of the same people
     (`kinegen.data.fresh`, written once under the outputs) as the samples."""
@@ -61,16 +99,22 @@ def main() -> None:
     ap.add_argument("--fitted-floor", default=None, help="evaluation.battery.fitted_floor (default: the config's, halves)")
     ap.add_argument("--fresh-trials", type=int, nargs="+", default=None,
                     help="surrogate: trial seeds of the simulator's new trials of the same people (instead of halves)")
+    ap.add_argument("--way", choices=("fitted", "new_people"), default="fitted",
+                    help="the way judged: fitted (trial level, the training people) or new_people (cross-fitted)")
+    ap.add_argument("--new-people-floor", default=None, help="evaluation.battery.new_people_floor (default: the config's)")
     args = ap.parse_args()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"data={args.data}", "profile=quick", "logger=none",
                                                        *([f"evaluation.battery.fitted_floor={args.fitted_floor}"]
                                                          if args.fitted_floor else [])])
     parts, training, test = scored_sets(cfg)
-    over = {"modes": ["fitted"], "jobs": 1, **({"tests": args.tests} if args.tests else {}),
+    over = {"modes": [args.way], "jobs": 1, **({"tests": args.tests} if args.tests else {}),
+            **({"new_people_floor": args.new_people_floor} if args.new_people_floor else {}),
             **({"repeats": args.draws, "floor_draws": args.draws} if args.draws else {}),
             **({"floor_draws": args.floor_draws} if args.floor_draws else {})}
     settings = OmegaConf.merge(cfg.evaluation.battery, over)
+    if args.way == "new_people":
+        return new_people_way(cfg, parts, training, test, settings, args.seeds)
     classes = parts.scheme.classes
     held = class_samples(test, classes)
     rules = [Rule(r, float(settings.alpha)) for r in FLOOR_RANGES]

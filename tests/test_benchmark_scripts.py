@@ -23,8 +23,8 @@ TINY = {
     "rnn_speed.py": (["--repeats", "1", "--warmup", "0"], "ms"),
     "timegan_sines.py": (["--iterations", "2", "2", "2", "--n", "64", "--score-iterations", "5"], "discriminative"),
     "make_time.py": (["--target", "setup"], "make setup:"),
-    "verdict_calibration.py": (["--data", "reach_size", "--seeds", "0", "--tests", "shape", "spread", "--draws", "2"],
-                               "splits"),
+    "verdict_calibration.py": (["--data", "reach_size", "--seeds", "0", "--tests", "shape", "spread", "--draws", "2",
+                                "--way", "new_people"], "within in"),
 }
 
 
