@@ -23,6 +23,8 @@ TINY = {
     "rnn_speed.py": (["--repeats", "1", "--warmup", "0"], "ms"),
     "timegan_sines.py": (["--iterations", "2", "2", "2", "--n", "64", "--score-iterations", "5"], "discriminative"),
     "make_time.py": (["--target", "setup"], "make setup:"),
+    "battery_power.py": (["--data", "reach_size", "--stretch", "0.3", "--tests", "spread", "--draws", "3"],
+                         "smallest stretch detected"),
     "verdict_calibration.py": (["--data", "reach_size", "--seeds", "0", "--tests", "shape", "spread", "--draws", "2",
                                 "--way", "new_people"], "within in"),
 }
