@@ -7,8 +7,9 @@ The battery's power check (`evaluation.battery.power`) asks one question: is a 1
 durations (and white noise of 2 % of the peak) detected at the way's size? Where it is not, the
 report says "too small to judge", which does not say how large a difference would have been seen.
 This script reads that off: on the dataset's smallest class (the one the power check uses) the
-way's floor is drawn once, then for each stretch (and noise level) the floor's people, changed, are
-judged by the verdict's rule against it (`kinegen.evaluation.battery.power_check`). The first
+way's floor is drawn once, then for each stretch and noise level (the i-th of each judged together;
+the shorter list's last level is not judged again) the floor's people, changed, are judged by the
+verdict's rule against it (`kinegen.evaluation.battery.power_check`). The first
 stretch detected is the way's resolution for duration changes at this size.
 """
 
@@ -64,17 +65,20 @@ def main() -> None:
           f"{f' over {len(size.folds)} people folds' if mode == 'new_people' else ''}, floor "
           f"{settings.get('new_people_floor') if mode == 'new_people' else settings.fitted_floor}", flush=True)
     smallest_seen = None
-    for stretch in args.stretch:
-        for jerk in args.jerk:
-            power = OmegaConf.merge(settings, {"power": {"stretch": stretch, "jerk_noise": jerk}})
-            out = power_check(train[smallest], folds, size, floor, training.fs, power, args.seed, smallest,
-                              mode=mode)
-            for label, d in out["differences"].items():
-                seen = [f"{t} {v['mean']:.3f} [{v['lo']:.3f}, {v['hi']:.3f}] > {v['floor_hi']:.3f}"
-                        for t, v in d["tests"].items() if v["detected"]]
-                print(f"  {label}: {'detected by ' + '; '.join(seen) if seen else 'not detected'}", flush=True)
-                if label.startswith("durations") and seen and smallest_seen is None:
-                    smallest_seen = stretch
+    levels = max(len(args.stretch), len(args.jerk))  # one power check judges a stretch and a noise level
+    for i in range(levels):
+        stretch, jerk = args.stretch[min(i, len(args.stretch) - 1)], args.jerk[min(i, len(args.jerk) - 1)]
+        power = OmegaConf.merge(settings, {"power": {"stretch": stretch, "jerk_noise": jerk}})
+        out = power_check(train[smallest], folds, size, floor, training.fs, power, args.seed, smallest, mode=mode)
+        for label, d in out["differences"].items():
+            if i and ((label.startswith("durations") and i >= len(args.stretch))
+                      or (label.startswith("jerk") and i >= len(args.jerk))):
+                continue  # a level already judged
+            seen = [f"{t} {v['mean']:.3f} [{v['lo']:.3f}, {v['hi']:.3f}] > {v['floor_hi']:.3f}"
+                    for t, v in d["tests"].items() if v["detected"]]
+            print(f"  {label}: {'detected by ' + '; '.join(seen) if seen else 'not detected'}", flush=True)
+            if label.startswith("durations") and seen and smallest_seen is None:
+                smallest_seen = stretch
     print(f"{args.data}, {mode}: smallest stretch detected "
           f"{'none of ' + str(args.stretch) if smallest_seen is None else f'{100 * smallest_seen:.0f} %'}")
 

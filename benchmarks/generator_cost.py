@@ -37,6 +37,9 @@ CANDIDATES = {
     "flow (shipped settings)": ("flow", {}),
     "flow, reflow to 4 steps": ("flow", {"distil": "reflow", "distil_sample_steps": 4}),
     "flow, progressive to 8 steps": ("flow", {"distil": "progressive", "distil_sample_steps": 8, "distil_lr": 5.0e-4}),
+    "flow, 16 channels": ("flow", {"channels": 16}),
+    "flow, 16 channels, progressive to 16 steps": ("flow", {"channels": 16, "distil": "progressive",
+                                                           "distil_sample_steps": 16, "distil_lr": 5.0e-4}),
     "diffusion (shipped settings)": ("diffusion", {}),
 }
 
