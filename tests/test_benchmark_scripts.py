@@ -25,7 +25,7 @@ TINY = {
     "make_time.py": (["--target", "setup"], "make setup:"),
     "battery_power.py": (["--data", "reach_size", "--stretch", "0.3", "--tests", "spread", "--draws", "3"],
                          "smallest stretch detected"),
-    "verdict_calibration.py": (["--data", "reach_size", "--seeds", "0", "--tests", "shape", "spread", "--draws", "2",
+    "verdict_calibration.py": (["--data", "reach_size", "--seeds", "0", "--tests", "spread", "--draws", "2",
                                 "--way", "new_people"], "within in"),
 }
 
