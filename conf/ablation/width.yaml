@@ -1,7 +1,9 @@
-# stage=ablation ablation=width: the flow's network narrower (`channels`: 24 shipped, 16; with 16, a progressive student to 16 steps), the
-# cheapest way to its sampling target (1000 profiles < 1 s at 58 GFLOP/s: the shipped 24 channels
+# stage=ablation ablation=width: the flow's network narrower (`channels`: 24 shipped, 16; with 16, a
+# progressive student to 16 steps), the cheapest way to its sampling target (1000 profiles < 1 s at 58 GFLOP/s: the shipped 24 channels
 # take 2.2 s projected; the convolutions' cost goes with channels squared), every other setting
-# shipped; three training seeds. Sampling cost: benchmarks/generator_cost.py --only "flow, 16 channels".
+# shipped; three training seeds. Measured (docs/evaluation.md round 14): both narrower rows told apart from
+# the training people in more seeds (reach_size 3 of 3 against 2 of 3), so the flow keeps 24 channels.
+# Sampling cost: benchmarks/generator_cost.py --only "flow, 16 channels".
 #   python run.py -m stage=ablation ablation=width data=handovers,reach_size profile=quick logger=none hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 name: width         # outputs go to outputs/ablation/width/ (paths.ablation)
 defaults:
