@@ -7,10 +7,10 @@ The battery's power check (`evaluation.battery.power`) asks one question: is a 1
 durations (and white noise of 2 % of the peak) detected at the way's size? Where it is not, the
 report says "too small to judge", which does not say how large a difference would have been seen.
 This script reads that off: on the dataset's smallest class (the one the power check uses) the
-way's floor is drawn once, then for each stretch and noise level (the i-th of each judged together;
-the shorter list's last level is not judged again) the floor's people, changed, are judged by the
-verdict's rule against it (`kinegen.evaluation.battery.power_check`). The first
-stretch detected is the way's resolution for duration changes at this size.
+way's floor is drawn once, then every stretch and noise level asked for is one known difference of
+one power check (`kinegen.evaluation.battery.power_check`): the floor's people, changed, judged by
+the verdict's rule against it. The first stretch detected is the way's resolution for duration
+changes at this size.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from kinegen.evaluation.battery import (Rule, check_modes, check_tests, class_samples, floors, judgements,
-                                       people_folds_of, power_check, sizes)
+from kinegen.evaluation.battery import (Rule, check_modes, check_tests, class_samples, floors, fold_plan, judgements,
+                                       noise_difference, power_check, read_range, stretch_difference)
 from kinegen.stages.common import scored_sets
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -51,36 +51,25 @@ def main() -> None:
                                                         **({"tests": args.tests} if args.tests else {}),
                                                         **({"floor_draws": args.draws} if args.draws else {})})
     cap = int(settings.max_per_side)
-    plans = {}
-    for c in classes:
-        folds = people_folds_of(train[c], held[c], people)
-        plans[c] = (folds, sizes(cap, train[c], folds, cap, {k: cap for k in folds if k > 0}))
+    plans = {c: fold_plan(train[c], held[c], cap, cap, people) for c in classes}
     smallest = min(classes, key=lambda c: (getattr(plans[c][1], mode), c))
     folds, size = plans[smallest]
     floor = floors(train[smallest], folds, size, training.fs, settings, args.seed, smallest, modes=(mode,))
-    rule, count = Rule.of(settings), judgements(mode, check_tests(settings.tests), len(classes))
-    for f in floor[mode].values():  # the range the verdict reads (as `rejudged` sets it)
-        f["lo"], f["hi"] = rule.range(f["draws"], count)
+    read_range(floor[mode], Rule.of(settings), judgements(mode, check_tests(settings.tests), len(classes)))
     print(f"{args.data}, {mode}: class {smallest}, {getattr(size, mode)} a side"
           f"{f' over {len(size.folds)} people folds' if mode == 'new_people' else ''}, floor "
           f"{settings.get('new_people_floor') if mode == 'new_people' else settings.fitted_floor}", flush=True)
-    smallest_seen = None
-    levels = max(len(args.stretch), len(args.jerk))  # one power check judges a stretch and a noise level
-    for i in range(levels):
-        stretch, jerk = args.stretch[min(i, len(args.stretch) - 1)], args.jerk[min(i, len(args.jerk) - 1)]
-        power = OmegaConf.merge(settings, {"power": {"stretch": stretch, "jerk_noise": jerk}})
-        out = power_check(train[smallest], folds, size, floor, training.fs, power, args.seed, smallest, mode=mode)
-        for label, d in out["differences"].items():
-            if i and ((label.startswith("durations") and i >= len(args.stretch))
-                      or (label.startswith("jerk") and i >= len(args.jerk))):
-                continue  # a level already judged
-            seen = [f"{t} {v['mean']:.3f} [{v['lo']:.3f}, {v['hi']:.3f}] > {v['floor_hi']:.3f}"
-                    for t, v in d["tests"].items() if v["detected"]]
-            print(f"  {label}: {'detected by ' + '; '.join(seen) if seen else 'not detected'}", flush=True)
-            if label.startswith("durations") and seen and smallest_seen is None:
-                smallest_seen = stretch
+    stretches = dict(stretch_difference(x) for x in args.stretch)
+    differences = {**stretches, **dict(noise_difference(x) for x in args.jerk)}
+    out = power_check(train[smallest], folds, size, floor, training.fs, settings, args.seed, smallest, mode=mode,
+                      differences=differences)
+    for label, d in out["differences"].items():
+        seen = [f"{t} {v['mean']:.3f} [{v['lo']:.3f}, {v['hi']:.3f}] > {v['floor_hi']:.3f}"
+                for t, v in d["tests"].items() if v["detected"]]
+        print(f"  {label}: {'detected by ' + '; '.join(seen) if seen else 'not detected'}", flush=True)
+    detected = [x for x, label in zip(args.stretch, stretches) if out["differences"][label]["detected"]]
     print(f"{args.data}, {mode}: smallest stretch detected "
-          f"{'none of ' + str(args.stretch) if smallest_seen is None else f'{100 * smallest_seen:.0f} %'}")
+          f"{f'{100 * detected[0]:.3g} %' if detected else 'none of ' + str(args.stretch)}")
 
 
 if __name__ == "__main__":

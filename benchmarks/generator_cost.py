@@ -91,11 +91,13 @@ def main() -> None:
         rows.append([name, fit_s, ms])
         if args.chunks and isinstance(model.module, flow_module.FlowMatching):
             shipped = flow_module.SAMPLE_CHUNK
-            for chunk in args.chunks:  # the same fitted model, its rows integrated `chunk` at a time
-                flow_module.SAMPLE_CHUNK = chunk
-                rows.append([f"{name}, sampled {chunk} rows at a time", fit_s,
-                             median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)])
-            flow_module.SAMPLE_CHUNK = shipped
+            try:
+                for chunk in args.chunks:  # the same fitted model, its rows integrated `chunk` at a time
+                    flow_module.SAMPLE_CHUNK = chunk
+                    rows.append([f"{name}, sampled {chunk} rows at a time", fit_s,
+                                 median_ms(lambda: model.sample(1000, last, np.random.default_rng(0)), args.repeats, 1)])
+            finally:
+                flow_module.SAMPLE_CHUNK = shipped
     after = sgemm_gflops()
     factor = (before + after) / 2 / REFERENCE_GFLOPS
     print(f"# {args.data}: {len(train)} training profiles, {len(scheme.classes)} classes; {machine()}; "

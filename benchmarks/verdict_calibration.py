@@ -32,7 +32,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from kinegen.data.fresh import fresh_trials, new_trials_of, simulated
-from kinegen.evaluation.battery import FLOOR_RANGES, Rule, class_samples, evaluate_battery, rejudged
+from kinegen.evaluation.battery import FLOOR_RANGES, Rule, class_samples, evaluate_battery, people_folds_of, rejudged
 from kinegen.generators.persons import person_halves
 from kinegen.stages.common import scored_sets
 
@@ -48,16 +48,15 @@ def halves_as_generator(training, classes, seed: int) -> tuple[dict, dict]:
     return train, synthetic
 
 
-def others_halves_as_generator(training, test, classes, people: list[list[str]], seed: int) -> tuple[dict, dict]:
-    """The ideal cross-fitted generator: fold 0's set, half of every training person's trials of each
-    class; fold k's, half of every other person's (held-out people included, as `stage=crossfit`
-    fits on them)."""
+def others_halves_as_generator(train: dict, held: dict, people: list[list[str]], seed: int) -> tuple[dict, dict]:
+    """The ideal cross-fitted generator: per class, fold 0's set half of every training person's
+    trials; fold k's, half of every other person's (the fold's `others`: held-out people included,
+    as `stage=crossfit` fits on them)."""
     rng = np.random.default_rng(seed)
-    train, held = class_samples(training, classes), class_samples(test, classes)
     half = lambda s: s.take(np.flatnonzero(person_halves(s.subjects, rng))).profiles
-    synthetic = {c: half(train[c]) for c in classes}
-    crossfit = {k: {c: half((train[c] + held[c]).without_people(group)) for c in classes}
-                for k, group in enumerate(people) if k > 0}
+    folds = {c: people_folds_of(train[c], held[c], people) for c in train}
+    synthetic = {c: half(train[c]) for c in train}
+    crossfit = {k: {c: half(folds[c][k].others) for c in train if k in folds[c]} for k in range(1, len(people))}
     return synthetic, crossfit
 
 
@@ -65,12 +64,12 @@ def new_people_way(cfg, parts, training, test, settings, seeds) -> None:
     """--way new_people: per split seed, the ideal generator's new-people verdict and power."""
     classes = parts.scheme.classes
     people = parts.people_folds(int(cfg.evaluation.people_folds))
+    train, held = class_samples(training, classes), class_samples(test, classes)
     within = 0
     for seed in seeds:
-        synthetic, crossfit = others_halves_as_generator(training, test, classes, people, seed)
-        result = evaluate_battery(class_samples(training, classes), class_samples(test, classes),
-                                  {"others": synthetic}, training.fs, settings, seed, crossfit={"others": crossfit},
-                                  people=people)
+        synthetic, crossfit = others_halves_as_generator(train, held, people, seed)
+        result = evaluate_battery(train, held, {"others": synthetic}, training.fs, settings, seed,
+                                  crossfit={"others": crossfit}, people=people)
         v = result["generators"]["others"]["verdicts"]["new_people"]
         power = {label: d["detected"] for label, d in result["power"]["new_people"]["differences"].items()}
         within += bool(v["within"])

@@ -542,23 +542,39 @@ def jerky(profile: np.ndarray, noise: float, rng: np.random.Generator) -> np.nda
     return np.clip(profile + rng.normal(0, noise * profile.max(), len(profile)), 0, None)
 
 
-def known_differences(cfg) -> dict[str, Callable[[np.ndarray, np.random.Generator], np.ndarray]]:
-    factor, noise = 1 + float(cfg.power.stretch), float(cfg.power.jerk_noise)
-    return {f"durations stretched {100 * float(cfg.power.stretch):.0f} %": lambda p, rng: stretched(p, factor),
-            f"jerk added (noise {100 * noise:.0f} % of the peak)": lambda p, rng: jerky(p, noise, rng)}
+Difference = Callable[[np.ndarray, np.random.Generator], np.ndarray]  # (profile, rng) -> the profile changed
+
+
+def stretch_difference(stretch: float) -> tuple[str, Difference]:
+    """Durations `stretch` longer (0.1: 10 %) over the same distance, with its label."""
+    factor = 1 + float(stretch)
+    return f"durations stretched {100 * float(stretch):.3g} %", lambda p, rng: stretched(p, factor)
+
+
+def noise_difference(noise: float) -> tuple[str, Difference]:
+    """White noise of `noise` x the peak on every sample, with its label."""
+    noise = float(noise)
+    return f"jerk added (noise {100 * noise:.3g} % of the peak)", lambda p, rng: jerky(p, noise, rng)
+
+
+def known_differences(cfg) -> dict[str, Difference]:
+    """The power check's two known differences (`evaluation.battery.power`)."""
+    return dict([stretch_difference(cfg.power.stretch), noise_difference(cfg.power.jerk_noise)])
 
 
 def power_check(train: Sample, folds: dict[int, Fold], size: Sizes, floor: dict[str, dict], fs: float, cfg,
                 seed: int, name: str, progress: bool = False, mode: str = "new_people",
-                fresh: Fresh | None = None) -> dict:
+                fresh: Fresh | None = None, differences: dict[str, Difference] | None = None) -> dict:
     """Does the battery detect known differences at this way's size? Per difference and test: the
     mean over `cfg.power.draws` floor draws of `mode` with one side changed (new people: pooled over
     every fold, as the floor), and whether it is told apart by the verdict's rule (its bootstrap
-    interval wholly above the floor's range). A difference no test detects: too small to judge."""
+    interval wholly above the floor's range). A difference no test detects: too small to judge.
+    differences: label -> change (default: `known_differences(cfg)`; benchmarks/battery_power.py
+    passes several sizes of each)."""
     out = {"class": name, "n": getattr(size, mode), "mode": mode, "differences": {},
            **({"folds": len(size.folds)} if mode == "new_people" else {})}
     draws_n = int(cfg.power.draws)
-    for label, change in known_differences(cfg).items():
+    for label, change in (differences or known_differences(cfg)).items():
         if mode == "new_people":
             per_fold = _fold_draws(folds, size, fs, cfg, seed, draws_n, (name, "power", label), power_side(cfg), change)
             draws = pooled(per_fold, size.folds, per_fold)
@@ -810,6 +826,12 @@ def rejudged(result: dict, rule: Rule | None = None) -> dict:
     return result
 
 
+def read_range(way_floor: dict[str, dict], rule: Rule, judgements_n: int) -> None:
+    """One way's floor, test by test: its lo / hi read from its draws by `rule`, in place."""
+    for f in way_floor.values():
+        f["lo"], f["hi"] = rule.range(f["draws"], judgements_n)
+
+
 def ranged(result: dict, rule: Rule) -> None:
     """Every floor's lo / hi (shared, each generator's, the power check's) read again from its
     draws by `rule`, in place; the judgements counted per way over the result's tests and classes."""
@@ -822,8 +844,7 @@ def ranged(result: dict, rule: Rule) -> None:
                 if m == "copying":
                     per_test["lo"], per_test["hi"] = rule.range(per_test["draws"], count.get("fitted", classes))
                 elif m in count:
-                    for f in per_test.values():
-                        f["lo"], f["hi"] = rule.range(f["draws"], count[m])
+                    read_range(per_test, rule, count[m])
 
     redo(result["floor"])
     for r in result["generators"].values():
