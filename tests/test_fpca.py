@@ -338,3 +338,29 @@ def test_detail_signs_auto_keeps_own_detail_where_half_the_trials_are_too_few():
     model = FPCA(neighbours=3, smoothing=0.5).fit(real, scheme, seed=0)
     assert model.signs is False and model.signs_scores == {}
     assert len(model.sample(4, Condition.of_class(scheme, scheme.classes[0]), np.random.default_rng(0))) == 4
+
+
+def test_spread_sources_use_every_trial_once_before_any_twice():
+    """`sources: spread`: a set of as many samples as trials has no repeated source (a bootstrap
+    repeats about 37 %), and a larger set uses each trial a whole number of times, give or take one."""
+    from kinegen.generators.fpca.densities import source_draws
+
+    pool, rng = np.arange(10, 60), np.random.default_rng(0)
+    once = source_draws(pool, len(pool), "spread", rng)
+    assert sorted(once.tolist()) == pool.tolist()
+    counts = np.bincount(source_draws(pool, 2 * len(pool) + 7, "spread", rng) - 10)
+    assert counts.min() == 2 and counts.max() == 3
+    boot = source_draws(pool, len(pool), "bootstrap", np.random.default_rng(0))
+    assert len(set(boot.tolist())) < 0.8 * len(pool)
+    assert np.array_equal(boot, np.random.default_rng(0).choice(pool, len(pool)))  # the first design's draws
+
+
+def test_spread_sources_draw_a_persons_trials_each_once():
+    """The density with `sources: spread`, unsmoothed, asked for one person's trial count as that
+    person, returns each of that person's trials exactly once."""
+    real = clustered_people(n_people=3, per_person=12)
+    x = np.random.default_rng(1).standard_normal((len(real), 4))
+    persons = real.meta["subject"]
+    density = LocalDensity(neighbours=3, smoothing=0.0, sources="spread").fit(x, persons, seed=0)
+    drawn = density.draw(12, "P1", np.random.default_rng(2))
+    assert np.allclose(np.sort(drawn, axis=0), np.sort(x[persons == "P1"], axis=0))

@@ -278,7 +278,7 @@ def rows_of(render: Render | None) -> Callable[[np.ndarray], np.ndarray]:
 class LocalDensity(Density):
     name: ClassVar[str] = "local"
     SETTINGS: ClassVar[tuple[str, ...]] = ("neighbours", "smoothing", "shrunk", "novelty", "ridge", "match_radius",
-                                           "neighbour_choices", "detail_mix")
+                                           "neighbour_choices", "detail_mix", "sources")
     neighbours: int | str = "auto"
     smoothing: float | str = "auto"
     shrunk: bool = True  # the noise shrunk towards the neighbourhood's mean, so the spread is kept
@@ -287,6 +287,7 @@ class LocalDensity(Density):
     match_radius: bool = True  # auto: the inner model's neighbourhoods as wide as the fitted model's (k scaled by its share of the trials)
     neighbour_choices: list = field(default_factory=lambda: list(NEIGHBOURS_GRID))  # the k tried by `neighbours: auto`
     detail_mix: float = 0.0  # the share of a sample's fine detail (in variance) from a neighbour of its source (`blend_detail`)
+    sources: str = "bootstrap"  # how a set's source trials are drawn (`source_draws`): bootstrap | spread
     k: int = 0  # the neighbours used
     h: float = 0.0  # the smoothing used
     ratios: dict = field(default_factory=dict)  # auto: neighbours -> smoothing -> novelty ratio on the inner split
@@ -364,7 +365,7 @@ class LocalDensity(Density):
         share = fit.sum() / len(x) if self.match_radius else 1.0
         for k in ks:
             inner = LocalDensity(max(1, int(round(k * share))), 0.0, self.shrunk, ridge=self.ridge,
-                                 detail_mix=self.detail_mix).fit(
+                                 detail_mix=self.detail_mix, sources=self.sources).fit(
                 x[fit], persons[fit], seed, ~np.asarray(self.coarse))
             ratios[str(k)] = {}
             for h in hs:
@@ -381,9 +382,8 @@ class LocalDensity(Density):
 
     def _sources(self, n: int, person: str | None, persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """n source trials: of everyone (None), or of one training person (already checked)."""
-        if person is None:
-            return rng.integers(len(persons), size=n)
-        return rng.choice(np.flatnonzero(persons == person), n)
+        pool = np.arange(len(persons)) if person is None else np.flatnonzero(persons == person)
+        return source_draws(pool, n, self.sources, rng)
 
     def draw(self, n: int, person: str | None, rng: np.random.Generator) -> np.ndarray:
         """A source trial (of the population, or of the person asked) plus h times its local noise. A
@@ -410,6 +410,22 @@ class LocalDensity(Density):
         centre = centres[src]
         centre[:, ~coarse] = base[:, ~coarse]
         return centre + (base - centre + self.h * noise) / np.sqrt(1 + self.h ** 2) + shift
+
+
+SOURCE_DRAWS = ("bootstrap", "spread")  # generator.model.sources
+
+
+def source_draws(pool: np.ndarray, n: int, how: str, rng: np.random.Generator) -> np.ndarray:
+    """n source trials of `pool`. bootstrap (the first design): drawn with replacement, so a set of
+    as many samples as trials holds about 37 % repeats, near-twins of one another that no set of
+    real trials has (a random-fold classifier learns a twin in one fold and finds the other: exact
+    copies of the other people read 0.61 against their own trials' 0.49 on the surrogate's W2-C
+    shape test, docs/evaluation.md round 15). spread: every trial once, in random order, before any
+    twice (random permutations, concatenated), as a set of new trials of the same people would be."""
+    if how == "bootstrap":
+        return rng.choice(pool, n)
+    reps = -(-n // max(len(pool), 1))
+    return np.concatenate([rng.permutation(pool) for _ in range(reps)])[:n]
 
 
 def blend_detail(detail: np.ndarray, src: np.ndarray, hoods: list[np.ndarray], mix: float,

@@ -26,7 +26,7 @@ from kinegen.errors import KinegenError
 from kinegen.evaluation.two_sample import classifier_auc, native_features, shape_features
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render_many, shapes_of
-from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, Density
+from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, SOURCE_DRAWS, Density
 from kinegen.generators.persons import person_halves, trial_persons
 from kinegen.scheme import Scheme
 
@@ -69,7 +69,8 @@ class FPCA(Generator):
                  smoothing: float | str = "auto", shrunk: bool = True, novelty: float = 1.0,
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
-                 detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0) -> None:
+                 detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
+                 sources: str = "bootstrap") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -96,6 +97,7 @@ class FPCA(Generator):
                 "true | false | auto (chosen on an inner split of the training trials)")
         require(isinstance(signs_from, (int, float)) and 0 <= signs_from < 1, f + "signs_from", signs_from,
                 "a share in [0, 1) of the cosine coefficients, lowest first, whose signs are kept")
+        require(sources in SOURCE_DRAWS, f + "sources", sources, " | ".join(SOURCE_DRAWS))
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -104,7 +106,7 @@ class FPCA(Generator):
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
                              novelty_space=novelty_space, detail_mix=float(detail_mix),
-                             detail_signs=detail_signs, signs_from=float(signs_from))
+                             detail_signs=detail_signs, signs_from=float(signs_from), sources=sources)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
