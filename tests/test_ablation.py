@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from omegaconf import OmegaConf, open_dict
 
@@ -88,6 +89,35 @@ def test_rows_that_differ_only_in_sampling_settings_share_one_fit(compose_cfg):
     reflow = {"distil": "reflow"}
     assert key(**reflow, distil_sample_steps=4) == key(**reflow, distil_sample_steps=8)
     assert key(**reflow, sample_steps=8) != key(**reflow, sample_steps=32)  # the teacher's steps made the pairs
+
+
+def test_ablation_crossfit_fits_every_row_and_seed_without_each_people_fold(tmp_path, compose_cfg):
+    """`ablation.crossfit: true`: per row and seed, one set per people fold k >= 1, sampled by a model
+    that never saw fold k's people (its samples are no trial of theirs: unsmoothed, they are copies of
+    the other people's), at most as many a class as the fold has trials of it; false: none."""
+    from kinegen.stages.ablation import crossfitted
+    from kinegen.stages.common import scored_sets
+
+    cfg = compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation", "ablation=fpca", "ablation.n=30",
+                      "evaluation.people_folds=3")
+    with open_dict(cfg):
+        cfg.ablation.rows = OmegaConf.create({"copies": {"model": "fpca", "settings": {
+            "smoothing": 0.0, "neighbours": 3, "detail_signs": False, "sources": "spread"}}})
+    parts, _, _ = scored_sets(cfg)
+    nodes = {"copies": OmegaConf.merge(cfg.ablation.models.fpca.model, cfg.ablation.rows.copies.settings)}
+    assert crossfitted(cfg, parts, nodes, [0, 1]) == (None, None)
+    with open_dict(cfg):
+        cfg.ablation.crossfit = True
+    crossfit, people = crossfitted(cfg, parts, nodes, [0, 1])
+    assert set(crossfit) == {"copies · seed 0", "copies · seed 1"} and len(people) == 3
+    subjects, classes = parts.dataset.meta["subject"].astype(str), parts.dataset.meta["class_name"].astype(str)
+    for k in (1, 2):
+        held = np.isin(subjects, people[k])
+        own = {c: [p for p, yes in zip(parts.dataset.profiles, held & (classes == c)) if yes] for c in set(classes)}
+        for c, drawn in crossfit["copies · seed 0"][k].items():
+            assert 0 < len(drawn) <= min(len(own[c]), 30)
+            for p in drawn:
+                assert not any(len(p) == len(q) and np.allclose(p, q) for q in own[c])
 
 
 def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, stage_error):

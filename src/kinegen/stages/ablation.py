@@ -29,6 +29,7 @@ from kinegen.evaluation.ablation import write_ablation
 from kinegen.evaluation.battery import Rule, class_samples, evaluate_battery, rejudged, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
+from kinegen.stages.crossfit import fold_samples
 from kinegen.stages.common import battery_workers, data_kind, scored_sets, sweep_parent
 from kinegen.progress import bar
 
@@ -104,6 +105,24 @@ def draw(models, scheme, n: int, seed: int) -> dict[str, list[np.ndarray]]:
     return out
 
 
+def crossfitted(cfg: DictConfig, parts, nodes: dict[str, DictConfig],
+                seeds: list[int]) -> tuple[dict | None, list[list[str]] | None]:
+    """`ablation.crossfit: true`: every row and seed also fitted once per people fold without that
+    fold's people (`fold_samples`, as stage=crossfit does), so the new-people way reads every person
+    as the board's does rather than the held-out split's few; for generators that fit in seconds
+    (fpca: a row of 3 seeds adds about a minute per dataset). false (the default): the held-out
+    split only."""
+    if not cfg.ablation.get("crossfit", False) or not parts.holdout.enabled:
+        return None, None
+    people = parts.people_folds(int(cfg.evaluation.people_folds))
+    cap, out = int(cfg.ablation.n), {}
+    for r, node in bar(nodes.items(), desc="ablation: cross-fitting", unit="row"):
+        for s in seeds:
+            out[seeded_row(r, s, seeds)] = {k: drawn for k, drawn, _ in
+                                            fold_samples(node, parts, people, s, cap, str(cfg.data.outliers))}
+    return out, people
+
+
 def ablation_stage(cfg: DictConfig) -> dict:
     started = time.perf_counter()
     parts, training, test = scored_sets(cfg)
@@ -132,13 +151,15 @@ def ablation_stage(cfg: DictConfig) -> dict:
             cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile, "chosen": chosen_by(models),
                          "fit_of": shared}
             log.info("ablation %s: %s %s", name, key, f"samples the fit of {shared}" if shared else f"fitted in {fit_s:.0f} s")
+    crossfit, people = crossfitted(cfg, parts, nodes, seeds)
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
                                cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
+                               crossfit=crossfit, people=people,
                                jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, scheme.classes))
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
-             "seed": seed, "seeds": seeds, "n": int(cfg.ablation.n), "n_train": len(training), "n_test": len(test),
+             "seed": seed, "seeds": seeds, "n": int(cfg.ablation.n), "crossfit": crossfit is not None, "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "rows": describe, "cost": cost,
              "battery": battery, "wall_s": time.perf_counter() - started}
     root = Path(cfg.paths.ablation)

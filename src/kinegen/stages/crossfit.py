@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import logging
 import time
+from collections.abc import Iterator
 
 import numpy as np
 from omegaconf import DictConfig
@@ -30,7 +31,7 @@ from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, build_generator
 from kinegen.layout import Layout
 from kinegen.stages.common import atomic_folder, scored_sets
-from kinegen.stages.train import generator_class, training_config
+from kinegen.stages.train import training_config
 from kinegen.progress import bar
 
 log = logging.getLogger(__name__)
@@ -41,7 +42,6 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     parts, _, _ = scored_sets(cfg)
     scheme, seed, generator = parts.scheme, int(cfg.seed), str(cfg.generator.name)
     people = parts.people_folds(int(cfg.evaluation.people_folds))
-    cls = generator_class(cfg)
     layout = Layout.of(cfg)
     folder = layout.crossfit_dir(generator)
     key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance()})
@@ -53,36 +53,49 @@ def crossfit_stage(cfg: DictConfig) -> dict:
                      generator, len(people), folder)
             return stored
     cap = int(cfg.evaluation.battery.max_per_side)
-    subjects = parts.dataset.meta["subject"].astype(str)
     fit_s: dict[str, float] = {}
     with atomic_folder(folder) as out:
-        for k in bar(range(1, len(people)), desc=f"crossfit {generator}", unit="fold",
-                      disable=not cfg.trainer.enable_progress_bar):
-            held = np.isin(subjects, people[k])
-            others, own = parts.dataset.select(~held), parts.dataset.select(held)
-            rng = np.random.default_rng([seed, k])
-            t0 = time.perf_counter()
-            profiles, names = [], []
-            if cls.scope == "joint":
-                model = build_generator(cfg.generator.model).fit(class_profiles(others, None, cfg.data.outliers, 1),
-                                                                 scheme, seed=seed, context=FitContext())
-            for c in scheme.classes:
-                n = min(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
-                if n == 0:
-                    continue
-                if cls.scope != "joint":
-                    model = build_generator(cfg.generator.model).fit(
-                        class_profiles(others, c, cfg.data.outliers, 1), scheme, seed=seed, context=FitContext())
-                drawn = [p for p in model.sample(n, Condition.of_class(scheme, c), rng) if len(p) >= 2]
-                profiles += drawn
-                names += [c] * len(drawn)
-            fit_s[str(k)] = time.perf_counter() - t0
+        folds = fold_samples(cfg.generator.model, parts, people, seed, cap, str(cfg.data.outliers))
+        for k, drawn, seconds in bar(folds, total=len(people) - 1, desc=f"crossfit {generator}", unit="fold",
+                                     disable=not cfg.trainer.enable_progress_bar):
+            fit_s[str(k)] = seconds
+            profiles = [p for c in drawn for p in drawn[c]]
+            names = [c for c in drawn for _ in drawn[c]]
             ProfileSet(profiles, parts.dataset.fs, {"class_name": np.array(names, dtype=str)},
                        {"generator": generator, "fold": k, "people": people[k]}).save(out / f"fold{k}.npz")
             log.info("crossfit %s fold %d/%d (without %s): %d profiles in %.0f s", generator, k, len(people) - 1,
-                     ", ".join(people[k]), len(profiles), fit_s[str(k)])
+                     ", ".join(people[k]), len(profiles), seconds)
         entry = {"key": key, "generator": generator, "people": people, "fit_s": fit_s, **parts.provenance(),
                  "wall_s": time.perf_counter() - started}
         atomic_write(out / "crossfit.json", json.dumps(entry, indent=1))
     log.info("crossfit %s: %d folds -> %s (%.0f s)", generator, len(people) - 1, folder, entry["wall_s"])
     return entry
+
+
+def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, cap: int,
+                 outliers: str) -> Iterator[tuple[int, dict[str, list[np.ndarray]], float]]:
+    """Per people fold k >= 1: the generator `node` fitted on every other person's trials (once, or
+    per class) and sampled for each class as many profiles as fold k has real trials of it (at most
+    `cap`), with (k, {class: profiles}, seconds). The crossfit stage stores them; the ablation stage
+    (`ablation.crossfit`) judges each row's by the new-people way, as the board does."""
+    scheme = parts.scheme
+    subjects = parts.dataset.meta["subject"].astype(str)
+    joint = build_generator(node).scope == "joint"
+    for k in range(1, len(people)):
+        held = np.isin(subjects, people[k])
+        others, own = parts.dataset.select(~held), parts.dataset.select(held)
+        rng = np.random.default_rng([seed, k])
+        t0 = time.perf_counter()
+        drawn: dict[str, list[np.ndarray]] = {}
+        if joint:
+            model = build_generator(node).fit(class_profiles(others, None, outliers, 1), scheme, seed=seed,
+                                              context=FitContext())
+        for c in scheme.classes:
+            n = min(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
+            if n == 0:
+                continue
+            if not joint:
+                model = build_generator(node).fit(class_profiles(others, c, outliers, 1), scheme, seed=seed,
+                                                  context=FitContext())
+            drawn[c] = [p for p in model.sample(n, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+        yield k, drawn, time.perf_counter() - t0
