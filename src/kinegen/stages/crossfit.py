@@ -7,8 +7,9 @@ people it never saw. The held-out split alone gives that for a few people (2 han
 few to judge; cross-fitting gives it for everyone: the people are split into
 `evaluation.people_folds` folds (`Parts.people_folds`: fold 0 is the held-out split, whose
 generator is the trained one), and for each fold k >= 1 the generator is fitted on every other
-person's trials and sampled for each class, as many profiles as fold k has real trials of it
-(at most `evaluation.battery.max_per_side`). Writes outputs/.../crossfit/<profile>/<generator>/
+person's trials and sampled for each class fold k has trials of, `evaluation.battery.max_per_side`
+profiles: more than the fold's trials, so that the battery's repeats subsample a fold's set as they
+subsample fold 0's (the trained set), and a generator's interval holds its own draws' spread. Writes outputs/.../crossfit/<profile>/<generator>/
 seed<k>/fold<k>.npz and crossfit.json (the folds, the training key, fit seconds); a rerun with the
 same key and folds reuses them. Fits take seconds for the baselines and about a minute for the
 flow and the diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
@@ -44,7 +45,9 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     people = parts.people_folds(int(cfg.evaluation.people_folds))
     layout = Layout.of(cfg)
     folder = layout.crossfit_dir(generator)
-    key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance()})
+    cap = int(cfg.evaluation.battery.max_per_side)
+    key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance(),
+                       "drawn": {"per_class": cap}})
     stamp = folder / "crossfit.json"
     if stamp.is_file() and not cfg.force:
         stored = json.loads(stamp.read_text())
@@ -52,7 +55,6 @@ def crossfit_stage(cfg: DictConfig) -> dict:
             log.info("crossfit %s: already fitted over these %d people folds (%s); force=true refits",
                      generator, len(people), folder)
             return stored
-    cap = int(cfg.evaluation.battery.max_per_side)
     fit_s: dict[str, float] = {}
     with atomic_folder(folder) as out:
         folds = fold_samples(cfg.generator.model, parts, people, seed, cap, str(cfg.data.outliers))
@@ -75,9 +77,15 @@ def crossfit_stage(cfg: DictConfig) -> dict:
 def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, cap: int,
                  outliers: str) -> Iterator[tuple[int, dict[str, list[np.ndarray]], float]]:
     """Per people fold k >= 1: the generator `node` fitted on every other person's trials (once, or
-    per class) and sampled for each class as many profiles as fold k has real trials of it (at most
-    `cap`), with (k, {class: profiles}, seconds). The crossfit stage stores them; the ablation stage
-    (`ablation.crossfit`) judges each row's by the new-people way, as the board does."""
+    per class) and sampled `cap` profiles for each class fold k has trials of, with (k, {class:
+    profiles}, seconds). `cap` (the battery's rows a side at most) and not the fold's own count: the
+    battery reads n = the fold's trials a side and subsamples each repeat's n from the set, as it
+    does from fold 0's (the trained set, as many as the class's training trials); with exactly n
+    every repeat read the same set, so a generator's new-people score was one draw's, its interval
+    blind to the spread of its draws (fpca's uncovered share of the surrogate's W2-NC: 0.10 [0.10,
+    0.11] in one draw, 0.07 +- 0.025 over 20; docs/evaluation.md round 16). The crossfit stage
+    stores them; the ablation stage (`ablation.crossfit`) judges each row's by the new-people way,
+    as the board does."""
     scheme = parts.scheme
     subjects = parts.dataset.meta["subject"].astype(str)
     joint = build_generator(node).scope == "joint"
@@ -91,9 +99,9 @@ def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, ca
             model = build_generator(node).fit(class_profiles(others, None, outliers, 1), scheme, seed=seed,
                                               context=FitContext())
         for c in scheme.classes:
-            n = min(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
-            if n == 0:
+            if not np.any(own.meta["class_name"].astype(str) == c):
                 continue
+            n = cap
             if not joint:
                 model = build_generator(node).fit(class_profiles(others, c, outliers, 1), scheme, seed=seed,
                                                   context=FitContext())
