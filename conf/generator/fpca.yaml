@@ -21,7 +21,7 @@ model:
   smoothing: auto      # local: auto (the least noise at which samples are as new as unseen trials of the same people, on an inner split of the training trials) | a number (times the local spread)
   shrunk: true         # local: the noise shrunk towards the neighbourhood's mean so the spread is kept (false: added, the spread widened by sqrt(1 + h^2))
   novelty: 1.0         # local, auto: the novelty ratio to reach (1: as far from the fitted trials as new trials of the same people are)
-  sources: bootstrap   # local: how a set's source trials are drawn: bootstrap (with replacement, the first design: about 37 % repeats, near-twins of one another that a random-fold classifier finds: exact copies read 0.61 against a floor of 0.49, docs/evaluation.md round 15) | spread (every trial once before any twice; with coarse 0.99 and novelty 1.3, over 3 seeds, not better against new people: ablation=fpca_sources)
+  sources: bootstrap   # local: how a set's source trials are drawn: bootstrap (with replacement, the first design: about 37 % repeats, near-twins of one another that a random-fold classifier finds: exact copies read 0.61 against a floor of 0.49, docs/evaluation.md round 15) | spread (every trial once before any twice; with coarse 0.99, over 3 seeds: within against new people in 3 of 3 but near-copies of the training people in 2 of 3; with novelty 1.3 as well, told apart from new people in 2 of 3, as the shipped settings: ablation=fpca_sources, docs/evaluation.md round 16)
   max_mixture: 8       # mixture: most Gaussian components tried (1, 2, 4, ...) beside one per person
   holdout: 0.2         # mixture: share of the class's trials that choose it by their likelihood
   ridge: 1.0e-3        # added to every covariance (standardised units)
