@@ -470,3 +470,31 @@ def test_the_centred_new_people_floor_keeps_the_spread_and_takes_the_mean_of_all
     assert moved["new_people"]["energy"]["mean"] != pytest.approx(halves["new_people"]["energy"]["mean"])
     with pytest.raises(KinegenError, match="new_people_floor"):
         B.floors(train, folds, size, FS, settings(new_people_floor="thirds"), 0, "c", modes=("new_people",))
+
+
+def test_a_fold_set_larger_than_the_fold_is_subsampled_by_each_repeat_one_of_its_size_is_one_draw():
+    """Why `stage=crossfit` draws `max_per_side` a class (kinegen.stages.crossfit.fold_samples): the
+    new-people way reads n = the fold's trials a side and subsamples each repeat from the set, so a
+    set of exactly n is read as one draw by every repeat (an interval blind to the draws' spread),
+    a larger one as a fresh subsample each time, as fold 0's trained set and the floor's draws are."""
+    real = people(12, 15, seed=8)
+    train, test = split(real, held=2)
+    names = sorted(set(train.subjects))
+    people_folds = [sorted(set(test.subjects))] + [names[i::3] for i in range(3)]
+    everyone = train + test
+
+    def others(group, n):  # a "generator": n of the other people's trials
+        pool = everyone.without_people(group).profiles
+        return [pool[i] for i in np.random.default_rng(len(group)).choice(len(pool), n, replace=False)]
+
+    fold_n = {k: int(np.isin(everyone.subjects, g).sum()) for k, g in enumerate(people_folds)}
+    cfg = settings(tests=["coverage"], modes=["new_people"], repeats=4, floor_draws=6)
+    spread = {}
+    for label, times in (("one draw", 1), ("subsampled", 2)):
+        result = B.evaluate_battery({"c": train}, {"c": test}, {label: {"c": others(people_folds[0], times * fold_n[0])}},
+                                    FS, cfg, seed=0, people=people_folds,
+                                    crossfit={label: {k: {"c": others(people_folds[k], times * fold_n[k])}
+                                                      for k in (1, 2, 3)}})
+        assert result["sizes"]["c"]["folds"] == {str(k): n for k, n in fold_n.items()}
+        spread[label] = np.ptp(result["generators"][label]["scores"]["c"]["new_people"]["coverage"]["draws"])
+    assert spread["one draw"] == 0.0 and spread["subsampled"] > 0.0, spread

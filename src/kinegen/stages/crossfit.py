@@ -9,9 +9,9 @@ few to judge; cross-fitting gives it for everyone: the people are split into
 generator is the trained one), and for each fold k >= 1 the generator is fitted on every other
 person's trials and sampled for each class fold k has trials of, `evaluation.battery.max_per_side`
 profiles: more than the fold's trials, so that the battery's repeats subsample a fold's set as they
-subsample fold 0's (the trained set), and a generator's interval holds its own draws' spread. Writes outputs/.../crossfit/<profile>/<generator>/
-seed<k>/fold<k>.npz and crossfit.json (the folds, the training key, fit seconds); a rerun with the
-same key and folds reuses them. Fits take seconds for the baselines and about a minute for the
+subsample fold 0's (the trained set), and a generator's interval holds its own draws' spread.
+Writes outputs/.../crossfit/<profile>/<generator>/seed<k>/fold<k>.npz and crossfit.json (the
+folds, the training key, fit seconds); a rerun with the same key and folds reuses them. Fits take seconds for the baselines and about a minute for the
 flow and the diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
 at fold 0 and the report says so.
 """
@@ -101,9 +101,8 @@ def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, ca
         for c in scheme.classes:
             if not np.any(own.meta["class_name"].astype(str) == c):
                 continue
-            n = cap
             if not joint:
                 model = build_generator(node).fit(class_profiles(others, c, outliers, 1), scheme, seed=seed,
                                                   context=FitContext())
-            drawn[c] = [p for p in model.sample(n, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+            drawn[c] = [p for p in model.sample(cap, Condition.of_class(scheme, c), rng) if len(p) >= 2]
         yield k, drawn, time.perf_counter() - t0
