@@ -7,12 +7,13 @@ people it never saw. The held-out split alone gives that for a few people (2 han
 few to judge; cross-fitting gives it for everyone: the people are split into
 `evaluation.people_folds` folds (`Parts.people_folds`: fold 0 is the held-out split, whose
 generator is the trained one), and for each fold k >= 1 the generator is fitted on every other
-person's trials and sampled for each class fold k has trials of, `evaluation.battery.max_per_side`
-profiles: more than the fold's trials, so that the battery's repeats subsample a fold's set as they
-subsample fold 0's (the trained set), and a generator's interval holds its own draws' spread.
-Writes outputs/.../crossfit/<profile>/<generator>/seed<k>/fold<k>.npz and crossfit.json (the
-folds, the training key, fit seconds); a rerun with the same key and folds reuses them. Fits take seconds for the baselines and about a minute for the
-flow and the diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
+person's trials and sampled for each class fold k has trials of (`set_size`: at least
+`evaluation.battery.max_per_side`, and twice what the battery reads of it), so that the battery's
+repeats subsample a fold's set as they subsample fold 0's (the trained set) and a generator's
+interval holds its own draws' spread. Writes outputs/.../crossfit/<profile>/<generator>/seed<k>/
+fold<k>.npz and crossfit.json (the folds, the training key, fit seconds); a rerun with the same key
+and folds reuses them. Fits take seconds for the baselines and about a minute for the flow and the
+diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
 at fold 0 and the report says so.
 """
 
@@ -74,18 +75,23 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     return entry
 
 
+def set_size(trials: int, cap: int) -> int:
+    """Profiles to draw for a people fold's class of `trials` real trials (0: none). The battery
+    reads n = min(trials, cap) a side (`battery.sizes`) and subsamples each repeat's n from the set,
+    as it does from fold 0's (the trained set, as many as the class's training trials); a set of
+    exactly n is read as one draw by every repeat, its interval blind to the spread of its draws
+    (fpca's uncovered share of the surrogate's W2-NC: 0.10 [0.10, 0.11] in one draw, 0.07 +- 0.025
+    over 20; docs/evaluation.md round 16). So at least `cap`, and twice n: each repeat reads at most
+    half of the set, also where a fold has `cap` trials or more (handovers' ~190 a fold)."""
+    return 0 if trials <= 0 else max(cap, 2 * min(trials, cap))
+
+
 def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, cap: int,
                  outliers: str) -> Iterator[tuple[int, dict[str, list[np.ndarray]], float]]:
     """Per people fold k >= 1: the generator `node` fitted on every other person's trials (once, or
-    per class) and sampled `cap` profiles for each class fold k has trials of, with (k, {class:
-    profiles}, seconds). `cap` (the battery's rows a side at most) and not the fold's own count: the
-    battery reads n = the fold's trials a side and subsamples each repeat's n from the set, as it
-    does from fold 0's (the trained set, as many as the class's training trials); with exactly n
-    every repeat read the same set, so a generator's new-people score was one draw's, its interval
-    blind to the spread of its draws (fpca's uncovered share of the surrogate's W2-NC: 0.10 [0.10,
-    0.11] in one draw, 0.07 +- 0.025 over 20; docs/evaluation.md round 16). The crossfit stage
-    stores them; the ablation stage (`ablation.crossfit`) judges each row's by the new-people way,
-    as the board does."""
+    per class) and sampled `set_size` profiles for each class fold k has trials of, with (k,
+    {class: profiles}, seconds). The crossfit stage stores them; the ablation stage
+    (`ablation.crossfit`) judges each row's by the new-people way, as the board does."""
     scheme = parts.scheme
     subjects = parts.dataset.meta["subject"].astype(str)
     joint = build_generator(node).scope == "joint"
@@ -99,10 +105,11 @@ def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, ca
             model = build_generator(node).fit(class_profiles(others, None, outliers, 1), scheme, seed=seed,
                                               context=FitContext())
         for c in scheme.classes:
-            if not np.any(own.meta["class_name"].astype(str) == c):
+            n = set_size(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
+            if n == 0:
                 continue
             if not joint:
                 model = build_generator(node).fit(class_profiles(others, c, outliers, 1), scheme, seed=seed,
                                                   context=FitContext())
-            drawn[c] = [p for p in model.sample(cap, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+            drawn[c] = [p for p in model.sample(n, Condition.of_class(scheme, c), rng) if len(p) >= 2]
         yield k, drawn, time.perf_counter() - t0
