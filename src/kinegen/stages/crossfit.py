@@ -48,7 +48,7 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     folder = layout.crossfit_dir(generator)
     cap = int(cfg.evaluation.battery.max_per_side)
     key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance(),
-                       "drawn": {"per_class": cap}})
+                       "drawn": {"set_size": "max(cap, 2n)", "cap": cap}})
     stamp = folder / "crossfit.json"
     if stamp.is_file() and not cfg.force:
         stored = json.loads(stamp.read_text())
