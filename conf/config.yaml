@@ -49,10 +49,15 @@ sample:
 
 # stage=benchmark (make benchmark): this dataset's generators against its held-out people, added to
 # the cross-dataset board in paths.benchmark (outputs/benchmark/report.html)
-independent:          # stage=independent: a second test of "within against the training people" (random forests, strict copying)
-  generators: [fpca, flow, promp]  # trained synthetic sets read (outputs/.../train/<profile>/<generator>/)
+independent:          # stage=independent: a second test of the verdicts: of "within against the training people" (random forests, the energy permutation test, strict copying), and the battery's ways again with other learners
+  generators: [fpca, flow, diffusion, promp]  # trained synthetic sets read (outputs/.../train/<profile>/<generator>/)
+  trial_tests: true   # the training people's random forests, energy test and strict copying, per class (about 10 min a class on two cores); false: the second battery alone
   draws: 20           # random-forest draws per generator and feature set (5 until round 12: its floor was narrow, docs/evaluation.md round 11)
   energy_resamples: 999  # permutations of the energy test (its p-values' resolution: 1 / (resamples + 1))
+  battery:            # merged over evaluation.battery: its folds, floors, sizes and rule, with these tests and ways (modes: [] skips it)
+    tests: [forest_dct, forest_native]  # random forests (not the battery's gradient boosting) on the DCT features (which no battery classifier reads) and on the native-rate ones
+    modes: [new_people]  # the way with no second test until round 17 (the training people have the forests, energy test and strict copying above); add fitted for both
+    floor_draws: 20     # fewer than the battery's 30: a forest AUC costs about 1 s (two cores: about 10 min on the surrogate)
 benchmark:
   generators: [timegan, minjerk, promp, fpca, flow, diffusion]
   datasets: [surrogate, handovers, reach_size]  # make benchmark's datasets and the board's column order

@@ -498,3 +498,23 @@ def test_a_fold_set_larger_than_the_fold_is_subsampled_by_each_repeat_one_of_its
         assert result["sizes"]["c"]["folds"] == {str(k): n for k, n in fold_n.items()}
         spread[label] = np.ptp(result["generators"][label]["scores"]["c"]["new_people"]["coverage"]["draws"])
     assert spread["one draw"] == 0.0 and spread["subsampled"] > 0.0, spread
+
+
+def test_the_forest_tests_tell_a_changed_population_apart_that_the_same_people_pass(population):
+    """The second tests' learner (a random forest on the DCT and on the native-rate features): a
+    population one person-level shift off is above each floor in the trial-level way; copies of the
+    training trials are not told apart."""
+    train, test = population
+    rng = np.random.default_rng(5)
+    shifted = [bell(int(round(len(p) * 1.15)), 1.15, p.max()) for p in train.profiles[:60]]
+    same = train.take(rng.choice(len(train), 60, replace=False)).profiles
+    result = B.evaluate_battery({"c": train}, {"c": test}, {"shifted": {"c": shifted}, "same": {"c": same}}, FS,
+                                settings(tests=["forest_dct", "forest_native"], forest_trees=20, floor_draws=4, repeats=2,
+                                         modes=["fitted"]), seed=0)
+    for test_name in ("forest_dct", "forest_native"):
+        floor = result["floor"]["c"]["fitted"][test_name]
+        got = {g: result["generators"][g]["scores"]["c"]["fitted"][test_name] for g in ("shifted", "same")}
+        assert got["shifted"]["lo"] > floor["hi"], (test_name, got, floor)
+        assert got["same"]["lo"] <= floor["hi"], (test_name, got, floor)
+    assert result["generators"]["shifted"]["verdicts"]["fitted"]["told_apart"]
+    assert not result["generators"]["same"]["verdicts"]["fitted"]["told_apart"]

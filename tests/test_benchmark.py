@@ -91,6 +91,12 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg, 
     assert all("benchmark.auc_shape" in r.data.metrics and "floor.auc_shape" in r.data.metrics for r in runs)
     assert all("battery.new_people.worst_excess" in r.data.metrics and "battery.fitted.native" in r.data.metrics
                for r in runs)
+    second = _run(compose_cfg, *data["handovers"], *SMALL, "logger=none", "stage=independent",
+                  f"independent.generators=[{','.join(GENERATORS)}]", "independent.trial_tests=false")["battery"]
+    # the new-people way again with other learners (the trial-level tests: tests/test_independent.py)
+    assert second["tests"].keys() == {"forest_dct", "forest_native"} and second["modes"] == ["new_people"]
+    assert second["generators"]["promp"]["folds"] == [0, 1, 2] and second["generators"]["minjerk"]["folds"] == [0]
+    assert second["people_folds"] == crossed["people_folds"]
     other_folds = [o for o in SMALL if not o.startswith("evaluation.people_folds")] + ["evaluation.people_folds=4"]
     line = stage_error(*data["handovers"], *other_folds, "logger=none", "stage=benchmark")  # before any work
     assert "crossfit.json" in line and "people" in line and "stage=crossfit generator=promp" in line

@@ -36,8 +36,9 @@ from typing import Callable
 
 import numpy as np
 
-from kinegen.evaluation.two_sample import (dct_features, dtw_accuracy, energy_distance, grouped_auc, manifold_scores,
-                                           native_features, nearest_distances, sequence_auc, shape_features)
+from kinegen.evaluation.two_sample import (dct_features, dtw_accuracy, energy_distance, forest_auc, grouped_auc,
+                                           manifold_scores, native_features, nearest_distances, sequence_auc,
+                                           shape_features)
 from kinegen.progress import bar
 
 MODES = ("new_people", "fitted")  # the default ways (evaluation.battery.modes)
@@ -131,6 +132,17 @@ def _energy(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     return energy_distance(*feats)
 
 
+def _forest(features: Callable) -> Test:
+    """A random forest (`two_sample.forest_auc`, `forest_trees` trees) on the battery's folds: the
+    second test of stage=independent, another learner than the gradient boosting of the shape and
+    native tests, on features of `features(profiles, fs, grid)`."""
+    def test(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
+        grid = int(cfg.get("grid", 32))
+        return forest_auc(features(a.profiles, fs, grid), features(b.profiles, fs, grid), a.subjects, b.subjects,
+                          seed, int(cfg.folds), int(cfg.get("forest_trees", 100)))
+    return test
+
+
 def _spread(a: Sample, b: Sample, fs: float, cfg, seed: int) -> float:
     """|log| of the ratio of the two sets' movement-duration standard deviations: 0 for the same
     spread; ln 1.2 = 0.18 for a set whose durations spread 20 % wider (or narrower)."""
@@ -147,6 +159,10 @@ TESTS: dict[str, tuple[Test, str]] = {
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
     "energy": (_energy, "energy distance of the standardised DCT + native-rate features (0 = alike)"),
+    "forest_dct": (_forest(lambda ps, fs, grid: dct_features(ps, fs, grid)),
+                   "random-forest AUC, DCT features (log duration, log peak, 10 cosine coefficients of the shape)"),
+    "forest_native": (_forest(lambda ps, fs, grid: native_features(ps, fs)),
+                      "random-forest AUC, native-rate features (the native test's, another learner)"),
     "spread": (_spread, "duration spread: abs log of the ratio of the duration SDs (0 = same)"),
     "coverage": (_manifold("coverage"), "uncovered: 1 − coverage of the real trials by the other set (k-NN balls in "
                                         "the shape features; 0 = every real trial's neighbourhood reached)"),
@@ -680,7 +696,7 @@ def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
     return [c for c in scores if scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
 
 
-NEARER_TESTS = ("shape", "native", "sequence", "dtw")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
+NEARER_TESTS = ("shape", "native", "sequence", "dtw", "forest_dct", "forest_native")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
 
 
 def below_floor(test: str, mode: str, s: dict, f: dict) -> bool:

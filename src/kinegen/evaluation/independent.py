@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinegen.evaluation.two_sample import (dct_features, energy_statistic, native_features, nearest_distances,
-                                           shape_features)
+                                           random_forest, shape_features)
 
 FOREST_SPACES = ("shape", "dct")  # the forests' feature sets
 ENERGY_SPACES = ("shape", "dct", "native")  # the energy test's feature sets (each column in the training trials' SDs)
@@ -34,12 +34,11 @@ def feature_sets(fs: float, names: tuple[str, ...]) -> dict:
 
 def forest_auc(a: np.ndarray, b: np.ndarray, seed: int) -> float:
     """Random-forest ROC AUC telling rows of a from b, random stratified 5-fold CV (trial level)."""
-    from sklearn.ensemble import RandomForestClassifier
     from sklearn.metrics import roc_auc_score
     from sklearn.model_selection import StratifiedKFold, cross_val_predict
 
     x, y = np.vstack([a, b]), np.r_[np.zeros(len(a)), np.ones(len(b))]
-    forest = RandomForestClassifier(300, min_samples_leaf=3, random_state=seed, n_jobs=1)
+    forest = random_forest(300, seed)
     folds = StratifiedKFold(5, shuffle=True, random_state=seed)
     return float(roc_auc_score(y, cross_val_predict(forest, x, y, cv=folds, method="predict_proba")[:, 1]))
 

@@ -151,6 +151,22 @@ def grouped_auc(a: np.ndarray, b: np.ndarray, groups_a: np.ndarray | None = None
     return cv_auc(model, x, y, splits)
 
 
+def random_forest(trees: int, seed: int):
+    """The second tests' classifier (not the battery's gradient boosting): a random forest of
+    `trees` trees, leaves of at least 3 rows, one thread."""
+    from sklearn.ensemble import RandomForestClassifier
+
+    return RandomForestClassifier(int(trees), min_samples_leaf=3, random_state=seed, n_jobs=1)
+
+
+def forest_auc(a: np.ndarray, b: np.ndarray, groups_a: np.ndarray | None = None, groups_b: np.ndarray | None = None,
+               seed: int = 0, folds: int = 5, trees: int = 100) -> float:
+    """Cross-validated AUC of a random forest telling rows of `a` from `b`, folds grouped by subject
+    as `grouped_auc`'s are: another learner on the battery's folds, to try to break its verdicts."""
+    x, y = np.vstack([a, b]), np.r_[np.zeros(len(a)), np.ones(len(b))]
+    return cv_auc(random_forest(trees, seed), x, y, folds_of(y, _groups(groups_a, groups_b, len(a), len(b)), folds, seed))
+
+
 def _groups(groups_a, groups_b, na: int, nb: int) -> np.ndarray | None:
     """One subject per row of the union ("" where a side gives none); None where neither side does."""
     if groups_a is None and groups_b is None:

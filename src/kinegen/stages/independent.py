@@ -1,11 +1,14 @@
-"""Stage `independent`: a second, independent test of the battery's "within against the training
-people" (kinegen.evaluation.independent) on one dataset's trained generators.
+"""Stage `independent`: a second, independent test of the battery's verdicts on one dataset's
+trained generators: of "within against the training people" (kinegen.evaluation.independent), and
+of both ways, "against new people" included, by the battery run again with other learners.
 
-    python run.py stage=independent data=handovers profile=quick
+    python run.py stage=independent data=handovers profile=quick    (after make benchmark)
 
 Writes outputs/<data outputs>/independent/<profile>/seed<k>.json (per class: random-forest AUCs on
 two feature sets beside their floor, the energy test's readings on three, the strict copying ratio
-of fpca beside its floor) and logs one line per class.
+of fpca beside its floor; and `battery`: the battery of `independent.battery.tests`, random forests
+on the DCT and native-rate features, in `independent.battery.modes`, its new-people way
+cross-fitted where stage=crossfit ran) and logs one line per class and one per generator and way.
 """
 
 from __future__ import annotations
@@ -14,27 +17,35 @@ import json
 import logging
 from pathlib import Path
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
+from kinegen.data.fresh import fresh_trials
 from kinegen.data.profiles import ProfileSet
+from kinegen.evaluation.battery import class_samples, evaluate_battery
+from kinegen.evaluation.battery_report import battery_lines
+from kinegen.evaluation.benchmark import way_cell
 from kinegen.evaluation.independent import energy_tests, forests, strict_copying
 from kinegen.files import atomic_write
 from kinegen.layout import Layout
-from kinegen.stages.common import scored_sets
+from kinegen.progress import bar
+from kinegen.stages.common import battery_workers, crossfit_sets, scored_sets
 
 log = logging.getLogger(__name__)
 
 
 def independent_stage(cfg: DictConfig) -> dict:
-    parts, training, _ = scored_sets(cfg)
+    parts, training, test = scored_sets(cfg)
     layout = Layout.of(cfg)
     generators = [str(g) for g in cfg.independent.generators]
+    synthetic = {g: {c: ProfileSet.load(layout.synthetic(g, c)).profiles for c in parts.scheme.classes}
+                 for g in generators}
     out = {}
-    for c in parts.scheme.classes:
+    classes = parts.scheme.classes if cfg.independent.trial_tests else []
+    for c in bar(classes, desc="independent trial-level tests", unit="class", disable=not cfg.trainer.enable_progress_bar):
         train = training.of_class(c)  # the training part as every judging stage reads it (data.outliers)
-        synthetic = {g: ProfileSet.load(layout.synthetic(g, c)).profiles for g in generators}
-        out[c] = {"forests": forests(train.profiles, synthetic, train.fs, int(cfg.independent.draws), seed=int(cfg.seed)),
-                  "energy": energy_tests(train.profiles, synthetic, train.fs, int(cfg.independent.energy_resamples),
+        mine = {g: synthetic[g][c] for g in generators}
+        out[c] = {"forests": forests(train.profiles, mine, train.fs, int(cfg.independent.draws), seed=int(cfg.seed)),
+                  "energy": energy_tests(train.profiles, mine, train.fs, int(cfg.independent.energy_resamples),
                                          seed=int(cfg.seed)),
                   "strict_copying": strict_copying(train, parts.scheme, c)}
         f, e = out[c]["forests"], out[c]["energy"]
@@ -44,7 +55,29 @@ def independent_stage(cfg: DictConfig) -> dict:
                  "; ".join(f"{g} " + " ".join(f"{s} {e[s][g]['above']:.3f}" for s in e)
                            for g in ["halves", *generators]),
                  out[c]["strict_copying"]["fpca"]["mean"], out[c]["strict_copying"]["floor"]["mean"])
+    if list(cfg.independent.battery.modes):
+        out["battery"] = second_battery(cfg, parts, training, test, synthetic)
     path = Path(cfg.paths.outputs) / "independent" / str(cfg.profile_name) / f"seed{int(cfg.seed)}.json"
     atomic_write(path, json.dumps(out, indent=1))
     log.info("independent: %s", path)
     return out
+
+
+def second_battery(cfg: DictConfig, parts, training: ProfileSet, test: ProfileSet, synthetic: dict) -> dict:
+    """The battery (kinegen.evaluation.battery: the same folds, floors, sizes and rule) with the
+    tests and ways of `independent.battery` in place of its own: another learner on features its
+    classifiers do not all use, so that a "within" that held only because of the gradient boosting
+    is broken here. Its new-people way reads the cross-fitted sets the benchmark read."""
+    bcfg = OmegaConf.merge(cfg.evaluation.battery, cfg.independent.battery)
+    classes = parts.scheme.classes
+    crossfit, people = crossfit_sets(cfg, parts, list(synthetic))
+    fresh = fresh_trials(cfg, training, classes) if "fitted" in bcfg.modes else None
+    result = evaluate_battery(class_samples(training, classes), class_samples(test, classes), synthetic, test.fs, bcfg,
+                              int(cfg.seed), bool(cfg.trainer.enable_progress_bar), crossfit=crossfit, people=people,
+                              jobs=battery_workers(cfg), fresh=fresh)
+    for g in synthetic:
+        for mode in result["modes"]:
+            log.info("independent %s %s: %s", cfg.data.name, g, way_cell(result, g, mode, labelled=True))
+    for line in battery_lines(result):
+        log.info("independent %s: %s", cfg.data.name, line)
+    return result
