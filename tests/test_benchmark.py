@@ -97,6 +97,8 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg, 
     assert second["tests"].keys() == {"forest_dct", "forest_native"} and second["modes"] == ["new_people"]
     assert second["generators"]["promp"]["folds"] == [0, 1, 2] and second["generators"]["minjerk"]["folds"] == [0]
     assert second["people_folds"] == crossed["people_folds"]
+    written = (tmp_path / "outputs/handovers/independent/smoke/seed0.md").read_text()
+    assert "forest_dct" in written and "promp: new people:" in written and "Power against new people" in written
     other_folds = [o for o in SMALL if not o.startswith("evaluation.people_folds")] + ["evaluation.people_folds=4"]
     line = stage_error(*data["handovers"], *other_folds, "logger=none", "stage=benchmark")  # before any work
     assert "crossfit.json" in line and "people" in line and "stage=crossfit generator=promp" in line

@@ -269,6 +269,23 @@ def test_new_detail_keeps_each_frequencys_energy_and_no_trials_pattern():
     assert not np.allclose(low[:, 16:], high[:, 16:])
 
 
+def test_new_detail_by_sign_windows_keeps_the_kinks_that_cosine_signs_spread_out():
+    """A detail of white noise with one spike per curve: cosine signs drawn anew spread the spike
+    over the curve (its peakedness falls towards white noise's); sign windows keep it in place, at
+    its size where no window edge crosses it, and keep the energy on average, not the pattern."""
+    rng = np.random.default_rng(1)
+    detail = rng.normal(0, 0.1, (400, 128))
+    detail[np.arange(400), rng.integers(10, 118, 400)] += 2.0
+    peaked = lambda x: np.mean(np.abs(x).max(1) / np.abs(x).mean(1))
+    cosine, windows = new_detail(detail, rng), new_detail(detail, rng, by="windows", window=1.0)
+    assert peaked(cosine) < 0.5 * peaked(detail)
+    assert peaked(windows) > 0.8 * peaked(detail)
+    assert np.mean(windows ** 2) == pytest.approx(np.mean(detail ** 2), rel=0.1)
+    assert np.mean(np.abs(windows - detail).max(1) > 0.5) > 0.5  # most curves' pattern changed
+    with pytest.raises(Exception, match="new_detail_by"):
+        FPCA(new_detail_by="haar")
+
+
 def kinked_people(seed: int = 0) -> ProfileSet:
     """Clustered people whose every trial has the same narrow bump at 30 % of the movement: fine
     detail that belongs to the movement, as real people's does."""

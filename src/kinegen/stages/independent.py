@@ -59,6 +59,8 @@ def independent_stage(cfg: DictConfig) -> dict:
         out["battery"] = second_battery(cfg, parts, training, test, synthetic)
     path = Path(cfg.paths.outputs) / "independent" / str(cfg.profile_name) / f"seed{int(cfg.seed)}.json"
     atomic_write(path, json.dumps(out, indent=1))
+    if "battery" in out:
+        atomic_write(path.with_suffix(".md"), "\n".join(summary_lines(str(cfg.data.name), out["battery"])) + "\n")
     log.info("independent: %s", path)
     return out
 
@@ -75,9 +77,15 @@ def second_battery(cfg: DictConfig, parts, training: ProfileSet, test: ProfileSe
     result = evaluate_battery(class_samples(training, classes), class_samples(test, classes), synthetic, test.fs, bcfg,
                               int(cfg.seed), bool(cfg.trainer.enable_progress_bar), crossfit=crossfit, people=people,
                               jobs=battery_workers(cfg), fresh=fresh)
-    for g in synthetic:
-        for mode in result["modes"]:
-            log.info("independent %s %s: %s", cfg.data.name, g, way_cell(result, g, mode, labelled=True))
-    for line in battery_lines(result):
-        log.info("independent %s: %s", cfg.data.name, line)
+    for line in summary_lines(str(cfg.data.name), result)[2:]:
+        log.info("independent %s", line.removeprefix("- "))
     return result
+
+
+def summary_lines(data: str, result: dict) -> list[str]:
+    """The second battery in a few lines (seed<k>.md beside the JSON, and the log): each generator's
+    way cells as the board writes them, then the battery's sentences (power first)."""
+    tests = ", ".join(result["tests"])
+    lines = [f"# {data}: the battery again with {tests} (stage=independent)", ""]
+    lines += [f"- {g}: {way_cell(result, g, mode, labelled=True)}" for g in result["generators"] for mode in result["modes"]]
+    return lines + [f"- {line}" for line in battery_lines(result)]

@@ -44,18 +44,47 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
 
 
-def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0) -> np.ndarray:
-    """(n, grid) fine-detail curves with every cosine coefficient's sign drawn anew: the same energy
-    at each frequency (as rough as the source trial's), the pattern no trial's (a copied detail left
-    samples nearer their sources than new trials at native rate: the surrogate, rounds 9-11). A
-    cosine transform, not a Fourier one, so nothing wraps from one end of the movement to the other.
-    `start`: the share of the grid's coefficients, lowest first, that keep their signs."""
+NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`)
+
+
+def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0, by: str = "cosine",
+               window: float = 1.0) -> np.ndarray:
+    """(n, grid) fine-detail curves made no trial's; `start`: the share of the grid's cosine
+    coefficients, lowest first, whose part of the detail is kept as it is (the rest made new). `by`:
+    - cosine: every coefficient's sign drawn anew: the same energy at each frequency (as rough as
+      the source trial's), the pattern no trial's (a copied detail left samples nearer their sources
+      than new trials at native rate: the surrogate, rounds 9-11). A cosine transform, not a Fourier
+      one, so nothing wraps from one end of the movement to the other. A flipped coefficient spreads
+      a kink over the whole movement: the detail keeps its spectrum but loses its kinks (round 16).
+    - windows: the source's detail times a smooth random sign, sine windows of `window` times the
+      grid at half overlap (their squares sum to one, so the energy is kept on average), each with
+      its own sign and the lattice at a random offset: kinks stay where they were, whole stretches
+      change sign (round 17)."""
     from scipy.fft import dct, idct
 
     coef = dct(detail, norm="ortho", axis=1)
-    signs = rng.choice([-1.0, 1.0], coef.shape)
-    signs[:, : int(round(start * coef.shape[1]))] = 1.0
-    return idct(coef * signs, norm="ortho", axis=1)
+    kept = int(round(start * coef.shape[1]))
+    if by == "cosine":
+        signs = rng.choice([-1.0, 1.0], coef.shape)
+        signs[:, :kept] = 1.0
+        return idct(coef * signs, norm="ortho", axis=1)
+    low = coef.copy()
+    low[:, kept:] = 0.0
+    low = idct(low, norm="ortho", axis=1)
+    return low + (detail - low) * sign_envelope(detail.shape, window, rng)
+
+
+def sign_envelope(shape: tuple[int, int], window: float, rng: np.random.Generator) -> np.ndarray:
+    """(n, grid) smooth random signs: sum_j s_j w_j(t) with s_j = ±1 and sine windows w_j of width
+    `window` times the grid centred every half width from a random offset, so sum_j w_j^2 = 1 and
+    the mean square is 1 wherever the signs fall."""
+    n, grid = shape
+    hop = max(1.0, window * grid / 2)
+    t = np.arange(grid)[None, :] + rng.uniform(0, hop, (n, 1))
+    j = np.floor(t / hop).astype(int)
+    phase = np.pi / 2 * (t / hop - j)
+    s = rng.choice([-1.0, 1.0], (n, int(j.max()) + 2))
+    return np.take_along_axis(s, j, 1) * np.cos(phase) + np.take_along_axis(s, j + 1, 1) * np.sin(phase)
 
 
 class FPCA(Generator):
@@ -70,7 +99,7 @@ class FPCA(Generator):
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
-                 sources: str = "bootstrap") -> None:
+                 sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -98,6 +127,9 @@ class FPCA(Generator):
         require(isinstance(signs_from, (int, float)) and 0 <= signs_from < 1, f + "signs_from", signs_from,
                 "a share in [0, 1) of the cosine coefficients, lowest first, whose signs are kept")
         require(sources in SOURCE_DRAWS, f + "sources", sources, " | ".join(SOURCE_DRAWS))
+        require(new_detail_by in NEW_DETAIL, f + "new_detail_by", new_detail_by, " | ".join(NEW_DETAIL))
+        require(isinstance(sign_window, (int, float)) and sign_window > 0, f + "sign_window", sign_window,
+                "a number > 0 (each window's width in grids)")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -106,7 +138,8 @@ class FPCA(Generator):
                              smoothing=smoothing, shrunk=shrunk, novelty=novelty, max_mixture=max_mixture,
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
                              novelty_space=novelty_space, detail_mix=float(detail_mix),
-                             detail_signs=detail_signs, signs_from=float(signs_from), sources=sources)
+                             detail_signs=detail_signs, signs_from=float(signs_from), sources=sources,
+                             new_detail_by=new_detail_by, sign_window=float(sign_window))
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -194,7 +227,8 @@ class FPCA(Generator):
 
     def sampling_settings(self) -> frozenset[str]:
         """`detail_signs`, where fixed, changes only how the fitted model renders its samples."""
-        return frozenset() if self.settings["detail_signs"] == "auto" else frozenset({"detail_signs", "signs_from"})
+        fixed = frozenset({"detail_signs", "signs_from", "new_detail_by", "sign_window"})
+        return frozenset() if self.settings["detail_signs"] == "auto" else fixed
 
     def resampled(self, settings) -> "FPCA":
         other = self._with_settings(settings)
@@ -216,7 +250,8 @@ class FPCA(Generator):
             shapes = self.basis.shapes(z[:, :k])
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
-            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"])
+            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"],
+                                self.settings["new_detail_by"], self.settings["sign_window"])
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
