@@ -269,6 +269,29 @@ def test_new_detail_keeps_each_frequencys_energy_and_no_trials_pattern():
     assert not np.allclose(low[:, 16:], high[:, 16:])
 
 
+def test_new_detail_by_auto_chooses_among_own_cosine_signs_and_sign_windows(monkeypatch, tmp_path):
+    """`new_detail_by: auto` scores three options on the inner split (own, cosine signs, sign
+    windows, in that order) and takes the one read nearest 0.5; the fitted model samples by the way
+    it chose, and keeps it through save and load."""
+    import kinegen.generators.fpca.generator as G
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=12)
+    per_option = len(G.INNER_SEEDS) * 2
+    for aucs, signs, by in (((0.40, 0.60, 0.52), True, "windows"), ((0.40, 0.49, 0.56), True, "cosine"),
+                            ((0.51, 0.60, 0.58), False, "cosine")):
+        calls = iter([a for a in aucs for _ in range(per_option)])
+        monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
+        model = FPCA(neighbours=5, smoothing=0.5, new_detail_by="auto").fit(real, scheme, seed=0)
+        assert (model.signs, model.detail_by) == (signs, by), model.signs_scores
+        assert list(model.signs_scores) == ["own", "cosine signs", "sign windows"]
+        assert (f"detail by {G.DRAWN_LABEL[by]}" if signs else "detail own") in model.chosen
+        model.save(tmp_path)
+        assert FPCA.load(tmp_path).detail_by == by
+    with pytest.raises(Exception, match="new_detail_by"):
+        FPCA(detail_signs=True, new_detail_by="auto")
+
+
 def test_new_detail_by_sign_windows_keeps_the_kinks_that_cosine_signs_spread_out():
     """A detail of white noise with one spike per curve: cosine signs drawn anew spread the spike
     over the curve (its peakedness falls towards white noise's); sign windows keep it in place, at

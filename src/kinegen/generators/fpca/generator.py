@@ -44,7 +44,8 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
 
 
-NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`)
+NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them)
+DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows"}  # `choose_signs`' names where it chooses the way
 
 
 def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0, by: str = "cosine",
@@ -127,7 +128,10 @@ class FPCA(Generator):
         require(isinstance(signs_from, (int, float)) and 0 <= signs_from < 1, f + "signs_from", signs_from,
                 "a share in [0, 1) of the cosine coefficients, lowest first, whose signs are kept")
         require(sources in SOURCE_DRAWS, f + "sources", sources, " | ".join(SOURCE_DRAWS))
-        require(new_detail_by in NEW_DETAIL, f + "new_detail_by", new_detail_by, " | ".join(NEW_DETAIL))
+        require(new_detail_by in (*NEW_DETAIL, "auto"), f + "new_detail_by", new_detail_by,
+                " | ".join(NEW_DETAIL) + " | auto (chosen with the detail's source, detail_signs: auto)")
+        require(new_detail_by != "auto" or detail_signs == "auto", f + "new_detail_by", new_detail_by,
+                "cosine or windows where detail_signs is fixed (auto chooses on the inner split detail_signs: auto runs)")
         require(isinstance(sign_window, (int, float)) and sign_window > 0, f + "sign_window", sign_window,
                 "a number > 0 (each window's width in grids)")
         choices = list(neighbour_choices)
@@ -147,6 +151,7 @@ class FPCA(Generator):
         self.fine: list[bool] = []  # the components that carry fine detail (not smoothed by `local`)
         self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
         self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
+        self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
 
     def _new_density(self) -> Density:
         return DENSITIES[self.settings["density"]].from_settings(self.settings)
@@ -177,10 +182,10 @@ class FPCA(Generator):
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         self.fine = detail[:k].tolist()
         if self.settings["detail_signs"] == "auto":
-            self.signs, self.signs_scores = self.choose_signs(real, scheme, seed)
+            self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
 
-    def choose_signs(self, real: ProfileSet, scheme: Scheme, seed: int) -> tuple[bool, dict]:
+    def choose_signs(self, real: ProfileSet, scheme: Scheme, seed: int) -> tuple[bool, str, dict]:
         """`detail_signs: auto`: whether a sample's fine detail is its source's own or drawn anew, on
         an inner split of the training trials (`person_halves`; held-out people never read). A model
         of the same settings is fitted on half of every person's trials and samples as many profiles
@@ -190,21 +195,27 @@ class FPCA(Generator):
         detail reads below 0.5 (near-copies: the surrogate, whose detail is marker noise), a detail
         no person has reads above it (the real sets, whose detail belongs to the movement). The
         nearer to 0.5 wins; own detail on a tie, and where half of the trials are too few to fit
-        (under MIN_TRIALS)."""
+        (under MIN_TRIALS). `new_detail_by: auto`: both ways of drawing anew are candidates (round
+        17: sign windows kept W2-NC's kinks, cosine signs suited the careful classes)."""
         fit = person_halves(trial_persons(real), np.random.default_rng(seed))
+        by = self.settings["new_detail_by"]
         if fit.sum() < MIN_TRIALS:
-            return False, {}
+            return False, self.detail_by, {}
         half = real.select(fit)
-        inner = FPCA(**{**self.settings, "detail_signs": False}).fit(half, scheme, seed)
+        inner = FPCA(**{**self.settings, "detail_signs": False, "new_detail_by": self.detail_by}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
         features = (shape_features, native_features)  # the battery's shape (32-point grid) and native tests
         fitted = [f(half.profiles, real.fs) for f in features]
+        options = {"own": (False, self.detail_by)}
+        options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
         scores = {}
-        for option in (False, True):
-            drawn = inner.resampled({"detail_signs": option}).sample(len(half), condition, np.random.default_rng(seed))
+        for name, (option, way) in options.items():
+            drawn = inner.resampled({"detail_signs": option, "new_detail_by": way}).sample(
+                len(half), condition, np.random.default_rng(seed))
             aucs = [classifier_auc(f(drawn, real.fs), rows, s) for f, rows in zip(features, fitted) for s in INNER_SEEDS]
-            scores["drawn anew" if option else "own"] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
-        return scores["drawn anew"] < scores["own"], scores
+            scores[name] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
+        best = min(scores, key=lambda k: (scores[k], k != "own"))  # own on a tie
+        return options[best][0], options[best][1], scores
 
     def _shape_rows(self, real: ProfileSet):
         """Standardised vectors -> the battery's shape features of their profiles (32 points over
@@ -222,7 +233,8 @@ class FPCA(Generator):
         line = self.density.chosen() if self.density else ""
         if self.signs_scores:
             listed = ", ".join(f"{k} {v:.3f}" for k, v in self.signs_scores.items())
-            line += f"; detail {'drawn anew' if self.signs else 'own'} ({listed})"
+            how = ("drawn anew" if self.settings["new_detail_by"] != "auto" else f"by {DRAWN_LABEL[self.detail_by]}")
+            line += f"; detail {how if self.signs else 'own'} ({listed})"
         return line
 
     def sampling_settings(self) -> frozenset[str]:
@@ -233,6 +245,7 @@ class FPCA(Generator):
     def resampled(self, settings) -> "FPCA":
         other = self._with_settings(settings)
         other.signs = other.settings["detail_signs"] is True
+        other.detail_by = self.detail_by if other.settings["new_detail_by"] == "auto" else other.settings["new_detail_by"]
         return other
 
     def sample(self, n: int, condition: Condition, rng: np.random.Generator) -> list[np.ndarray]:
@@ -251,7 +264,7 @@ class FPCA(Generator):
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
             detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"],
-                                self.settings["new_detail_by"], self.settings["sign_window"])
+                                self.detail_by, self.settings["sign_window"])
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
@@ -260,7 +273,7 @@ class FPCA(Generator):
                  "components": self.basis.components.tolist(),
                  "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
                  "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
-                 "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores}
+                 "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -274,4 +287,5 @@ class FPCA(Generator):
         gen.density = DENSITIES[gen.settings["density"]].from_state(stored["density"])
         gen.fine = list(stored.get("fine", []))
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
+        gen.detail_by = str(stored.get("detail_by", "cosine"))
         return gen
