@@ -5,7 +5,7 @@
 # smooth random sign instead (sine windows of `sign_window` grids): kinks stay, stretches flip. The
 # detail's source is still chosen per class (`detail_signs: auto`: own or drawn anew, on an inner
 # split of the training trials). Cross-fitted over the people folds; three training seeds
-# (docs/evaluation.md round 17; about 25 minutes).
+# (docs/evaluation.md round 17; about 38 minutes). Nothing shipped: level over the seeds.
 #   python run.py stage=ablation ablation=fpca_sign_windows data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_sign_windows   # outputs go to outputs/ablation/fpca_sign_windows/ (paths.ablation)
 defaults:
