@@ -37,7 +37,9 @@ def independent_stage(cfg: DictConfig) -> dict:
     parts, training, test = scored_sets(cfg)
     layout = Layout.of(cfg)
     generators = [str(g) for g in cfg.independent.generators]
-    synthetic = {g: {c: ProfileSet.load(layout.synthetic(g, c)).profiles for c in parts.scheme.classes}
+    # as the benchmark reads them: every set named before any work, one trained on other data refused
+    synthetic = {g: {c: p.profiles for c, p in layout.load_synthetic(g, parts.scheme, 2, parts.provenance(),
+                                                                      cfg.evaluation.stale).items()}
                  for g in generators}
     out = {}
     classes = parts.scheme.classes if cfg.independent.trial_tests else []
@@ -78,7 +80,7 @@ def second_battery(cfg: DictConfig, parts, training: ProfileSet, test: ProfileSe
                               int(cfg.seed), bool(cfg.trainer.enable_progress_bar), crossfit=crossfit, people=people,
                               jobs=battery_workers(cfg), fresh=fresh)
     for line in summary_lines(str(cfg.data.name), result)[2:]:
-        log.info("independent %s", line.removeprefix("- "))
+        log.info("independent %s: %s", cfg.data.name, line.removeprefix("- "))
     return result
 
 
