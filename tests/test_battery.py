@@ -473,7 +473,7 @@ def test_the_centred_new_people_floor_keeps_the_spread_and_takes_the_mean_of_all
 
 
 def test_a_fold_set_larger_than_the_fold_is_subsampled_by_each_repeat_one_of_its_size_is_one_draw():
-    """Why `stage=crossfit` draws `max_per_side` a class (kinegen.stages.crossfit.fold_samples): the
+    """Why `stage=crossfit` draws `crossfit.set_size` a class (more than the fold holds): the
     new-people way reads n = the fold's trials a side and subsamples each repeat from the set, so a
     set of exactly n is read as one draw by every repeat (an interval blind to the draws' spread),
     a larger one as a fresh subsample each time, as fold 0's trained set and the floor's draws are."""

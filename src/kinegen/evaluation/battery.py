@@ -159,7 +159,7 @@ TESTS: dict[str, tuple[Test, str]] = {
     "sequence": (_sequence, "raw-sequence AUC (MiniRocket + ridge)"),
     "dtw": (_dtw, "1-NN DTW accuracy (warping window)"),
     "energy": (_energy, "energy distance of the standardised DCT + native-rate features (0 = alike)"),
-    "forest_dct": (_forest(lambda ps, fs, grid: dct_features(ps, fs, grid)),
+    "forest_dct": (_forest(dct_features),
                    "random-forest AUC, DCT features (log duration, log peak, 10 cosine coefficients of the shape)"),
     "forest_native": (_forest(lambda ps, fs, grid: native_features(ps, fs)),
                       "random-forest AUC, native-rate features (the native test's, another learner)"),
@@ -696,7 +696,8 @@ def copies(scores: dict[str, dict], floor: dict[str, dict]) -> list[str]:
     return [c for c in scores if scores[c]["copying"]["hi"] < floor[c]["copying"]["lo"]]
 
 
-NEARER_TESTS = ("shape", "native", "sequence", "dtw", "forest_dct", "forest_native")  # two-sample classifiers: real-vs-real reads 0.5, copies below it
+# two-sample classifiers: real-vs-real reads 0.5, copies below it
+NEARER_TESTS = ("shape", "native", "sequence", "dtw", "forest_dct", "forest_native")
 
 
 def below_floor(test: str, mode: str, s: dict, f: dict) -> bool:

@@ -32,8 +32,10 @@ def feature_sets(fs: float, names: tuple[str, ...]) -> dict:
     return {n: every[n] for n in names}
 
 
-def forest_auc(a: np.ndarray, b: np.ndarray, seed: int) -> float:
-    """Random-forest ROC AUC telling rows of a from b, random stratified 5-fold CV (trial level)."""
+def random_fold_forest_auc(a: np.ndarray, b: np.ndarray, seed: int) -> float:
+    """Random-forest ROC AUC telling rows of a from b, random stratified 5-fold CV (trial level),
+    the folds' predictions pooled (round 12's design; the battery's `forest_*` tests use
+    `two_sample.forest_auc`, per-fold AUCs on the battery's folds)."""
     from sklearn.metrics import roc_auc_score
     from sklearn.model_selection import StratifiedKFold, cross_val_predict
 
@@ -60,12 +62,12 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
         floor = []
         for d in range(draws):
             order = rng.permutation(len(real))
-            floor.append(forest_auc(real[order[:n]], real[order[n:2 * n]], seed + d))
+            floor.append(random_fold_forest_auc(real[order[:n]], real[order[n:2 * n]], seed + d))
         out[name] = {"n": n, "floor": spread(floor)}
         for g, profiles in synthetic.items():
             fake = feats(profiles)
-            out[name][g] = spread([forest_auc(fake[rng.choice(len(fake), min(n, len(fake)), replace=False)],
-                                              real[rng.choice(len(real), n, replace=False)], seed + d)
+            out[name][g] = spread([random_fold_forest_auc(fake[rng.choice(len(fake), min(n, len(fake)), replace=False)],
+                                                          real[rng.choice(len(real), n, replace=False)], seed + d)
                                    for d in range(draws)])
     return out
 

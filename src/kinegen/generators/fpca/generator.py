@@ -63,13 +63,15 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
       change sign (round 17)."""
     from scipy.fft import dct, idct
 
-    coef = dct(detail, norm="ortho", axis=1)
-    kept = int(round(start * coef.shape[1]))
+    kept = int(round(start * detail.shape[1]))
     if by == "cosine":
+        coef = dct(detail, norm="ortho", axis=1)
         signs = rng.choice([-1.0, 1.0], coef.shape)
         signs[:, :kept] = 1.0
         return idct(coef * signs, norm="ortho", axis=1)
-    low = coef.copy()
+    if kept == 0:  # nothing kept as it is: no transform needed
+        return detail * sign_envelope(detail.shape, window, rng)
+    low = dct(detail, norm="ortho", axis=1)
     low[:, kept:] = 0.0
     low = idct(low, norm="ortho", axis=1)
     return low + (detail - low) * sign_envelope(detail.shape, window, rng)
