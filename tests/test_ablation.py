@@ -38,6 +38,7 @@ def test_the_ablation_scores_every_row_beside_one_floor(tmp_path, compose_cfg):
     assert [entry["cost"][r]["fit_of"] for r in entry["rows"]] == ["", "", "grid", ""]  # sampled, not refitted
     assert entry["cost"]["grid, 2 steps"]["chosen"] == "fixed: 2 steps, guidance 1"
     assert entry["battery"]["generators"]["grid, 2 steps"]["scores"] != entry["battery"]["generators"]["grid"]["scores"]
+    assert entry["battery"]["streams"] == "shared"  # rows read on the same draws (a paired comparison)
     report = (tmp_path / "outputs/ablation/shapes/report.md").read_text()
     assert "## reach_size (real;" in report and "| own | lengths=own" in report
     assert entry["cost"]["own"]["chosen"].startswith("fixed: ") and "chosen by the fit" in report
@@ -119,6 +120,15 @@ def test_ablation_crossfit_fits_every_row_and_seed_without_each_people_fold(tmp_
             assert len(drawn) == 30 and own[c]  # the cap, more than the fold has: the battery subsamples it
             for p in drawn:
                 assert not any(len(p) == len(q) and np.allclose(p, q) for q in own[c])
+
+
+def test_ablation_rows_are_read_on_shared_draw_streams_without_changing_the_config(compose_cfg):
+    from kinegen.stages.ablation import paired
+
+    cfg = compose_cfg("stage=ablation")
+    battery = paired(cfg.evaluation.battery)
+    assert battery.streams == "shared" and cfg.evaluation.battery.streams == "generator"
+    assert battery.grid == cfg.evaluation.two_sample.grid  # interpolations still resolve
 
 
 def test_an_ablation_row_naming_an_unknown_model_is_a_located_error(tmp_path, stage_error):

@@ -518,3 +518,20 @@ def test_the_forest_tests_tell_a_changed_population_apart_that_the_same_people_p
         assert got["same"]["lo"] <= floor["hi"], (test_name, got, floor)
     assert result["generators"]["shifted"]["verdicts"]["fitted"]["told_apart"]
     assert not result["generators"]["same"]["verdicts"]["fitted"]["told_apart"]
+
+
+def test_shared_streams_read_two_generators_on_the_same_draws_so_one_set_reads_alike_under_two_names(population):
+    """stage=ablation's paired comparison (`streams: shared`): the same set under two names reads the
+    same numbers on every draw, where under streams of their own it reads two draws' numbers (the
+    same fit read 0.608 and 0.619 under two rows' names, round 17); a misspelt value is located."""
+    train, test = population
+    same = people(9, 20, seed=5).profiles
+    for streams, alike in (("shared", True), ("generator", False)):
+        cfg = settings(tests=["coverage", "spread"], repeats=3, floor_draws=2, power={"draws": 1}, streams=streams)
+        got = B.evaluate_battery({"c": train}, {"c": test}, {"a": {"c": same}, "b": {"c": same}}, FS, cfg, seed=0)
+        a, b = (got["generators"][g]["scores"]["c"] for g in ("a", "b"))
+        assert got["streams"] == streams
+        for mode in ("new_people", "fitted"):
+            assert (a[mode]["coverage"]["draws"] == b[mode]["coverage"]["draws"]) is alike, (streams, mode)
+    with pytest.raises(Exception, match="evaluation.battery.streams"):
+        B.evaluate_battery({"c": train}, {"c": test}, {"a": {"c": same}}, FS, settings(streams="paired"), seed=0)

@@ -42,6 +42,7 @@ battery:               # the verdict (kinegen.evaluation.battery): several two-s
   kernels: 2000        # MiniRocket kernels (the raw-sequence test)
   jobs: auto           # worker processes for its draws (auto: one per core, at most 4; 1 where threads=1, as in a parallel sweep); the numbers do not depend on it
   nearest_k: 5         # neighbours that set each real trial's ball in the coverage and precision tests (prdc's k)
+  streams: generator   # what each generator's draws are seeded by: generator (its own stream; the board) | shared (one for all: the same subsample indices and real draws for every generator, a paired comparison; stage=ablation always reads its rows so)
   forest_trees: 100    # trees of the forest_dct / forest_native tests (stage=independent's second battery; not in `tests` here)
   dtw_window: 0.1      # Sakoe-Chiba band as a fraction of the longest profile; null: unconstrained
   power:               # known differences the battery must detect at the held-out size, else "too small to judge"

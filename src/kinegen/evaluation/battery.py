@@ -171,6 +171,9 @@ TESTS: dict[str, tuple[Test, str]] = {
 }
 
 
+STREAMS = ("generator", "shared")  # evaluation.battery.streams
+
+
 def rng_for(seed: int, *names: str) -> np.random.Generator:
     """A stream of its own for each (seed, class, mode, generator): a generator's draws do not
     depend on which generators were scored before it."""
@@ -193,6 +196,20 @@ def check_tests(names) -> list[str]:
 
 def check_modes(names) -> list[str]:
     return _known(names, ALL_MODES, "way", "evaluation.battery.modes")
+
+
+def stream_of(cfg, generator: str) -> str:
+    """The name a generator's draws are seeded by (`evaluation.battery.streams`): its own
+    (`generator`, the board's) or one for all (`shared`: every generator's sets of one size are
+    subsampled at the same indices and read against the same real draws, so two generators, or
+    two ablation rows, differ by what they generate and not by which draws they got; the same fit
+    read 0.608 and 0.619 on one cell under two rows' streams, docs/evaluation.md round 17)."""
+    from kinegen.errors import located
+
+    how = str(cfg.get("streams", "generator"))
+    if how not in STREAMS:
+        raise located(f"got {how!r}; allowed: {' | '.join(STREAMS)}", field="evaluation.battery.streams")
+    return generator if how == "generator" else "shared"
 
 
 def run_tests(a: Sample, b: Sample, fs: float, cfg, seed: int, grouped: bool = True) -> dict[str, float]:
@@ -525,21 +542,22 @@ def score(synthetic: dict[int, Sample], train: Sample, folds: dict[int, Fold], s
     training-people way reads)."""
     out: dict[str, dict] = {}
     repeats = int(cfg.repeats)
+    stream = stream_of(cfg, generator)
     for mode in modes:
         if mode == "new_people":
             mine = {k: f for k, f in folds.items() if k in synthetic}
-            per_fold = _fold_draws(mine, size, fs, cfg, seed, repeats, (name, mode, generator),
+            per_fold = _fold_draws(mine, size, fs, cfg, seed, repeats, (name, mode, stream),
                                    lambda k, f, n, rng: synthetic[k])
             out[mode] = _collect(pooled(per_fold, size.folds, per_fold), lambda v: mean_interval(v, seed))
             out["folds"] = sorted(per_fold)
             continue
-        rng = rng_for(seed, name, mode, generator)
+        rng = rng_for(seed, name, mode, stream)
         draws = []
         for k in bar(range(repeats), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
             a, b = _subsample(synthetic[0], size.fitted, rng), _subsample(train, size.fitted, rng)
             draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(draws, lambda v: mean_interval(v, seed))
-    rng = rng_for(seed, name, "copying", generator)
+    rng = rng_for(seed, name, "copying", stream)
     out["copying"] = mean_interval([copying_ratio(synthetic[0], train, size.fitted, rng) for _ in range(repeats)], seed)
     return out
 
@@ -774,6 +792,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     modes = tuple(m for m in check_modes(cfg.get("modes", MODES)) if held_out or m != "new_people")
     tests = check_tests(cfg.tests)
     rule = Rule.of(cfg)  # a misspelt rule fails before any test runs
+    stream_of(cfg, "")  # and a misspelt stream
     floor_kind = new_people_floor(cfg)
     classes = list(train)
     cap = int(cfg.max_per_side)
@@ -817,7 +836,8 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                      "people_folds": ([list(g) for g in people] if people else
                                       [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
                      "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws),
-                     "fitted_floor": "fresh" if fresh else "halves", "new_people_floor": floor_kind}, rule)
+                     "fitted_floor": "fresh" if fresh else "halves", "new_people_floor": floor_kind,
+                     "streams": str(cfg.get("streams", "generator"))}, rule)
 
 
 def rejudged(result: dict, rule: Rule | None = None) -> dict:

@@ -6,13 +6,15 @@ by the two-sample battery both ways against one set of floors.
 
 Each row fits its model on the dataset's training people (seed `seed`; rows that differ only in
 settings that change sampling, a generator's `sampling_settings`, sample one fit), draws
-`ablation.n` profiles per class, and is scored beside the same floors (kinegen.evaluation.battery). Writes
+`ablation.n` profiles per class, and is scored beside the same floors and on the same draws
+(kinegen.evaluation.battery, `streams: shared`: a paired comparison of the rows). Writes
 outputs/ablation/<ablation name>/<data>/scores.json and rebuilds report.md and metrics.json there from
 every dataset done so far. MLflow: one `ablation-<data>-<row>` run per row with its battery metrics.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 import time
@@ -21,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from filelock import FileLock
 from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from kinegen.errors import located
 from kinegen.data.fresh import fresh_trials
@@ -47,6 +49,17 @@ def training_seeds(cfg: DictConfig) -> list[int]:
     if not values or not all(isinstance(v, int) and not isinstance(v, bool) for v in values) or len(set(values)) < len(values):
         raise located(f"got {seeds!r}; allowed: a list of distinct integers (training seeds), or null", field="ablation.seeds")
     return [int(v) for v in values]
+
+
+def paired(battery: DictConfig) -> DictConfig:
+    """The battery's settings with `streams: shared`: every row (and seed) of an ablation is read on
+    the same draws (common random numbers), so rows differ by what they generate, not by the draws
+    they got (under streams of their own the same fit read 0.608 and 0.619 on one cell in two rows,
+    docs/evaluation.md round 17). A copy: interpolations still resolve against the whole config."""
+    out = copy.copy(battery)
+    with open_dict(out):
+        out.streams = "shared"
+    return out
 
 
 def seeded_row(row: str, seed: int, seeds: list[int]) -> str:
@@ -153,7 +166,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
             log.info("ablation %s: %s %s", name, key, f"samples the fit of {shared}" if shared else f"fitted in {fit_s:.0f} s")
     crossfit, people = crossfitted(cfg, parts, nodes, seeds)
     battery = evaluate_battery(class_samples(training, scheme.classes), class_samples(test, scheme.classes), synthetic, test.fs,
-                               cfg.evaluation.battery, seed, progress=True, held_out=parts.holdout.enabled,
+                               paired(cfg.evaluation.battery), seed, progress=True, held_out=parts.holdout.enabled,
                                crossfit=crossfit, people=people,
                                jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, scheme.classes))
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
