@@ -99,6 +99,17 @@ def test_the_benchmark_scores_every_dataset_on_one_board(tmp_path, compose_cfg, 
     assert second["people_folds"] == crossed["people_folds"]
     written = (tmp_path / "outputs/handovers/independent/smoke/seed0.md").read_text()
     assert "forest_dct" in written and "promp: new people:" in written and "Power against new people" in written
+    # the board rebuilt with the second test's column beside handovers' ways; left off once the sets differ
+    head = "handovers (real): new people, second test (forest_dct, forest_native"
+    first = (tmp_path / "outputs/benchmark/report.html").read_text().split("</table>")[0]
+    assert head in first and first.count(" sd (") == (2 * 2 + 1) * len(GENERATORS)
+    stored_file = tmp_path / "outputs/handovers/independent/smoke/seed0.json"
+    stored = json.loads(stored_file.read_text())
+    stored_file.write_text(json.dumps({**stored, "sets": {**stored["sets"], "promp": "retrained since"}}))
+    from kinegen.stages.benchmark import rebuild_board
+
+    rebuild_board(compose_cfg(*data["handovers"], *SMALL, "stage=benchmark"))
+    assert head not in (tmp_path / "outputs/benchmark/report.html").read_text()
     other_folds = [o for o in SMALL if not o.startswith("evaluation.people_folds")] + ["evaluation.people_folds=4"]
     line = stage_error(*data["handovers"], *other_folds, "logger=none", "stage=benchmark")  # before any work
     assert "crossfit.json" in line and "people" in line and "stage=crossfit generator=promp" in line

@@ -110,6 +110,18 @@ class Layout:
                                    f"fewer than the {min_profiles} the evaluation needs")
         return out
 
+    def fingerprint(self, generator: str, scheme: Scheme) -> str:
+        """A digest of a generator's synthetic sets (every class's file, in the scheme's order): two
+        stages that read the same sets record the same one (the board shows stage=independent's
+        cells only where it read the sets the benchmark scored)."""
+        import hashlib
+
+        digest = hashlib.sha1()
+        for name in scheme.classes:
+            path = self.synthetic(generator, name)
+            digest.update(path.read_bytes() if path.is_file() else b"missing")
+        return digest.hexdigest()[:16]
+
     # ---- cross-fitting over people (stage=crossfit)
     def crossfit_dir(self, generator: str) -> Path:
         return self.outputs / "crossfit" / self.profile / generator / f"seed{self.seed}"
@@ -199,3 +211,7 @@ class Layout:
 
     def report_dir(self) -> Path:
         return self.outputs / "report"
+
+    def independent_file(self) -> Path:
+        """outputs/independent/<profile>/seed<k>.json: stage=independent's second tests (and seed<k>.md)."""
+        return self.outputs / "independent" / self.profile / f"seed{self.seed}.json"

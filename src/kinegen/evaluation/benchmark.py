@@ -125,18 +125,34 @@ def _gens(datasets: dict[str, dict], order) -> list[str]:
     return ordered({g for d in datasets.values() for g in d["rows"] if g != "floor"}, order)
 
 
+SECOND = "second"  # a board dataset's key for stage=independent's battery (kinegen.stages.benchmark.second_test)
+
+
+def _columns(datasets: dict[str, dict]) -> list[tuple[str, str, str]]:
+    """(dataset, battery key, way) per column: each dataset's ways, then its second test's where it ran."""
+    return [(n, key, m) for n, d in datasets.items() for key in ("battery", SECOND) if key in d
+            for m in d[key]["modes"]]
+
+
+def _column_head(n: str, d: dict, key: str, mode: str) -> str:
+    head = f"{n} ({d['kind']}): {SHORT_LABEL[mode]}"
+    return head if key == "battery" else f"{head}, second test ({', '.join(d[key]['tests'])}; stage=independent)"
+
+
 def verdict_table(datasets: dict[str, dict], order: list[str] | tuple = ()) -> Table:
-    """The board's first table: per generator and (dataset, way) one short cell, then each way's power."""
-    cols = [(n, m) for n, d in datasets.items() for m in d["battery"]["modes"]]
-    rows = [[g, *[way_cell(datasets[n]["battery"], g, m) if g in datasets[n]["battery"]["generators"] else "—"
-                  for n, m in cols]] for g in _gens(datasets, order)]
-    rows.append(["power (a known 10 % stretch and added jerk)", *[_power(datasets[n]["battery"], m) for n, m in cols]])
+    """The board's first table: per generator and (dataset, way) one short cell, then each way's power;
+    beside a dataset's ways, the same ways judged by the second test (stage=independent) where it ran."""
+    cols = _columns(datasets)
+    rows = [[g, *[way_cell(datasets[n][key], g, m) if g in datasets[n][key]["generators"] else "—"
+                  for n, key, m in cols]] for g in _gens(datasets, order)]
+    rows.append(["power (a known 10 % stretch and added jerk)", *[_power(datasets[n][key], m) for n, key, m in cols]])
     return ("Verdict: within / ✗ told apart (an interval wholly above its floor's range) / ▽ near-copies (none above, "
             "but against the training people a classifier's interval wholly below its floor's range, or the copying "
             "ratio's), (test, class) cells told apart / judged, the worst cell's margin over its floor in floor "
             "spreads (one scale for every test); ★ best of that way, only where separated from every other generator "
-            "not flagged as near-copies",
-            ["generator", *[f"{n} ({datasets[n]['kind']}): {SHORT_LABEL[m]}" for n, m in cols]], rows)
+            "not flagged as near-copies; a second test's column: the battery again with other learners "
+            "(python run.py stage=independent data=<name>), a ✗ there is not undone by a within in the first",
+            ["generator", *[_column_head(n, datasets[n], key, m) for n, key, m in cols]], rows)
 
 
 def _task_line(d: dict) -> str:

@@ -69,7 +69,9 @@ def benchmark_stage(cfg: DictConfig) -> dict:
                          for c, s in dataset.info.get("summary", {}).items()},
              "summary_file": relative_to_root(Path(cfg.data.processed).parent / "summary.md", Path(cfg.paths.root)),
              "n_dropped": int(dataset.info.get("n_dropped", 0)),
-             "effects": property_effects(class_profiles(dataset, None, cfg.data.outliers, 1), scheme, seed=int(cfg.seed))}
+             "effects": property_effects(class_profiles(dataset, None, cfg.data.outliers, 1), scheme, seed=int(cfg.seed)),
+             "second_test": relative_to_root(layout.independent_file(), Path(cfg.paths.root)),
+             "sets": {g: layout.fingerprint(g, scheme) for g in generators}}
     with atomic_folder(root / name) as out:
         best = scores["best"]
         first = scheme.classes[0]
@@ -96,6 +98,34 @@ def benchmark_stage(cfg: DictConfig) -> dict:
         entry["wall_s"] = time.perf_counter() - started
         atomic_write(out / SCORES, json.dumps(entry, indent=1, default=float))
     _track(cfg, name, entry)
+    rebuild_board(cfg)
+    log.info("benchmark: %s (%s best: %s, %.0f s)", root / "report.html", name, entry["best"], entry["wall_s"])
+    return entry
+
+
+def second_test(scored: dict, name: str, root: Path, rule: Rule) -> dict | None:
+    """The second battery (stage=independent) of a dataset on the board, judged by today's rule:
+    from the file its scores.json names, where it read the very sets the benchmark scored (their
+    fingerprints agree; a set retrained since is not judged by an older second test)."""
+    path = root / scored.get("second_test", "")
+    if not scored.get("second_test") or not path.is_file():
+        return None
+    stored = json.loads(path.read_text())
+    battery, sets = stored.get("battery"), stored.get("sets", {})
+    if not battery:
+        return None
+    if any(sets.get(g) != scored.get("sets", {}).get(g) for g in battery["generators"]):
+        log.warning("%s: read other synthetic sets than the benchmark scored; left off the board (python run.py "
+                    "stage=independent data=%s)", path, name)
+        return None
+    return rejudged(battery, rule)
+
+
+def rebuild_board(cfg: DictConfig) -> None:
+    """outputs/benchmark/report.* from every dataset scored so far, each judged by today's rule,
+    with stage=independent's second test where it ran."""
+    root = Path(cfg.paths.benchmark)
+    rule = Rule.of(cfg.evaluation.battery)
     with FileLock(str(root / ".board.lock")):
         board = {}
         for p in sorted(root.glob(f"*/{SCORES}")):
@@ -104,13 +134,14 @@ def benchmark_stage(cfg: DictConfig) -> dict:
                 log.warning("%s: scored by an older kinegen (no two-sample battery), left off the board; rescore it "
                             "(python run.py stage=benchmark data=%s)", p, p.parent.name)
                 continue
-            scored["battery"] = rejudged(scored["battery"], Rule.of(cfg.evaluation.battery))  # stored by an earlier run: judged by today's rule
+            scored["battery"] = rejudged(scored["battery"], rule)  # stored by an earlier run: judged by today's rule
+            second = second_test(scored, p.parent.name, Path(cfg.paths.root), rule)
+            if second is not None:
+                scored["second"] = second
             board[p.parent.name] = scored
         order = [str(d) for d in cfg.benchmark.datasets]
         board = dict(sorted(board.items(), key=lambda kv: (order.index(kv[0]) if kv[0] in order else len(order), kv[0])))
         write_board(board, root, list(cfg.evaluation.order or []))
-    log.info("benchmark: %s (%s best: %s, %.0f s)", root / "report.html", name, entry["best"], entry["wall_s"])
-    return entry
 
 
 def _track(cfg: DictConfig, name: str, entry: dict) -> None:

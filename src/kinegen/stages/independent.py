@@ -9,6 +9,8 @@ two feature sets beside their floor, the energy test's readings on three, the st
 of fpca beside its floor; and `battery`: the battery of `independent.battery.tests`, random forests
 on the DCT and native-rate features, in `independent.battery.modes`, its new-people way
 cross-fitted where stage=crossfit ran) and logs one line per class and one per generator and way.
+Where the dataset is on the benchmark board, the board is rebuilt with the second test's cells
+(the benchmark records where this file lies).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from kinegen.evaluation.independent import energy_tests, forests, strict_copying
 from kinegen.files import atomic_write
 from kinegen.layout import Layout
 from kinegen.progress import bar
+from kinegen.stages.benchmark import SCORES, rebuild_board
 from kinegen.stages.common import battery_workers, crossfit_sets, scored_sets
 
 log = logging.getLogger(__name__)
@@ -59,10 +62,13 @@ def independent_stage(cfg: DictConfig) -> dict:
                  out[c]["strict_copying"]["fpca"]["mean"], out[c]["strict_copying"]["floor"]["mean"])
     if list(cfg.independent.battery.modes):
         out["battery"] = second_battery(cfg, parts, training, test, synthetic)
-    path = Path(cfg.paths.outputs) / "independent" / str(cfg.profile_name) / f"seed{int(cfg.seed)}.json"
+        out["sets"] = {g: layout.fingerprint(g, parts.scheme) for g in generators}
+    path = layout.independent_file()
     atomic_write(path, json.dumps(out, indent=1))
     if "battery" in out:
         atomic_write(path.with_suffix(".md"), "\n".join(summary_lines(str(cfg.data.name), out["battery"])) + "\n")
+        if (Path(cfg.paths.benchmark) / str(cfg.data.name) / SCORES).is_file():  # the board shows its cells
+            rebuild_board(cfg)
     log.info("independent: %s", path)
     return out
 
