@@ -351,6 +351,29 @@ def test_detail_signs_auto_takes_the_option_read_nearer_one_half(monkeypatch):
         assert any(len(a) != len(b) or not np.allclose(a, b) for a, b in zip(drawn, own_drawn)) is signs
 
 
+def test_detail_judged_on_the_unseen_half_too_sees_what_the_fitted_half_cancels(monkeypatch):
+    """`detail_judged_on: fitted_and_unseen`: each option read against the fitted half (first) and
+    the other half of each person's trials; the stubbed classifier reads the drawn-anew detail at
+    0.50 against the fitted half (a near-source coarse part cancelling a lost kink) and 0.62 against
+    the unseen half, the own detail at 0.45 and 0.50. On the fitted half alone the new detail wins;
+    read on both halves the own detail does (0.025 against 0.06)."""
+    import kinegen.generators.fpca.generator as G
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=12)
+    per_part = len(G.INNER_SEEDS) * 2
+    for judged, signs in (("fitted", True), ("fitted_and_unseen", False)):
+        parts = {"own": (0.45, 0.50), "anew": (0.50, 0.62)}
+        halves = 2 if judged == "fitted_and_unseen" else 1
+        calls = iter([a for option in ("own", "anew") for a in parts[option][:halves] for _ in range(per_part)])
+        monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
+        model = FPCA(neighbours=5, smoothing=0.5, detail_judged_on=judged).fit(real, scheme, seed=0)
+        assert model.signs is signs, (judged, model.signs_scores)
+        assert next(calls, None) is None  # every reading taken: both halves where asked, one otherwise
+    with pytest.raises(Exception, match="detail_judged_on"):
+        FPCA(detail_judged_on="unseen")
+
+
 def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=4, per_person=15)

@@ -44,6 +44,7 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
 
 
+DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen")  # what `choose_signs` reads its options against (`detail_judged_on`)
 NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them)
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows"}  # `choose_signs`' names where it chooses the way
 
@@ -102,7 +103,8 @@ class FPCA(Generator):
                  max_mixture: int = 8, holdout: float = 0.2, ridge: float = 1e-3, match_radius: bool = True,
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
-                 sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0) -> None:
+                 sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0,
+                 detail_judged_on: str = "fitted") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -136,6 +138,8 @@ class FPCA(Generator):
                 "cosine or windows where detail_signs is fixed (auto chooses on the inner split detail_signs: auto runs)")
         require(isinstance(sign_window, (int, float)) and sign_window > 0, f + "sign_window", sign_window,
                 "a number > 0 (each window's width in grids)")
+        require(detail_judged_on in DETAIL_JUDGED_ON, f + "detail_judged_on", detail_judged_on,
+                " | ".join(DETAIL_JUDGED_ON))
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -145,7 +149,8 @@ class FPCA(Generator):
                              holdout=holdout, ridge=ridge, match_radius=match_radius, neighbour_choices=choices,
                              novelty_space=novelty_space, detail_mix=float(detail_mix),
                              detail_signs=detail_signs, signs_from=float(signs_from), sources=sources,
-                             new_detail_by=new_detail_by, sign_window=float(sign_window))
+                             new_detail_by=new_detail_by, sign_window=float(sign_window),
+                             detail_judged_on=detail_judged_on)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -198,7 +203,12 @@ class FPCA(Generator):
         no person has reads above it (the real sets, whose detail belongs to the movement). The
         nearer to 0.5 wins; own detail on a tie, and where half of the trials are too few to fit
         (under MIN_TRIALS). `new_detail_by: auto`: both ways of drawing anew are candidates (round
-        17: sign windows kept W2-NC's kinks, cosine signs suited the careful classes)."""
+        17: sign windows kept W2-NC's kinks, cosine signs suited the careful classes).
+        `detail_judged_on: fitted_and_unseen` reads every option also against the other half of each
+        person's trials (trials the inner model never saw, as the battery's new people are never
+        seen): against the fitted half a detail that loses the kinks and a coarse part near its
+        source pull the AUC opposite ways and can cancel (W2-NC's cosine signs read 0.55 there and
+        0.61 against new people, round 18); against unseen trials no copy reads low."""
         fit = person_halves(trial_persons(real), np.random.default_rng(seed))
         by = self.settings["new_detail_by"]
         if fit.sum() < MIN_TRIALS:
@@ -207,14 +217,18 @@ class FPCA(Generator):
         inner = FPCA(**{**self.settings, "detail_signs": False, "new_detail_by": self.detail_by}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
         features = (shape_features, native_features)  # the battery's shape (32-point grid) and native tests
-        fitted = [f(half.profiles, real.fs) for f in features]
+        against = [[f(half.profiles, real.fs) for f in features]]
+        if self.settings["detail_judged_on"] == "fitted_and_unseen":
+            against.append([f(real.select(~fit).profiles, real.fs) for f in features])
         options = {"own": (False, self.detail_by)}
         options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
         scores = {}
         for name, (option, way) in options.items():
             drawn = inner.resampled({"detail_signs": option, "new_detail_by": way}).sample(
                 len(half), condition, np.random.default_rng(seed))
-            aucs = [classifier_auc(f(drawn, real.fs), rows, s) for f, rows in zip(features, fitted) for s in INNER_SEEDS]
+            rows_of = [f(drawn, real.fs) for f in features]
+            aucs = [classifier_auc(mine, rows, s) for part in against for mine, rows in zip(rows_of, part)
+                    for s in INNER_SEEDS]
             scores[name] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
         best = min(scores, key=lambda k: (scores[k], k != "own"))  # own on a tie
         return options[best][0], options[best][1], scores
