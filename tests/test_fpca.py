@@ -374,6 +374,33 @@ def test_detail_judged_on_the_unseen_half_too_sees_what_the_fitted_half_cancels(
         FPCA(detail_judged_on="unseen")
 
 
+def test_detail_judged_on_new_people_reads_each_option_beside_the_fitted_peoples_own_floor(monkeypatch):
+    """`detail_judged_on: fitted_and_new_people`: half of the people fitted, the other half new; the
+    fitted people's own trials read 0.62 against the new people (people differ), the own detail
+    0.45 against the trials fitted and 0.62 against the new people (0.025 off, the floor's own
+    reading), the new detail 0.50 and 0.56 (0.03 off): the own detail wins. Read from 0.5 instead,
+    the new detail would (0.03 against 0.085). Fewer than four people: trial halves, one reading."""
+    import kinegen.generators.fpca.generator as G
+    from kinegen.generators.persons import people_halves
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=12)
+    per_part = len(G.INNER_SEEDS) * 2
+    readings = [0.62] * per_part + [0.45] * per_part + [0.62] * per_part + [0.50] * per_part + [0.56] * per_part
+    calls = iter(readings)
+    monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
+    model = FPCA(neighbours=5, smoothing=0.5, detail_judged_on="fitted_and_new_people").fit(real, scheme, seed=0)
+    assert model.signs is False and model.signs_scores == {"own": 0.025, "drawn anew": 0.03}, model.signs_scores
+    assert next(calls, None) is None
+    mask = people_halves(np.asarray(real.meta["subject"]), np.random.default_rng(0))
+    assert set(real.meta["subject"][mask]).isdisjoint(real.meta["subject"][~mask]) and mask.sum() == 24
+    few = clustered_people(n_people=3, per_person=12)
+    assert people_halves(np.asarray(few.meta["subject"]), np.random.default_rng(0)) is None
+    calls = iter([0.45] * per_part + [0.50] * per_part)
+    model = FPCA(neighbours=5, smoothing=0.5, detail_judged_on="fitted_and_new_people").fit(few, scheme, seed=0)
+    assert model.signs is True and next(calls, None) is None
+
+
 def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=4, per_person=15)

@@ -64,6 +64,20 @@ def drawn_persons(n: int, person: str | None, names: list[str], counts: list[int
     return np.full(int(n), -1 if person == NEW else names.index(person))
 
 
+MIN_SPLIT_PEOPLE = 4  # named people a class needs for an inner split by people (two a side)
+
+
+def people_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray | None:
+    """A mask of every trial of half of the named people (rounded up): the fitted part of an inner
+    split whose other part is new people, as the battery's new-people way reads a generator; None
+    where the class has fewer than MIN_SPLIT_PEOPLE named people."""
+    names = sorted(set(persons.tolist()) - {""})
+    if len(names) < MIN_SPLIT_PEOPLE:
+        return None
+    chosen = rng.permutation(names)[: (len(names) + 1) // 2]
+    return np.isin(persons, chosen)
+
+
 def person_halves(persons: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """A mask of half of every person's trials (rounded up): the fitted part of an inner split whose
     other part is new trials of the same people; a random half where that leaves either side empty."""

@@ -27,7 +27,7 @@ from kinegen.evaluation.two_sample import classifier_auc, native_features, shape
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render_many, shapes_of
 from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, SOURCE_DRAWS, Density
-from kinegen.generators.persons import person_halves, trial_persons
+from kinegen.generators.persons import people_halves, person_halves, trial_persons
 from kinegen.scheme import Scheme
 
 NOVELTY_SPACES = ("vectors", "profiles", "coarse", "shape_features")  # where `smoothing: auto` measures how new its samples are
@@ -44,7 +44,7 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
     return np.r_[np.full(k, np.sqrt(np.sum(sd[:k] ** 2))), sd[k:]] + 1e-9
 
 
-DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen")  # what `choose_signs` reads its options against (`detail_judged_on`)
+DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen", "fitted_and_new_people")  # what `choose_signs` reads its options against (`detail_judged_on`)
 NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them)
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows"}  # `choose_signs`' names where it chooses the way
 
@@ -208,8 +208,16 @@ class FPCA(Generator):
         person's trials (trials the inner model never saw, as the battery's new people are never
         seen): against the fitted half a detail that loses the kinks and a coarse part near its
         source pull the AUC opposite ways and can cancel (W2-NC's cosine signs read 0.55 there and
-        0.61 against new people, round 18); against unseen trials no copy reads low."""
-        fit = person_halves(trial_persons(real), np.random.default_rng(seed))
+        0.61 against new people, round 18); against unseen trials no copy reads low.
+        `fitted_and_new_people` splits by people instead (`people_halves`: half of the people
+        fitted, the other half new; trial halves where the class has fewer than four people) and
+        reads every option also against the new people, each AUC taken from the one the fitted
+        people's own trials read against them (the floor there is not 0.5: people differ), as the
+        battery's new-people way reads a generator beside its floor."""
+        judged = self.settings["detail_judged_on"]
+        persons = trial_persons(real)
+        by_people = people_halves(persons, np.random.default_rng([seed, 1])) if judged == "fitted_and_new_people" else None
+        fit = by_people if by_people is not None else person_halves(persons, np.random.default_rng(seed))
         by = self.settings["new_detail_by"]
         if fit.sum() < MIN_TRIALS:
             return False, self.detail_by, {}
@@ -217,9 +225,13 @@ class FPCA(Generator):
         inner = FPCA(**{**self.settings, "detail_signs": False, "new_detail_by": self.detail_by}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
         features = (shape_features, native_features)  # the battery's shape (32-point grid) and native tests
-        against = [[f(half.profiles, real.fs) for f in features]]
-        if self.settings["detail_judged_on"] == "fitted_and_unseen":
-            against.append([f(real.select(~fit).profiles, real.fs) for f in features])
+        fitted = [f(half.profiles, real.fs) for f in features]
+        against = [(fitted, np.full((len(features), len(INNER_SEEDS)), 0.5))]  # (rows per feature, target AUCs)
+        if judged == "fitted_and_unseen" or (judged == "fitted_and_new_people" and by_people is not None):
+            other = [f(real.select(~fit).profiles, real.fs) for f in features]
+            target = (np.full((len(features), len(INNER_SEEDS)), 0.5) if by_people is None else
+                      np.array([[classifier_auc(mine, rows, s) for s in INNER_SEEDS] for mine, rows in zip(fitted, other)]))
+            against.append((other, target))
         options = {"own": (False, self.detail_by)}
         options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
         scores = {}
@@ -227,9 +239,9 @@ class FPCA(Generator):
             drawn = inner.resampled({"detail_signs": option, "new_detail_by": way}).sample(
                 len(half), condition, np.random.default_rng(seed))
             rows_of = [f(drawn, real.fs) for f in features]
-            aucs = [classifier_auc(mine, rows, s) for part in against for mine, rows in zip(rows_of, part)
-                    for s in INNER_SEEDS]
-            scores[name] = round(float(np.mean(np.abs(np.asarray(aucs) - 0.5))), 4)
+            off = [abs(classifier_auc(mine, rows, s) - target[i, j]) for part, target in against
+                   for i, (mine, rows) in enumerate(zip(rows_of, part)) for j, s in enumerate(INNER_SEEDS)]
+            scores[name] = round(float(np.mean(off)), 4)
         best = min(scores, key=lambda k: (scores[k], k != "own"))  # own on a tie
         return options[best][0], options[best][1], scores
 
