@@ -270,26 +270,55 @@ def test_new_detail_keeps_each_frequencys_energy_and_no_trials_pattern():
 
 
 def test_new_detail_by_auto_chooses_among_own_cosine_signs_and_sign_windows(monkeypatch, tmp_path):
-    """`new_detail_by: auto` scores three options on the inner split (own, cosine signs, sign
-    windows, in that order) and takes the one read nearest 0.5; the fitted model samples by the way
+    """`new_detail_by: auto` scores three options on the inner split (own, sign windows, cosine
+    signs, in that order: the least changed first) and takes the one read nearest 0.5; the fitted model samples by the way
     it chose, and keeps it through save and load."""
     import kinegen.generators.fpca.generator as G
 
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=4, per_person=12)
     per_option = len(G.INNER_SEEDS) * 2
-    for aucs, signs, by in (((0.40, 0.60, 0.52), True, "windows"), ((0.40, 0.49, 0.56), True, "cosine"),
-                            ((0.51, 0.60, 0.58), False, "cosine")):
+    for aucs, signs, by in (((0.40, 0.52, 0.60), True, "windows"), ((0.40, 0.56, 0.49), True, "cosine"),
+                            ((0.51, 0.58, 0.60), False, "cosine")):
         calls = iter([a for a in aucs for _ in range(per_option)])
         monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
         model = FPCA(neighbours=5, smoothing=0.5, new_detail_by="auto").fit(real, scheme, seed=0)
         assert (model.signs, model.detail_by) == (signs, by), model.signs_scores
-        assert list(model.signs_scores) == ["own", "cosine signs", "sign windows"]
+        assert list(model.signs_scores) == ["own", "sign windows", "cosine signs"]
         assert (f"detail by {G.DRAWN_LABEL[by]}" if signs else "detail own") in model.chosen
         model.save(tmp_path)
         assert FPCA.load(tmp_path).detail_by == by
     with pytest.raises(Exception, match="new_detail_by"):
         FPCA(detail_signs=True, new_detail_by="auto")
+
+
+def test_detail_rule_one_se_keeps_the_least_changed_option_the_inner_splits_cannot_tell_from_the_best(monkeypatch):
+    """`detail_splits: 3`: each option scored on three inner splits, the means compared. Sign windows
+    read 0.06, 0.02, 0.07 off 0.5 and cosine signs 0.03, 0.05, 0.04 (means 0.05 and 0.04; their
+    paired difference 0.01 against a standard error of 0.02): `nearest` takes cosine signs,
+    `one_se` the less changed sign windows. Windows read 0.10-0.12 off (0.07 worse, SE 0.006): both
+    take cosine signs. The own detail, read 0.10 off (near-copies), is never within."""
+    import kinegen.generators.fpca.generator as G
+
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=12)
+    per_option = len(G.INNER_SEEDS) * 2
+    own, cosine = (0.40, 0.40, 0.40), (0.53, 0.55, 0.54)
+    for windows, rule, by in (((0.56, 0.52, 0.57), "nearest", "cosine"), ((0.56, 0.52, 0.57), "one_se", "windows"),
+                              ((0.60, 0.61, 0.62), "one_se", "cosine"), ((0.60, 0.61, 0.62), "nearest", "cosine")):
+        calls = iter([auc for split in range(3) for auc in (own[split], windows[split], cosine[split])
+                      for _ in range(per_option)])
+        monkeypatch.setattr(G, "classifier_auc", lambda a, b, seed: next(calls))
+        model = FPCA(neighbours=5, smoothing=0.5, new_detail_by="auto", detail_splits=3, detail_rule=rule).fit(
+            real, scheme, seed=0)
+        assert (model.signs, model.detail_by) == (True, by), (rule, windows, model.signs_scores)
+        assert next(calls, None) is None  # three splits read, each option once per split
+        assert model.signs_scores["cosine signs"] == pytest.approx(0.04, abs=1e-4)
+    assert G.split_seed(5, 0) == 5 and len({G.split_seed(5, r) for r in range(4)}) == 4
+    with pytest.raises(Exception, match="detail_rule"):
+        FPCA(detail_rule="one_se")  # one split has no spread
+    with pytest.raises(Exception, match="detail_splits"):
+        FPCA(detail_splits=0)
 
 
 def test_new_detail_by_sign_windows_keeps_the_kinks_that_cosine_signs_spread_out():

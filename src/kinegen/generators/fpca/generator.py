@@ -45,8 +45,14 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
 
 
 DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen", "fitted_and_new_people")  # what `choose_signs` reads its options against (`detail_judged_on`)
-NEW_DETAIL = ("cosine", "windows")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them)
+NEW_DETAIL = ("windows", "cosine")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them), the least changed first
+DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its options' scores (`detail_rule`)
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows"}  # `choose_signs`' names where it chooses the way
+
+
+def split_seed(seed: int, split: int) -> int:
+    """The seed of inner split `split` of `choose_signs` (split 0: the fit's own, as the first design)."""
+    return int(seed) if split == 0 else int(np.random.default_rng([int(seed), split]).integers(2**31 - 1))
 
 
 def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0, by: str = "cosine",
@@ -104,7 +110,7 @@ class FPCA(Generator):
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
                  sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0,
-                 detail_judged_on: str = "fitted") -> None:
+                 detail_judged_on: str = "fitted", detail_splits: int = 1, detail_rule: str = "nearest") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -140,6 +146,11 @@ class FPCA(Generator):
                 "a number > 0 (each window's width in grids)")
         require(detail_judged_on in DETAIL_JUDGED_ON, f + "detail_judged_on", detail_judged_on,
                 " | ".join(DETAIL_JUDGED_ON))
+        require(isinstance(detail_splits, int) and not isinstance(detail_splits, bool) and detail_splits >= 1,
+                f + "detail_splits", detail_splits, "an integer >= 1 (inner splits whose scores are averaged)")
+        require(detail_rule in DETAIL_RULES, f + "detail_rule", detail_rule, " | ".join(DETAIL_RULES))
+        require(detail_rule != "one_se" or detail_splits >= 2, f + "detail_rule", detail_rule,
+                "nearest where detail_splits is 1 (one_se needs the spread of at least 2 inner splits)")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -150,7 +161,8 @@ class FPCA(Generator):
                              novelty_space=novelty_space, detail_mix=float(detail_mix),
                              detail_signs=detail_signs, signs_from=float(signs_from), sources=sources,
                              new_detail_by=new_detail_by, sign_window=float(sign_window),
-                             detail_judged_on=detail_judged_on)
+                             detail_judged_on=detail_judged_on, detail_splits=int(detail_splits),
+                             detail_rule=detail_rule)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -213,14 +225,45 @@ class FPCA(Generator):
         fitted, the other half new; trial halves where the class has fewer than four people) and
         reads every option also against the new people, each AUC taken from the one the fitted
         people's own trials read against them (the floor there is not 0.5: people differ), as the
-        battery's new-people way reads a generator beside its floor."""
+        battery's new-people way reads a generator beside its floor.
+        `detail_splits`: the scores are averaged over that many inner splits (each its own halves,
+        inner fit and draws; one split's scores spread by 0.02-0.04 on the surrogate, as much as
+        its options differ, round 19). `detail_rule: one_se` takes the least changed option (own,
+        then sign windows, then cosine signs) whose mean score is within one standard error of the
+        best one's (the SE of their paired difference over the splits; the one-standard-error rule
+        of CART, Breiman et al. 1984): a difference the splits cannot resolve keeps more of the
+        source's detail; `nearest` takes the lowest mean (the first design)."""
+        judged, splits = self.settings["detail_judged_on"], self.settings["detail_splits"]
+        by = self.settings["new_detail_by"]
+        options = {"own": (False, self.detail_by)}
+        options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
+        per_split = [self._inner_scores(real, scheme, split_seed(seed, r), r, options) for r in range(splits)]
+        if any(s is None for s in per_split):  # half of the trials too few to fit
+            return False, self.detail_by, {}
+        table = np.array([[s[name] for name in options] for s in per_split])  # (splits, options)
+        scores = {name: round(float(v), 4) for name, v in zip(options, table.mean(0))}
+        if self.settings["detail_rule"] == "one_se":
+            best = int(np.argmin(table.mean(0)))
+            # the least changed option (own, sign windows, cosine signs) no worse than the best by
+            # more than one standard error of their paired difference over the inner splits
+            pick = next(i for i in range(len(options))
+                        if (d := table[:, i] - table[:, best]).mean() <= d.std(ddof=1) / np.sqrt(len(d)))
+            chosen = list(options)[pick]
+        else:
+            chosen = min(scores, key=lambda k: (scores[k], k != "own"))  # own on a tie
+        return options[chosen][0], options[chosen][1], scores
+
+    def _inner_scores(self, real: ProfileSet, scheme: Scheme, seed: int, split: int, options: dict) -> dict | None:
+        """One inner split's score of every option (`choose_signs`): |AUC - target| averaged over the
+        shape and native tests and INNER_SEEDS classifier seeds; None where the fitted half is too
+        small. Split 0 draws as the first design's single split did."""
         judged = self.settings["detail_judged_on"]
         persons = trial_persons(real)
-        by_people = people_halves(persons, np.random.default_rng([seed, 1])) if judged == "fitted_and_new_people" else None
+        people_rng = np.random.default_rng([seed, 1] if split == 0 else [seed, 1, split])
+        by_people = people_halves(persons, people_rng) if judged == "fitted_and_new_people" else None
         fit = by_people if by_people is not None else person_halves(persons, np.random.default_rng(seed))
-        by = self.settings["new_detail_by"]
         if fit.sum() < MIN_TRIALS:
-            return False, self.detail_by, {}
+            return None
         half = real.select(fit)
         inner = FPCA(**{**self.settings, "detail_signs": False, "new_detail_by": self.detail_by}).fit(half, scheme, seed)
         condition = Condition.of_class(scheme, str(real.meta["class_name"][0]))
@@ -232,8 +275,6 @@ class FPCA(Generator):
             target = (np.full((len(features), len(INNER_SEEDS)), 0.5) if by_people is None else
                       np.array([[classifier_auc(mine, rows, s) for s in INNER_SEEDS] for mine, rows in zip(fitted, other)]))
             against.append((other, target))
-        options = {"own": (False, self.detail_by)}
-        options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
         scores = {}
         for name, (option, way) in options.items():
             drawn = inner.resampled({"detail_signs": option, "new_detail_by": way}).sample(
@@ -241,9 +282,8 @@ class FPCA(Generator):
             rows_of = [f(drawn, real.fs) for f in features]
             off = [abs(classifier_auc(mine, rows, s) - target[i, j]) for part, target in against
                    for i, (mine, rows) in enumerate(zip(rows_of, part)) for j, s in enumerate(INNER_SEEDS)]
-            scores[name] = round(float(np.mean(off)), 4)
-        best = min(scores, key=lambda k: (scores[k], k != "own"))  # own on a tie
-        return options[best][0], options[best][1], scores
+            scores[name] = float(np.mean(off))
+        return scores
 
     def _shape_rows(self, real: ProfileSet):
         """Standardised vectors -> the battery's shape features of their profiles (32 points over
