@@ -33,6 +33,8 @@ CANDIDATES = {
     "minjerk": ("minjerk", {}),
     "promp": ("promp", {}),
     "fpca": ("fpca", {}),
+    "fpca, detail chosen over 5 inner splits (one_se)": ("fpca", {"new_detail_by": "auto", "detail_splits": 5,
+                                                            "detail_rule": "one_se"}),
     "flow, grid (first design)": ("flow", {"lengths": "grid", "durations": "kde", "ema": 0.0}),
     "flow (shipped settings)": ("flow", {}),
     "flow, reflow to 4 steps": ("flow", {"distil": "reflow", "distil_sample_steps": 4}),
