@@ -4,7 +4,8 @@
 # where against new people they read worst. Judged on an inner split by people
 # (`detail_judged_on: fitted_and_new_people`) over 3 splits, seed 0's W2-NC chose sign windows on
 # all 5 people folds (a script, docs/evaluation.md round 19). Cross-fitted over the people folds;
-# three training seeds; rows read on shared draws (about 45 minutes).
+# three training seeds; rows read on shared draws (about 36 minutes). Nothing shipped: told apart
+# from new people in 3 of 3 seeds (native W2-NC: sign windows widen the spread of its kinks).
 #   python run.py stage=ablation ablation=fpca_detail_people_splits data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_detail_people_splits   # outputs go to outputs/ablation/fpca_detail_people_splits/ (paths.ablation)
 defaults:

@@ -7,7 +7,9 @@
 # windows, cosine signs) within one standard error of the best (CART's one-standard-error rule).
 # The rule was written after round 18's mix was seen: its surrogate result is not independent
 # evidence; the real sets' choices are the check that it keeps what they chose. Cross-fitted over
-# the people folds; three training seeds; rows read on shared draws (docs/evaluation.md round 19).
+# the people folds; three training seeds; rows read on shared draws (docs/evaluation.md round 19;
+# about 38 minutes). Nothing shipped: both averaged rows remove the near-copies against the training
+# people but are told apart from new people in 1 and 2 of 3 seeds (shipped: 1), at 7-9x the fit.
 #   python run.py stage=ablation ablation=fpca_detail_splits data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_detail_splits   # outputs go to outputs/ablation/fpca_detail_splits/ (paths.ablation)
 defaults:
