@@ -338,6 +338,30 @@ def test_new_detail_by_sign_windows_keeps_the_kinks_that_cosine_signs_spread_out
         FPCA(new_detail_by="haar")
 
 
+def test_new_detail_rescaled_keeps_the_kinks_and_draws_each_samples_amplitude_from_the_trials():
+    """`new_detail_by: rescaled`: the pattern's kinks stay (flat signs: no window pulls the detail
+    through 0 for long), each curve's RMS is one of `amplitudes` (so the samples' amplitudes spread
+    as the trials' do, not as their sources'), and most curves' pattern changes sign somewhere.
+    Sign windows instead modulate the magnitude between 0 and sqrt(2) within a curve."""
+    rng = np.random.default_rng(2)
+    detail = rng.normal(0, 0.1, (400, 128))
+    detail[np.arange(400), rng.integers(10, 118, 400)] += 2.0
+    peaked = lambda x: np.mean(np.abs(x).max(1) / np.abs(x).mean(1))
+    pool = np.array([0.05, 0.2, 0.4])
+    out = new_detail(detail, rng, by="rescaled", window=1.0, amplitudes=pool)
+    rms = np.sqrt(np.mean(out ** 2, axis=1))
+    ratio = rms[:, None] / pool[None, :]
+    assert np.all(np.min(np.abs(np.log(ratio)), axis=1) < 1e-6)  # each one of the pool's
+    assert {int(np.argmin(np.abs(np.log(r)))) for r in ratio} == {0, 1, 2}
+    assert peaked(out) > 0.8 * peaked(detail)
+    flips = np.mean(np.sign(out) != np.sign(detail), axis=1)
+    assert np.mean(flips > 0.1) > 0.4
+    env = new_detail(np.ones((400, 128)), np.random.default_rng(3), by="windows")
+    assert env.max() > 1.3 and np.abs(env).min() < 0.1  # the windows' modulation, for contrast
+    with pytest.raises(Exception, match="amplitudes"):
+        new_detail(detail, rng, by="rescaled")
+
+
 def kinked_people(seed: int = 0) -> ProfileSet:
     """Clustered people whose every trial has the same narrow bump at 30 % of the movement: fine
     detail that belongs to the movement, as real people's does."""

@@ -45,9 +45,10 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
 
 
 DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen", "fitted_and_new_people")  # what `choose_signs` reads its options against (`detail_judged_on`)
-NEW_DETAIL = ("windows", "cosine")  # how detail drawn anew is made (`new_detail_by`; auto: chosen among them), the least changed first
+NEW_DETAIL = ("windows", "rescaled", "cosine")  # how detail drawn anew is made (`new_detail_by`)
+AUTO_DETAIL = ("windows", "cosine")  # the ways `new_detail_by: auto` chooses among, the least changed first
 DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its options' scores (`detail_rule`)
-DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows"}  # `choose_signs`' names where it chooses the way
+DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled"}  # `choose_signs`' names where it chooses the way
 
 
 def split_seed(seed: int, split: int) -> int:
@@ -56,7 +57,7 @@ def split_seed(seed: int, split: int) -> int:
 
 
 def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0, by: str = "cosine",
-               window: float = 1.0) -> np.ndarray:
+               window: float = 1.0, amplitudes: np.ndarray | None = None) -> np.ndarray:
     """(n, grid) fine-detail curves made no trial's; `start`: the share of the grid's cosine
     coefficients, lowest first, whose part of the detail is kept as it is (the rest made new). `by`:
     - cosine: every coefficient's sign drawn anew: the same energy at each frequency (as rough as
@@ -67,7 +68,14 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
     - windows: the source's detail times a smooth random sign, sine windows of `window` times the
       grid at half overlap (their squares sum to one, so the energy is kept on average), each with
       its own sign and the lattice at a random offset: kinks stay where they were, whole stretches
-      change sign (round 17)."""
+      change sign (round 17). Where neighbouring signs differ the sum passes through 0, where they
+      agree it reaches sqrt(2): each sample's detail is modulated between 0 and 1.41 over the
+      movement, which widens the spread of its kinks (round 19).
+    - rescaled: the same windows pushed to a flat sign (tanh(5 s) / tanh(5): stretches flipped,
+      the magnitude kept) and the flipped detail scaled so that its RMS is one drawn from
+      `amplitudes` (the training trials' own detail RMS): a flat sign alone leaves the native-rate
+      features (which read |differences|) the source's, near-copies (round 19); the drawn
+      amplitude varies between samples as it varies between trials, not within a movement."""
     from scipy.fft import dct, idct
 
     kept = int(round(start * detail.shape[1]))
@@ -76,12 +84,19 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
         signs = rng.choice([-1.0, 1.0], coef.shape)
         signs[:, :kept] = 1.0
         return idct(coef * signs, norm="ortho", axis=1)
+    envelope = sign_envelope(detail.shape, window, rng)
+    if by == "rescaled":
+        if amplitudes is None or len(amplitudes) == 0:
+            raise KinegenError("fpca: new_detail_by rescaled needs the training trials' detail amplitudes")
+        flat = detail * (np.tanh(5.0 * envelope) / np.tanh(5.0))
+        drawn = rng.choice(np.asarray(amplitudes, float), len(detail))
+        envelope = np.tanh(5.0 * envelope) / np.tanh(5.0) * (drawn / (np.sqrt(np.mean(flat ** 2, axis=1)) + 1e-12))[:, None]
     if kept == 0:  # nothing kept as it is: no transform needed
-        return detail * sign_envelope(detail.shape, window, rng)
+        return detail * envelope
     low = dct(detail, norm="ortho", axis=1)
     low[:, kept:] = 0.0
     low = idct(low, norm="ortho", axis=1)
-    return low + (detail - low) * sign_envelope(detail.shape, window, rng)
+    return low + (detail - low) * envelope
 
 
 def sign_envelope(shape: tuple[int, int], window: float, rng: np.random.Generator) -> np.ndarray:
@@ -168,6 +183,7 @@ class FPCA(Generator):
         self.z_mean = self.z_std = np.zeros(0)
         self.density: Density | None = None
         self.fine: list[bool] = []  # the components that carry fine detail (not smoothed by `local`)
+        self.amplitudes: list[float] = []  # each training trial's fine-detail RMS on the grid (`new_detail_by: rescaled`)
         self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
         self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
         self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
@@ -200,6 +216,8 @@ class FPCA(Generator):
                   "shape_features": self._shape_rows(real) if space == "shape_features" else None}[space]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         self.fine = detail[:k].tolist()
+        fine, c = np.asarray(self.fine, bool), self.basis.components
+        self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
@@ -236,7 +254,7 @@ class FPCA(Generator):
         judged, splits = self.settings["detail_judged_on"], self.settings["detail_splits"]
         by = self.settings["new_detail_by"]
         options = {"own": (False, self.detail_by)}
-        options.update({DRAWN_LABEL[b]: (True, b) for b in NEW_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
+        options.update({DRAWN_LABEL[b]: (True, b) for b in AUTO_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
         per_split = [self._inner_scores(real, scheme, split_seed(seed, r), r, options) for r in range(splits)]
         if any(s is None for s in per_split):  # half of the trials too few to fit
             return False, self.detail_by, {}
@@ -332,7 +350,7 @@ class FPCA(Generator):
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
             detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"],
-                                self.detail_by, self.settings["sign_window"])
+                                self.detail_by, self.settings["sign_window"], np.asarray(self.amplitudes))
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
 
@@ -341,7 +359,8 @@ class FPCA(Generator):
                  "components": self.basis.components.tolist(),
                  "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
                  "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
-                 "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by}
+                 "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by,
+                 "amplitudes": self.amplitudes}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -354,6 +373,7 @@ class FPCA(Generator):
         gen.z_mean, gen.z_std = np.asarray(stored["z_mean"], float), np.asarray(stored["z_std"], float)
         gen.density = DENSITIES[gen.settings["density"]].from_state(stored["density"])
         gen.fine = list(stored.get("fine", []))
+        gen.amplitudes = list(stored.get("amplitudes", []))
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         gen.detail_by = str(stored.get("detail_by", "cosine"))
         return gen
