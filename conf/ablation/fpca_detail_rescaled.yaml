@@ -3,7 +3,8 @@
 # 0 and 1.41 within the movement (the kinks' spread widened), and a flat sign keeps the source's
 # |differences| (near-copies at native rate). `new_detail_by: rescaled` flips stretches with a flat
 # sign and scales each sample's detail to an RMS drawn from the training trials' own. Cross-fitted
-# over the people folds; three training seeds; rows read on shared draws (docs/evaluation.md round 19).
+# over the people folds; three training seeds; rows read on shared draws (docs/evaluation.md round 19;
+# about 19 minutes). Nothing shipped: told apart from new people in 3 of 3 seeds in both rows.
 #   python run.py stage=ablation ablation=fpca_detail_rescaled data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_detail_rescaled   # outputs go to outputs/ablation/fpca_detail_rescaled/ (paths.ablation)
 defaults:
