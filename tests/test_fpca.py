@@ -473,6 +473,12 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
         c = Condition.of_class(scheme, cls)
         a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (model, FPCA.load(tmp_path)))
         assert all(np.allclose(u, v) for u, v in zip(a, b)), density
+    rescaled = FPCA(detail_signs=True, new_detail_by="rescaled").fit(real, scheme, seed=0)
+    assert len(rescaled.amplitudes) == len(real)  # every training trial's detail RMS, for the draws
+    rescaled.save(tmp_path)
+    c = Condition.of_class(scheme, cls)
+    a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (rescaled, FPCA.load(tmp_path)))
+    assert all(np.allclose(u, v) for u, v in zip(a, b))
 
 
 def test_detail_signs_auto_keeps_own_detail_where_half_the_trials_are_too_few():
