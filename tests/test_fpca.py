@@ -473,12 +473,13 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
         c = Condition.of_class(scheme, cls)
         a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (model, FPCA.load(tmp_path)))
         assert all(np.allclose(u, v) for u, v in zip(a, b)), density
-    rescaled = FPCA(detail_signs=True, new_detail_by="rescaled").fit(real, scheme, seed=0)
-    assert len(rescaled.amplitudes) == len(real)  # every training trial's detail RMS, for the draws
-    rescaled.save(tmp_path)
-    c = Condition.of_class(scheme, cls)
-    a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (rescaled, FPCA.load(tmp_path)))
-    assert all(np.allclose(u, v) for u, v in zip(a, b))
+    for way in ("rescaled", "matched"):
+        rescaled = FPCA(detail_signs=True, new_detail_by=way).fit(real, scheme, seed=0)
+        assert len(rescaled.amplitudes) == len(rescaled.amplitude_keys) == len(real)  # every trial's detail RMS
+        rescaled.save(tmp_path)
+        c = Condition.of_class(scheme, cls)
+        a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (rescaled, FPCA.load(tmp_path)))
+        assert all(np.allclose(u, v) for u, v in zip(a, b)), way
 
 
 def test_detail_signs_auto_keeps_own_detail_where_half_the_trials_are_too_few():
@@ -513,3 +514,25 @@ def test_spread_sources_draw_a_persons_trials_each_once():
     density = LocalDensity(neighbours=3, smoothing=0.0, sources="spread").fit(x, persons, seed=0)
     drawn = density.draw(12, "P1", np.random.default_rng(2))
     assert np.allclose(np.sort(drawn, axis=0), np.sort(x[persons == "P1"], axis=0))
+
+
+def test_matched_amplitudes_come_from_the_trials_nearest_in_duration_and_peak():
+    """`new_detail_by: matched`: a sample's detail RMS is one of the MATCHED_NEIGHBOURS training
+    trials' nearest it in (log duration, log peak): trials whose RMS grows with their duration give
+    a short sample a small amplitude and a long one a large one."""
+    import kinegen.generators.fpca.generator as G
+
+    model = FPCA(detail_signs=True, new_detail_by="matched")
+    durations = np.linspace(-1, 1, 100)
+    model.amplitude_keys = np.column_stack([durations, np.zeros(100)]).tolist()
+    model.amplitudes = list(np.exp(durations))
+    drawn = model._matched_amplitudes(np.array([[-1.0, 0.0]] * 50 + [[1.0, 0.0]] * 50), np.random.default_rng(0))
+    assert drawn[:50].max() <= np.exp(durations[G.MATCHED_NEIGHBOURS - 1]) + 1e-12
+    assert drawn[50:].min() >= np.exp(durations[-G.MATCHED_NEIGHBOURS]) - 1e-12
+    assert len(set(np.round(drawn[:50], 9))) > 3  # drawn among the neighbours, not the nearest only
+    rng = np.random.default_rng(1)
+    detail = rng.normal(0, 0.1, (4, 64))
+    out = new_detail(detail, rng, by="matched", amplitudes=np.array([0.1, 0.2, 0.3, 0.4]))
+    assert np.allclose(np.sqrt(np.mean(out ** 2, axis=1)), [0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(Exception, match="one per curve"):
+        new_detail(detail, rng, by="matched", amplitudes=np.array([0.1]))

@@ -45,10 +45,12 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
 
 
 DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen", "fitted_and_new_people")  # what `choose_signs` reads its options against (`detail_judged_on`)
-NEW_DETAIL = ("windows", "rescaled", "cosine")  # how detail drawn anew is made (`new_detail_by`)
+NEW_DETAIL = ("windows", "rescaled", "matched", "cosine")  # how detail drawn anew is made (`new_detail_by`)
 AUTO_DETAIL = ("windows", "cosine")  # the ways `new_detail_by: auto` chooses among, the least changed first
 DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its options' scores (`detail_rule`)
-DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled"}  # `choose_signs`' names where it chooses the way
+DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled",
+               "matched": "flat signs matched"}
+MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take  # `choose_signs`' names where it chooses the way
 
 
 def split_seed(seed: int, split: int) -> int:
@@ -75,7 +77,10 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
       the magnitude kept) and the flipped detail scaled so that its RMS is one drawn from
       `amplitudes` (the training trials' own detail RMS): a flat sign alone leaves the native-rate
       features (which read |differences|) the source's, near-copies (round 19); the drawn
-      amplitude varies between samples as it varies between trials, not within a movement."""
+      amplitude varies between samples as it varies between trials, not within a movement.
+    - matched: the same flat signs, each curve scaled to its own entry of `amplitudes` (one per
+      curve: the caller draws it from the trials nearest the sample in duration and peak, since a
+      class-wide amplitude was told apart, round 19)."""
     from scipy.fft import dct, idct
 
     kept = int(round(start * detail.shape[1]))
@@ -85,11 +90,12 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
         signs[:, :kept] = 1.0
         return idct(coef * signs, norm="ortho", axis=1)
     envelope = sign_envelope(detail.shape, window, rng)
-    if by == "rescaled":
-        if amplitudes is None or len(amplitudes) == 0:
-            raise KinegenError("fpca: new_detail_by rescaled needs the training trials' detail amplitudes")
+    if by in ("rescaled", "matched"):
+        if amplitudes is None or len(amplitudes) == 0 or (by == "matched" and len(amplitudes) != len(detail)):
+            raise KinegenError(f"fpca: new_detail_by {by} needs the training trials' detail amplitudes"
+                               + (" (one per curve)" if by == "matched" else ""))
         flat = detail * (np.tanh(5.0 * envelope) / np.tanh(5.0))
-        drawn = rng.choice(np.asarray(amplitudes, float), len(detail))
+        drawn = np.asarray(amplitudes, float) if by == "matched" else rng.choice(np.asarray(amplitudes, float), len(detail))
         envelope = np.tanh(5.0 * envelope) / np.tanh(5.0) * (drawn / (np.sqrt(np.mean(flat ** 2, axis=1)) + 1e-12))[:, None]
     if kept == 0:  # nothing kept as it is: no transform needed
         return detail * envelope
@@ -184,6 +190,7 @@ class FPCA(Generator):
         self.density: Density | None = None
         self.fine: list[bool] = []  # the components that carry fine detail (not smoothed by `local`)
         self.amplitudes: list[float] = []  # each training trial's fine-detail RMS on the grid (`new_detail_by: rescaled`)
+        self.amplitude_keys: list[list[float]] = []  # each training trial's (log duration, log peak) (`matched`)
         self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
         self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
         self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
@@ -218,6 +225,7 @@ class FPCA(Generator):
         self.fine = detail[:k].tolist()
         fine, c = np.asarray(self.fine, bool), self.basis.components
         self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
+        self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
@@ -349,10 +357,22 @@ class FPCA(Generator):
             shapes = self.basis.shapes(z[:, :k])
         else:
             fine, c = np.asarray(self.fine, bool), self.basis.components
+            amplitudes = (self._matched_amplitudes(z[:, k:k + 2], signs) if self.detail_by == "matched"
+                          else np.asarray(self.amplitudes))
             detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"],
-                                self.detail_by, self.settings["sign_window"], np.asarray(self.amplitudes))
+                                self.detail_by, self.settings["sign_window"], amplitudes)
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
+
+    def _matched_amplitudes(self, keys: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Per sample, the detail RMS of one of the MATCHED_NEIGHBOURS training trials nearest it in
+        (log duration, log peak), each in the training trials' SD (`new_detail_by: matched`)."""
+        known, pool = np.asarray(self.amplitude_keys, float), np.asarray(self.amplitudes, float)
+        unit = known.std(0) + 1e-9
+        d = np.linalg.norm((keys[:, None, :] - known[None, :, :]) / unit, axis=2)
+        m = min(MATCHED_NEIGHBOURS, len(pool))
+        near = np.argpartition(d, m - 1, axis=1)[:, :m]
+        return pool[near[np.arange(len(keys)), rng.integers(0, m, len(keys))]]
 
     def save(self, folder: Path) -> None:
         state = {"settings": self.settings, "fs": self.fs, "pca_mean": self.basis.mean.tolist(),
@@ -360,7 +380,7 @@ class FPCA(Generator):
                  "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
                  "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
                  "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by,
-                 "amplitudes": self.amplitudes}
+                 "amplitudes": self.amplitudes, "amplitude_keys": self.amplitude_keys}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -374,6 +394,7 @@ class FPCA(Generator):
         gen.density = DENSITIES[gen.settings["density"]].from_state(stored["density"])
         gen.fine = list(stored.get("fine", []))
         gen.amplitudes = list(stored.get("amplitudes", []))
+        gen.amplitude_keys = list(stored.get("amplitude_keys", []))
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         gen.detail_by = str(stored.get("detail_by", "cosine"))
         return gen
