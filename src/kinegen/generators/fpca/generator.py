@@ -49,8 +49,9 @@ NEW_DETAIL = ("windows", "rescaled", "matched", "cosine")  # how detail drawn an
 AUTO_DETAIL = ("windows", "cosine")  # the ways `new_detail_by: auto` chooses among, the least changed first
 DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its options' scores (`detail_rule`)
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled",
-               "matched": "flat signs matched"}
-MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take  # `choose_signs`' names where it chooses the way
+               "matched": "flat signs matched"}  # `choose_signs`' names where it chooses the way
+AMPLITUDE_WAYS = ("rescaled", "matched")  # ways of new detail that draw an amplitude from the training trials'
+MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take
 
 
 def split_seed(seed: int, split: int) -> int:
@@ -90,13 +91,14 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
         signs[:, :kept] = 1.0
         return idct(coef * signs, norm="ortho", axis=1)
     envelope = sign_envelope(detail.shape, window, rng)
-    if by in ("rescaled", "matched"):
+    if by in AMPLITUDE_WAYS:
         if amplitudes is None or len(amplitudes) == 0 or (by == "matched" and len(amplitudes) != len(detail)):
             raise KinegenError(f"fpca: new_detail_by {by} needs the training trials' detail amplitudes"
                                + (" (one per curve)" if by == "matched" else ""))
-        flat = detail * (np.tanh(5.0 * envelope) / np.tanh(5.0))
-        drawn = np.asarray(amplitudes, float) if by == "matched" else rng.choice(np.asarray(amplitudes, float), len(detail))
-        envelope = np.tanh(5.0 * envelope) / np.tanh(5.0) * (drawn / (np.sqrt(np.mean(flat ** 2, axis=1)) + 1e-12))[:, None]
+        flat = np.tanh(5.0 * envelope) / np.tanh(5.0)
+        pool = np.asarray(amplitudes, float)
+        drawn = pool if by == "matched" else rng.choice(pool, len(detail))
+        envelope = flat * (drawn / (np.sqrt(np.mean((detail * flat) ** 2, axis=1)) + 1e-12))[:, None]
     if kept == 0:  # nothing kept as it is: no transform needed
         return detail * envelope
     low = dct(detail, norm="ortho", axis=1)
@@ -223,9 +225,10 @@ class FPCA(Generator):
                   "shape_features": self._shape_rows(real) if space == "shape_features" else None}[space]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         self.fine = detail[:k].tolist()
-        fine, c = np.asarray(self.fine, bool), self.basis.components
-        self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
-        self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
+        if self.settings["new_detail_by"] in AMPLITUDE_WAYS:  # only those ways read (and store) them
+            fine, c = np.asarray(self.fine, bool), self.basis.components
+            self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
+            self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
@@ -259,13 +262,16 @@ class FPCA(Generator):
         best one's (the SE of their paired difference over the splits; the one-standard-error rule
         of CART, Breiman et al. 1984): a difference the splits cannot resolve keeps more of the
         source's detail; `nearest` takes the lowest mean (the first design)."""
-        judged, splits = self.settings["detail_judged_on"], self.settings["detail_splits"]
+        splits = self.settings["detail_splits"]
         by = self.settings["new_detail_by"]
         options = {"own": (False, self.detail_by)}
         options.update({DRAWN_LABEL[b]: (True, b) for b in AUTO_DETAIL} if by == "auto" else {"drawn anew": (True, by)})
-        per_split = [self._inner_scores(real, scheme, split_seed(seed, r), r, options) for r in range(splits)]
-        if any(s is None for s in per_split):  # half of the trials too few to fit
-            return False, self.detail_by, {}
+        per_split = []
+        for r in range(splits):
+            scored = self._inner_scores(real, scheme, split_seed(seed, r), r, options)
+            if scored is None:  # half of the trials too few to fit (as on every split: the halves' sizes are alike)
+                return False, self.detail_by, {}
+            per_split.append(scored)
         table = np.array([[s[name] for name in options] for s in per_split])  # (splits, options)
         scores = {name: round(float(v), 4) for name, v in zip(options, table.mean(0))}
         if self.settings["detail_rule"] == "one_se":
