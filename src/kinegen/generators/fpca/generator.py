@@ -27,6 +27,7 @@ from kinegen.evaluation.two_sample import classifier_auc, native_features, shape
 from kinegen.generators.base import Condition, FitContext, Generator, load_scheme, save_scheme
 from kinegen.generators.fpca.basis import Basis, grid_size, render_many, shapes_of
 from kinegen.generators.fpca.densities import DENSITIES, NEIGHBOURS_GRID, SOURCE_DRAWS, Density
+from kinegen.generators.fpca.noise import NativeNoise
 from kinegen.generators.persons import people_halves, person_halves, trial_persons
 from kinegen.scheme import Scheme
 
@@ -45,11 +46,11 @@ def scales(z: np.ndarray, k: int) -> np.ndarray:
 
 
 DETAIL_JUDGED_ON = ("fitted", "fitted_and_unseen", "fitted_and_new_people")  # what `choose_signs` reads its options against (`detail_judged_on`)
-NEW_DETAIL = ("windows", "rescaled", "matched", "cosine")  # how detail drawn anew is made (`new_detail_by`)
+NEW_DETAIL = ("windows", "rescaled", "matched", "cosine", "native")  # how detail drawn anew is made (`new_detail_by`)
 AUTO_DETAIL = ("windows", "cosine")  # the ways `new_detail_by: auto` chooses among, the least changed first
 DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its options' scores (`detail_rule`)
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled",
-               "matched": "flat signs matched"}  # `choose_signs`' names where it chooses the way
+               "matched": "flat signs matched", "native": "native-rate noise"}  # `choose_signs`' names where it chooses the way
 AMPLITUDE_WAYS = ("rescaled", "matched")  # ways of new detail that draw an amplitude from the training trials'
 MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take
 
@@ -133,7 +134,8 @@ class FPCA(Generator):
                  neighbour_choices: Sequence[int] = NEIGHBOURS_GRID, novelty_space: str = "profiles",
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
                  sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0,
-                 detail_judged_on: str = "fitted", detail_splits: int = 1, detail_rule: str = "nearest") -> None:
+                 detail_judged_on: str = "fitted", detail_splits: int = 1, detail_rule: str = "nearest",
+                 noise_from_hz: float = 2.0) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -174,6 +176,8 @@ class FPCA(Generator):
         require(detail_rule in DETAIL_RULES, f + "detail_rule", detail_rule, " | ".join(DETAIL_RULES))
         require(detail_rule != "one_se" or detail_splits >= 2, f + "detail_rule", detail_rule,
                 "nearest where detail_splits is 1 (one_se needs the spread of at least 2 inner splits)")
+        require(isinstance(noise_from_hz, (int, float)) and not isinstance(noise_from_hz, bool) and noise_from_hz > 0,
+                f + "noise_from_hz", noise_from_hz, "a frequency > 0 (Hz; native: the band whose noise is drawn anew)")
         choices = list(neighbour_choices)
         require(bool(choices) and all(isinstance(k, int) and k >= 1 for k in choices), f + "neighbour_choices",
                 neighbour_choices, "a list of integers >= 1")
@@ -185,7 +189,7 @@ class FPCA(Generator):
                              detail_signs=detail_signs, signs_from=float(signs_from), sources=sources,
                              new_detail_by=new_detail_by, sign_window=float(sign_window),
                              detail_judged_on=detail_judged_on, detail_splits=int(detail_splits),
-                             detail_rule=detail_rule)
+                             detail_rule=detail_rule, noise_from_hz=float(noise_from_hz))
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -193,6 +197,7 @@ class FPCA(Generator):
         self.fine: list[bool] = []  # the components that carry fine detail (not smoothed by `local`)
         self.amplitudes: list[float] = []  # each training trial's fine-detail RMS on the grid (`new_detail_by: rescaled`)
         self.amplitude_keys: list[list[float]] = []  # each training trial's (log duration, log peak) (`matched`)
+        self.noise: NativeNoise | None = None  # the training residuals' native-rate noise (`new_detail_by: native`)
         self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
         self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
         self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
@@ -229,6 +234,10 @@ class FPCA(Generator):
             fine, c = np.asarray(self.fine, bool), self.basis.components
             self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
             self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
+        if self.settings["new_detail_by"] == "native":
+            coarse_shapes = np.clip(self.basis.mean + z[:, :k][:, ~detail[:k]] @ self.basis.components[~detail[:k]], 0, None)
+            smooth = render_many(coarse_shapes, real.lengths, peaks)
+            self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
         return self
@@ -359,6 +368,8 @@ class FPCA(Generator):
         z = v * self.z_std + self.z_mean
         k = len(self.basis.components)
         lengths = np.maximum(2, np.round(np.exp(z[:, k]) * self.fs).astype(int))
+        if signs is not None and self.detail_by == "native":
+            return self._renoised(z, lengths, signs)
         if signs is None or not any(self.fine):
             shapes = self.basis.shapes(z[:, :k])
         else:
@@ -369,6 +380,18 @@ class FPCA(Generator):
                                 self.detail_by, self.settings["sign_window"], amplitudes)
             shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
         return render_many(shapes, lengths, np.exp(z[:, k + 1]))
+
+    def _renoised(self, z: np.ndarray, lengths: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+        """`new_detail_by: native`: each profile rendered with its source's own detail, then its band
+        above `noise_from_hz` (against the render of its coarse part) drawn anew from the fitted noise."""
+        if self.noise is None:
+            raise KinegenError("fpca: new_detail_by native needs the noise model fitted on the training trials")
+        k = len(self.basis.components)
+        fine, c = np.asarray(self.fine, bool), self.basis.components
+        peaks = np.exp(z[:, k + 1])
+        profiles = render_many(self.basis.shapes(z[:, :k]), lengths, peaks)
+        smooth = render_many(np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine], 0, None), lengths, peaks)
+        return [self.noise.redrawn(p, s, rng) for p, s in zip(profiles, smooth)]
 
     def _matched_amplitudes(self, keys: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Per sample, the detail RMS of one of the MATCHED_NEIGHBOURS training trials nearest it in
@@ -386,7 +409,8 @@ class FPCA(Generator):
                  "variances": self.basis.variances.tolist(), "z_mean": self.z_mean.tolist(),
                  "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
                  "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by,
-                 "amplitudes": self.amplitudes, "amplitude_keys": self.amplitude_keys}
+                 "amplitudes": self.amplitudes, "amplitude_keys": self.amplitude_keys,
+                 "noise": self.noise.state() if self.noise else None}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -401,6 +425,7 @@ class FPCA(Generator):
         gen.fine = list(stored.get("fine", []))
         gen.amplitudes = list(stored.get("amplitudes", []))
         gen.amplitude_keys = list(stored.get("amplitude_keys", []))
+        gen.noise = NativeNoise.from_state(stored["noise"]) if stored.get("noise") else None
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         gen.detail_by = str(stored.get("detail_by", "cosine"))
         return gen
