@@ -475,10 +475,8 @@ def test_fpca_save_and_load_draw_the_same_profiles(tmp_path):
         assert all(np.allclose(u, v) for u, v in zip(a, b)), density
     for way in ("rescaled", "matched", "native"):
         rescaled = FPCA(detail_signs=True, new_detail_by=way).fit(real, scheme, seed=0)
-        if way != "native":
-            assert len(rescaled.amplitudes) == len(rescaled.amplitude_keys) == len(real)  # every trial's detail RMS
-        else:
-            assert rescaled.noise is not None and rescaled.amplitudes == []
+        assert len(rescaled.amplitudes) == len(rescaled.amplitude_keys) == len(real)  # every trial's detail RMS
+        assert rescaled.noise is not None
         rescaled.save(tmp_path)
         c = Condition.of_class(scheme, cls)
         a, b = (m.sample(4, c, np.random.default_rng(3)) for m in (rescaled, FPCA.load(tmp_path)))

@@ -84,3 +84,17 @@ def test_noise_from_hz_must_be_a_frequency():
     model = FPCA(detail_signs=True, new_detail_by="native")
     with pytest.raises(KinegenError, match="noise model"):
         model._renoised(np.zeros((1, 3)), np.array([10]), np.random.default_rng(0))
+
+
+def test_a_fit_with_fixed_detail_is_resampled_under_every_way_of_new_detail():
+    """The ablation samples rows that differ only in `sampling_settings` from one fit: the noise
+    model and the amplitudes are fitted whatever `new_detail_by` the fit had."""
+    from kinegen.generators.fpca.generator import NEW_DETAIL
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    noisy, _ = noisy_trials(a=4e-6, b=1e-4, count=40)
+    real = ProfileSet(noisy, FS, {"class_name": np.full(40, "all"), "subject": np.repeat(["P0", "P1"], 20)})
+    model = FPCA(detail_signs=True, new_detail_by="cosine", neighbours=5, smoothing=0.5).fit(real, scheme, seed=0)
+    assert "noise_from_hz" not in model.sampling_settings()  # the noise model is fitted with it
+    condition = Condition.of_class(scheme, scheme.classes[0])
+    drawn = {way: model.resampled({"new_detail_by": way}).sample(5, condition, np.random.default_rng(0)) for way in NEW_DETAIL}
+    assert not np.allclose(drawn["native"][0], drawn["cosine"][0])

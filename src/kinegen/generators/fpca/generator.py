@@ -230,13 +230,13 @@ class FPCA(Generator):
                   "shape_features": self._shape_rows(real) if space == "shape_features" else None}[space]
         self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
         self.fine = detail[:k].tolist()
-        if self.settings["new_detail_by"] in AMPLITUDE_WAYS:  # only those ways read (and store) them
-            fine, c = np.asarray(self.fine, bool), self.basis.components
-            self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist() if fine.any() else []
+        # what the ways of new detail read, fitted whatever `new_detail_by` is (cheap): a fit whose
+        # detail is fixed is resampled under another way (`sampling_settings`, the ablation's rows)
+        fine, c = np.asarray(self.fine, bool), self.basis.components
+        if fine.any():
+            self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist()
             self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
-        if self.settings["new_detail_by"] == "native":
-            coarse_shapes = np.clip(self.basis.mean + z[:, :k][:, ~detail[:k]] @ self.basis.components[~detail[:k]], 0, None)
-            smooth = render_many(coarse_shapes, real.lengths, peaks)
+            smooth = render_many(np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine], 0, None), real.lengths, peaks)
             self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
