@@ -16,5 +16,5 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 crossfit: true      # each row and seed also fitted without each people fold (the new-people way over every person)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "fpca (shipped: own or cosine signs, judged on the fitted half)": {model: fpca, settings: {}}
+  "fpca (shipped: own or cosine signs, judged on the fitted half)": {model: fpca, settings: {new_detail_by: cosine}}
   "fpca, own, cosine signs or sign windows, judged on the fitted half and on new people": {model: fpca, settings: {new_detail_by: auto, detail_judged_on: fitted_and_new_people}}

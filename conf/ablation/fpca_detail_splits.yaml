@@ -18,6 +18,6 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 crossfit: true      # each row and seed also fitted without each people fold (the new-people way over every person)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "fpca (shipped: own or cosine signs, one inner split, nearest)": {model: fpca, settings: {}}
+  "fpca (shipped: own or cosine signs, one inner split, nearest)": {model: fpca, settings: {new_detail_by: cosine}}
   "fpca, own, sign windows or cosine signs, 5 inner splits, nearest": {model: fpca, settings: {new_detail_by: auto, detail_splits: 5}}
   "fpca, own, sign windows or cosine signs, 5 inner splits, least changed within one SE": {model: fpca, settings: {new_detail_by: auto, detail_splits: 5, detail_rule: one_se}}

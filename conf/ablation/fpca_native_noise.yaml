@@ -13,6 +13,6 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 crossfit: true      # each row and seed also fitted without each people fold (the new-people way over every person)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "fpca (shipped: own or cosine signs)": {model: fpca, settings: {}}
+  "fpca (shipped: own or cosine signs)": {model: fpca, settings: {new_detail_by: cosine}}
   "fpca, own or native-rate noise (chosen per class)": {model: fpca, settings: {new_detail_by: native}}
   "fpca, native-rate noise in every class": {model: fpca, settings: {detail_signs: true, new_detail_by: native}}

@@ -16,7 +16,7 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "fpca, the source's own detail (round 11's shipped)": {model: fpca, settings: {detail_signs: false}}
-  "fpca, the detail's cosine signs drawn anew": {model: fpca, settings: {detail_signs: true}}
+  "fpca, the detail's cosine signs drawn anew": {model: fpca, settings: {new_detail_by: cosine, detail_signs: true}}
   "fpca, the detail's signs drawn anew above its lowest 10 % of coefficients": {model: fpca, settings: {detail_signs: true, signs_from: 0.1}}
   "fpca, the detail's signs drawn anew above its lowest 25 % of coefficients": {model: fpca, settings: {detail_signs: true, signs_from: 0.25}}
   "fpca, novelty among the battery's shape features": {model: fpca, settings: {novelty_space: shape_features, detail_signs: false}}

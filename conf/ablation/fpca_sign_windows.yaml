@@ -14,6 +14,6 @@ n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 crossfit: true      # each row and seed also fitted without each people fold (the new-people way over every person)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "fpca (shipped: new detail by cosine signs)": {model: fpca, settings: {}}
+  "fpca (shipped: new detail by cosine signs)": {model: fpca, settings: {new_detail_by: cosine}}
   "fpca, new detail by sign windows of one grid": {model: fpca, settings: {new_detail_by: windows, sign_window: 1.0}}
   "fpca, new detail by whichever of cosine signs and sign windows the inner split reads nearer": {model: fpca, settings: {new_detail_by: auto}}
