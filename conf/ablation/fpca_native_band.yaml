@@ -5,6 +5,9 @@
 # `noise_from_hz` is the source's own, and `coarse: 0.9` moves only 1-2 components). Rows: the
 # band from 1.5 Hz (more of the fine shape drawn anew), and coarse 0.99 (more of it moved by the
 # density's noise). Cross-fitted over the people folds; three training seeds; shared draws.
+# Round 20 (13 min): 1.5 Hz +1.9 ± 0.5 / +0.5 ± 0.3, near-copies in 1 of 3; coarse 0.99 +1.7 ±
+# 0.3 / +1.2 ± 1.1, within both ways in 3 of 3, but told apart from reach_size's new people in
+# 1 of 3 (ablation=fpca_native_coarse): not shipped.
 #   python run.py stage=ablation ablation=fpca_native_band data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_native_band   # outputs go to outputs/ablation/fpca_native_band/ (paths.ablation)
 defaults:

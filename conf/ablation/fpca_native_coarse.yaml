@@ -2,7 +2,10 @@
 # dataset. On the surrogate (ablation=fpca_native_band) own-or-native-rate-noise detail with
 # `coarse: 0.99` was the one row within both ways in 3 of 3 seeds; the real sets' detail belongs
 # to the movement (their inner split keeps their own), and this reads what coarse 0.99 does there.
-# Cross-fitted over the people folds; three training seeds; shared draws.
+# Cross-fitted over the people folds; three training seeds; shared draws. The first row is the
+# round-19 default (pinned to new_detail_by cosine). Round 20: handovers level (+0.4 ± 0.4 / +1.3
+# ± 0.5, within 3 of 3); reach_size told apart from new people in 1 of 3 (native M +2.5; +1.8 ±
+# 0.7 against +1.3 ± 0.2), training people +1.8 ± 0.2 against +1.2 ± 0.6. Not shipped.
 #   python run.py stage=ablation ablation=fpca_native_coarse data=<surrogate|handovers|reach_size> profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_native_coarse   # outputs go to outputs/ablation/fpca_native_coarse/ (paths.ablation)
 defaults:

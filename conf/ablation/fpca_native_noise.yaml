@@ -4,7 +4,12 @@
 # noise plateau from 2 Hz to the 6 Hz low-pass. `new_detail_by: native` keeps a sample's own detail
 # below `noise_from_hz` and draws the band above it anew: Gaussian with the training residuals'
 # pooled spectrum, its level sigma(t)^2 = a + b v(t)^2 (kinegen.generators.fpca.noise).
-# Cross-fitted over the people folds; three training seeds; rows read on shared draws.
+# Cross-fitted over the people folds; three training seeds; rows read on shared draws. The first
+# row is the round-19 default (pinned to new_detail_by cosine). Round 20: the surrogate within
+# against new people in 3 of 3 seeds per class (+1.8 ± 0.2 floor SDs; round 19 +2.6, told apart
+# in 1 of 3), near-copies of the training people in 1 of 3; the real sets keep their own detail
+# (handovers the same cells, reach_size +1.1 against +1.3); forced in every class the real sets
+# are told apart in 3 of 3. Shipped: the per-class row (docs/evaluation.md round 20).
 #   python run.py stage=ablation ablation=fpca_native_noise data=surrogate profile=quick logger=none threads=1 evaluation.battery.jobs=2
 name: fpca_native_noise   # outputs go to outputs/ablation/fpca_native_noise/ (paths.ablation)
 defaults:
