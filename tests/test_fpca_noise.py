@@ -98,3 +98,28 @@ def test_a_fit_with_fixed_detail_is_resampled_under_every_way_of_new_detail():
     condition = Condition.of_class(scheme, scheme.classes[0])
     drawn = {way: model.resampled({"new_detail_by": way}).sample(5, condition, np.random.default_rng(0)) for way in NEW_DETAIL}
     assert not np.allclose(drawn["native"][0], drawn["cosine"][0])
+
+
+def test_coarse_auto_keeps_the_share_whose_best_detail_the_inner_split_reads_nearest_one_half(monkeypatch, tmp_path):
+    """`coarse: auto` fits one model per share in `coarse_choices` and keeps the one whose best inner
+    score is lowest; the choice and its scores are stored and reloaded."""
+    from kinegen.generators.fpca import generator as G
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    noisy, _ = noisy_trials(a=4e-6, b=1e-4, count=40)
+    real = ProfileSet(noisy, FS, {"class_name": np.full(40, "all"), "subject": np.repeat(["P0", "P1"], 20)})
+    for better, other in ((0.99, 0.9), (0.9, 0.99)):
+        def scored(self, real, scheme, seed, better=better):
+            return True, "native", {"own": 0.2, "drawn anew": 0.05 if self.settings["coarse"] == better else 0.1}
+        monkeypatch.setattr(G.FPCA, "choose_signs", scored)
+        model = FPCA(coarse="auto", neighbours=5, smoothing=0.5).fit(real, scheme, seed=0)
+        assert model.coarse_chosen == better and model.settings["coarse"] == "auto"
+        assert model.coarse_scores == {str(better): 0.05, str(other): 0.1}
+        k = len(model.basis.components)
+        reference = FPCA(coarse=better, neighbours=5, smoothing=0.5).fit(real, scheme, seed=0)
+        assert model.fine == reference.fine and sum(model.fine) < k  # the chosen share's split of the components
+        assert f"coarse {better:g}" in model.chosen
+    model.save(tmp_path)
+    loaded = FPCA.load(tmp_path)
+    assert loaded.coarse_chosen == model.coarse_chosen and loaded.chosen == model.chosen
+    with pytest.raises(KinegenError, match="coarse"):
+        FPCA(coarse="auto", detail_signs=True)

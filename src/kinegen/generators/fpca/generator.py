@@ -52,6 +52,7 @@ DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its optio
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled",
                "matched": "flat signs matched", "native": "native-rate noise"}  # `choose_signs`' names where it chooses the way
 AMPLITUDE_WAYS = ("rescaled", "matched")  # ways of new detail that draw an amplitude from the training trials'
+COARSE_CHOICES = (0.9, 0.99)  # `coarse: auto`: the shares of shape variance the density may move, the first design's first
 MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take
 
 
@@ -135,7 +136,7 @@ class FPCA(Generator):
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
                  sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0,
                  detail_judged_on: str = "fitted", detail_splits: int = 1, detail_rule: str = "nearest",
-                 noise_from_hz: float = 2.0) -> None:
+                 noise_from_hz: float = 2.0, coarse_choices: Sequence[float] = COARSE_CHOICES) -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -152,7 +153,12 @@ class FPCA(Generator):
         require(isinstance(max_mixture, int) and max_mixture >= 1, f + "max_mixture", max_mixture, "an integer >= 1")
         require(0 < holdout < 1, f + "holdout", holdout, "a share in (0, 1)")
         require(ridge > 0, f + "ridge", ridge, "a number > 0")
-        require(0 < coarse <= 1, f + "coarse", coarse, "a share in (0, 1]")
+        require(coarse == "auto" or (isinstance(coarse, (int, float)) and 0 < coarse <= 1), f + "coarse", coarse,
+                "a share in (0, 1] | auto (one of coarse_choices per class, on the inner split detail_signs auto reads)")
+        require(coarse != "auto" or detail_signs == "auto", f + "coarse", coarse,
+                "a share where detail_signs is fixed (auto compares the inner split's scores detail_signs auto computes)")
+        require(bool(list(coarse_choices)) and all(isinstance(c, (int, float)) and 0 < c <= 1 for c in coarse_choices),
+                f + "coarse_choices", coarse_choices, "a list of shares in (0, 1]")
         require(isinstance(source_duration, bool), f + "source_duration", source_duration, "true | false")
         require(isinstance(match_radius, bool), f + "match_radius", match_radius, "true | false")
         require(novelty_space in NOVELTY_SPACES, f + "novelty_space", novelty_space, " | ".join(NOVELTY_SPACES))
@@ -189,7 +195,8 @@ class FPCA(Generator):
                              detail_signs=detail_signs, signs_from=float(signs_from), sources=sources,
                              new_detail_by=new_detail_by, sign_window=float(sign_window),
                              detail_judged_on=detail_judged_on, detail_splits=int(detail_splits),
-                             detail_rule=detail_rule, noise_from_hz=float(noise_from_hz))
+                             detail_rule=detail_rule, noise_from_hz=float(noise_from_hz),
+                             coarse_choices=[float(c) for c in coarse_choices])
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -201,6 +208,8 @@ class FPCA(Generator):
         self.signs = detail_signs is True  # the fine detail's signs drawn anew (`detail_signs`, resolved)
         self.signs_scores: dict = {}  # detail_signs auto: option -> its inner score (`choose_signs`)
         self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
+        self.coarse_scores: dict = {}  # coarse auto: share -> its inner score (`choose_coarse`)
+        self.coarse_chosen: float | None = None  # coarse auto: the share kept
 
     def _new_density(self) -> Density:
         return DENSITIES[self.settings["density"]].from_settings(self.settings)
@@ -210,6 +219,8 @@ class FPCA(Generator):
         if len(real) < MIN_TRIALS:
             raise KinegenError(f"fpca: {len(real)} profiles are too few to choose its density on held-out trials "
                                f"(need {MIN_TRIALS})")
+        if self.settings["coarse"] == "auto":
+            return self.choose_coarse(real, scheme, seed)
         self.fs = float(real.fs)
         grid = grid_size(self.settings["grid"], real.lengths)
         shapes, peaks = shapes_of(real.profiles, grid)
@@ -240,6 +251,22 @@ class FPCA(Generator):
             self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
+        return self
+
+    def choose_coarse(self, real: ProfileSet, scheme: Scheme, seed: int) -> "FPCA":
+        """`coarse: auto`: a model fitted per share in `coarse_choices` (each choosing its own detail),
+        and the one whose best detail option the inner split reads nearest 0.5 kept (the first on a
+        tie, or where the class is too small to score). Why: moving 1-2 components left the
+        surrogate's shapes near-copies of the trials fitted in 1 of 3 seeds, and moving more (0.99)
+        cured that there but not on reach_size (round 20); the inner split of the training trials,
+        the same one `detail_signs: auto` reads, judges it per class."""
+        fitted = {c: FPCA(**{**self.settings, "coarse": c}).fit(real, scheme, seed) for c in self.settings["coarse_choices"]}
+        scores = {c: min(m.signs_scores.values()) for c, m in fitted.items() if m.signs_scores}
+        best = min(scores, key=lambda c: (scores[c], list(fitted).index(c))) if len(scores) == len(fitted) else next(iter(fitted))
+        settings = self.settings
+        self.__dict__.update(fitted[best].__dict__)
+        self.settings, self.coarse_scores = settings, {str(c): round(float(v), 4) for c, v in scores.items()}
+        self.coarse_chosen = float(best)
         return self
 
     def choose_signs(self, real: ProfileSet, scheme: Scheme, seed: int) -> tuple[bool, str, dict]:
@@ -340,6 +367,8 @@ class FPCA(Generator):
         """What the fit chose (the density's line, and the fine detail's source where `auto` chose it):
         for summaries and tests."""
         line = self.density.chosen() if self.density else ""
+        if self.coarse_scores:
+            line = f"coarse {self.coarse_chosen:g} (" + ", ".join(f"{k} {v:.3f}" for k, v in self.coarse_scores.items()) + "); " + line
         if self.signs_scores:
             listed = ", ".join(f"{k} {v:.3f}" for k, v in self.signs_scores.items())
             how = ("drawn anew" if self.settings["new_detail_by"] != "auto" else f"by {DRAWN_LABEL[self.detail_by]}")
@@ -410,7 +439,8 @@ class FPCA(Generator):
                  "z_std": self.z_std.tolist(), "chosen": self.chosen, "density": self.density.state(),
                  "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by,
                  "amplitudes": self.amplitudes, "amplitude_keys": self.amplitude_keys,
-                 "noise": self.noise.state() if self.noise else None}
+                 "noise": self.noise.state() if self.noise else None, "coarse_scores": self.coarse_scores,
+                 "coarse_chosen": self.coarse_chosen}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -426,6 +456,8 @@ class FPCA(Generator):
         gen.amplitudes = list(stored.get("amplitudes", []))
         gen.amplitude_keys = list(stored.get("amplitude_keys", []))
         gen.noise = NativeNoise.from_state(stored["noise"]) if stored.get("noise") else None
+        gen.coarse_scores = dict(stored.get("coarse_scores", {}))
+        gen.coarse_chosen = None if stored.get("coarse_chosen") is None else float(stored["coarse_chosen"])
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         gen.detail_by = str(stored.get("detail_by", "cosine"))
         return gen
