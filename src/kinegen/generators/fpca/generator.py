@@ -9,7 +9,9 @@ those vectors (kinegen.generators.fpca.densities: `local`, a smoothed bootstrap 
 covariances within each person, or `mixture`, the first design's Gaussian mixture chosen by held-out
 likelihood) is sampled as the training people's population, as one training person or as a new
 person. A sample's shape is rebuilt through the components and rendered at its own length by a
-cubic spline through the grid points, scaled to its peak.
+cubic spline through the grid points, scaled to its peak. Where the inner split says so
+(`detail_signs: auto`), its fine detail is made new: by default the capture's noise above
+`noise_from_hz` drawn anew at the native rate (kinegen.generators.fpca.noise), the shape below it kept.
 """
 
 from __future__ import annotations
