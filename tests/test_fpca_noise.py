@@ -83,7 +83,7 @@ def test_noise_from_hz_must_be_a_frequency():
         FPCA(noise_from_hz=0)
     model = FPCA(detail_signs=True, new_detail_by="native")
     with pytest.raises(KinegenError, match="noise model"):
-        model._renoised(np.zeros((1, 3)), np.array([10]), np.random.default_rng(0))
+        model._renoised(np.zeros((1, 3)), np.array([10]), np.ones(1), np.random.default_rng(0))
 
 
 def test_a_fit_with_fixed_detail_is_resampled_under_every_way_of_new_detail():
@@ -123,3 +123,11 @@ def test_coarse_auto_keeps_the_share_whose_best_detail_the_inner_split_reads_nea
     assert loaded.coarse_chosen == model.coarse_chosen and loaded.chosen == model.chosen
     with pytest.raises(KinegenError, match="coarse"):
         FPCA(coarse="auto", detail_signs=True)
+
+
+def test_new_detail_refuses_a_way_it_does_not_make_on_the_grid():
+    """`native` is made after rendering (`FPCA._renoised`); asked of the grid, it is located, not
+    silently made as sign windows."""
+    from kinegen.generators.fpca.generator import new_detail
+    with pytest.raises(KinegenError, match="native"):
+        new_detail(np.ones((2, 16)), np.random.default_rng(0), by="native")

@@ -54,6 +54,7 @@ DETAIL_RULES = ("nearest", "one_se")  # how `choose_signs` picks among its optio
 DRAWN_LABEL = {"cosine": "cosine signs", "windows": "sign windows", "rescaled": "flat signs rescaled",
                "matched": "flat signs matched", "native": "native-rate noise"}  # `choose_signs`' names where it chooses the way
 AMPLITUDE_WAYS = ("rescaled", "matched")  # ways of new detail that draw an amplitude from the training trials'
+GRID_DETAIL = ("cosine", "windows", *AMPLITUDE_WAYS)  # the ways `new_detail` makes on the phase grid (native: after rendering)
 COARSE_CHOICES = (0.9, 0.99)  # `coarse: auto`: the shares of shape variance the density may move, the first design's first
 MATCHED_NEIGHBOURS = 10  # `new_detail_by: matched`: the training trials nearest in (log duration, log peak) whose detail RMS a sample may take
 
@@ -88,6 +89,8 @@ def new_detail(detail: np.ndarray, rng: np.random.Generator, start: float = 0.0,
       class-wide amplitude was told apart, round 19)."""
     from scipy.fft import dct, idct
 
+    if by not in GRID_DETAIL:
+        raise KinegenError(f"fpca: new_detail makes {' | '.join(GRID_DETAIL)} on the grid, not {by!r}")
     kept = int(round(start * detail.shape[1]))
     if by == "cosine":
         coef = dct(detail, norm="ortho", axis=1)
@@ -245,11 +248,11 @@ class FPCA(Generator):
         self.fine = detail[:k].tolist()
         # what the ways of new detail read, fitted whatever `new_detail_by` is (cheap): a fit whose
         # detail is fixed is resampled under another way (`sampling_settings`, the ablation's rows)
-        fine, c = np.asarray(self.fine, bool), self.basis.components
+        fine = detail[:k]
         if fine.any():
-            self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ c[fine]) ** 2, axis=1)).tolist()
+            self.amplitudes = np.sqrt(np.mean((z[:, :k][:, fine] @ self.basis.components[fine]) ** 2, axis=1)).tolist()
             self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
-            smooth = render_many(np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine], 0, None), real.lengths, peaks)
+            smooth = render_many(np.clip(self._coarse_part(z[:, :k]), 0, None), real.lengths, peaks)
             self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
@@ -264,7 +267,7 @@ class FPCA(Generator):
         the same one `detail_signs: auto` reads, judges it per class."""
         fitted = {c: FPCA(**{**self.settings, "coarse": c}).fit(real, scheme, seed) for c in self.settings["coarse_choices"]}
         scores = {c: min(m.signs_scores.values()) for c, m in fitted.items() if m.signs_scores}
-        best = min(scores, key=lambda c: (scores[c], list(fitted).index(c))) if len(scores) == len(fitted) else next(iter(fitted))
+        best = min(scores, key=scores.get) if len(scores) == len(fitted) else next(iter(fitted))  # min: the first on a tie
         settings = self.settings
         self.__dict__.update(fitted[best].__dict__)
         self.settings, self.coarse_scores = settings, {str(c): round(float(v), 4) for c, v in scores.items()}
@@ -399,29 +402,34 @@ class FPCA(Generator):
         z = v * self.z_std + self.z_mean
         k = len(self.basis.components)
         lengths = np.maximum(2, np.round(np.exp(z[:, k]) * self.fs).astype(int))
+        scores, peaks = z[:, :k], np.exp(z[:, k + 1])
         if signs is not None and self.detail_by == "native":
-            return self._renoised(z, lengths, signs)
+            return self._renoised(scores, lengths, peaks, signs)
         if signs is None or not any(self.fine):
-            shapes = self.basis.shapes(z[:, :k])
+            shapes = self.basis.shapes(scores)
         else:
-            fine, c = np.asarray(self.fine, bool), self.basis.components
+            fine = np.asarray(self.fine, bool)
             amplitudes = (self._matched_amplitudes(z[:, k:k + 2], signs) if self.detail_by == "matched"
                           else np.asarray(self.amplitudes))
-            detail = new_detail(z[:, :k][:, fine] @ c[fine], signs, self.settings["signs_from"],
+            detail = new_detail(scores[:, fine] @ self.basis.components[fine], signs, self.settings["signs_from"],
                                 self.detail_by, self.settings["sign_window"], amplitudes)
-            shapes = np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine] + detail, 0, None)
-        return render_many(shapes, lengths, np.exp(z[:, k + 1]))
+            shapes = np.clip(self._coarse_part(scores) + detail, 0, None)
+        return render_many(shapes, lengths, peaks)
 
-    def _renoised(self, z: np.ndarray, lengths: np.ndarray, rng: np.random.Generator) -> list[np.ndarray]:
+    def _coarse_part(self, scores: np.ndarray) -> np.ndarray:
+        """(n, grid) the mean shape plus the coarse components of `scores` (not clipped): what the
+        density moves, beneath any fine detail."""
+        fine = np.asarray(self.fine, bool)
+        return self.basis.mean + scores[:, ~fine] @ self.basis.components[~fine]
+
+    def _renoised(self, scores: np.ndarray, lengths: np.ndarray, peaks: np.ndarray,
+                  rng: np.random.Generator) -> list[np.ndarray]:
         """`new_detail_by: native`: each profile rendered with its source's own detail, then its band
         above `noise_from_hz` (against the render of its coarse part) drawn anew from the fitted noise."""
         if self.noise is None:
             raise KinegenError("fpca: new_detail_by native needs the noise model fitted on the training trials")
-        k = len(self.basis.components)
-        fine, c = np.asarray(self.fine, bool), self.basis.components
-        peaks = np.exp(z[:, k + 1])
-        profiles = render_many(self.basis.shapes(z[:, :k]), lengths, peaks)
-        smooth = render_many(np.clip(self.basis.mean + z[:, :k][:, ~fine] @ c[~fine], 0, None), lengths, peaks)
+        profiles = render_many(self.basis.shapes(scores), lengths, peaks)
+        smooth = render_many(np.clip(self._coarse_part(scores), 0, None), lengths, peaks)
         return [self.noise.redrawn(p, s, rng) for p, s in zip(profiles, smooth)]
 
     def _matched_amplitudes(self, keys: np.ndarray, rng: np.random.Generator) -> np.ndarray:

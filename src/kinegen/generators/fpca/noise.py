@@ -57,11 +57,11 @@ class NativeNoise:
         bins = int(np.ceil(fs / 2 / BIN_HZ)) + 1
         total, count = np.zeros(bins), np.zeros(bins)
         for h, k in zip(highs, kept):
-            g = h / np.sqrt(a + b * k ** 2)
-            c2, which = dct(g, norm="ortho") ** 2, (frequencies(len(g), fs) / BIN_HZ).astype(int)
-            band = frequencies(len(g), fs) >= from_hz
-            np.add.at(total, which[band], c2[band])
-            np.add.at(count, which[band], 1)
+            f = frequencies(len(h), fs)
+            band = f >= from_hz
+            which = (f[band] / BIN_HZ).astype(int)
+            np.add.at(total, which, (dct(h / np.sqrt(a + b * k ** 2), norm="ortho") ** 2)[band])
+            np.add.at(count, which, 1)
         power = np.where(count > 0, total / np.maximum(count, 1), 0.0)
         return cls(float(from_hz), float(fs), (float(a), float(b)), power.tolist())
 
