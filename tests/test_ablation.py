@@ -95,8 +95,8 @@ def test_rows_that_differ_only_in_sampling_settings_share_one_fit(compose_cfg):
 def test_ablation_crossfit_fits_every_row_and_seed_without_each_people_fold(tmp_path, compose_cfg):
     """`ablation.crossfit: true`: per row and seed, one set per people fold k >= 1, sampled by a model
     that never saw fold k's people (its samples are no trial of theirs: unsmoothed, they are copies of
-    the other people's), `ablation.n` a class the fold has trials of (more than it has, so the battery
-    subsamples each repeat as it does fold 0's set); false: none."""
+    the other people's), for each repeat of the battery its own rows of what it reads a side (the fold's
+    trials up to `ablation.n`) in every class the fold has trials of; false: none."""
     from kinegen.stages.ablation import crossfitted
     from kinegen.stages.common import scored_sets
 
@@ -117,7 +117,8 @@ def test_ablation_crossfit_fits_every_row_and_seed_without_each_people_fold(tmp_
         held = np.isin(subjects, people[k])
         own = {c: [p for p, yes in zip(parts.dataset.profiles, held & (classes == c)) if yes] for c in set(classes)}
         for c, drawn in crossfit["copies · seed 0"][k].items():
-            assert len(drawn) == 30 and own[c]  # the cap, more than the fold has: the battery subsamples it
+            reads = int(cfg.evaluation.battery.repeats)  # synthetic_draws: disjoint, each repeat its own rows
+            assert reads > 1 and own[c] and len(drawn) >= reads * min(len(own[c]), 30)
             for p in drawn:
                 assert not any(len(p) == len(q) and np.allclose(p, q) for q in own[c])
 

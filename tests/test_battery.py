@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
+from kinegen.errors import KinegenError
 from kinegen.evaluation import battery as B
 from kinegen.evaluation.battery_report import battery_lines, battery_tables, power_line, state, verdict_text
 
@@ -202,7 +203,6 @@ def test_the_battery_uses_every_core_unless_the_run_is_pinned_to_one_thread():
 
 
 def test_folds_keep_a_persons_trials_together_and_an_unknown_test_is_located():
-    from kinegen.errors import KinegenError
     from kinegen.evaluation.two_sample import folds_of
 
     y = np.r_[np.zeros(12), np.ones(12)]
@@ -453,7 +453,6 @@ def test_the_energy_test_tells_a_changed_population_apart_that_the_same_people_p
 def test_the_centred_new_people_floor_keeps_the_spread_and_takes_the_mean_of_all_the_other_people():
     """Per fold and test the centred floor's draws are the halves' draws shifted by one constant, to
     the mean of all the other people against the fold; a misspelt setting is named."""
-    from kinegen.errors import KinegenError
 
     real = people(12, 15, seed=8)
     train, test = split(real, held=3)
@@ -485,19 +484,51 @@ def test_a_fold_set_larger_than_the_fold_is_subsampled_by_each_repeat_one_of_its
 
     def others(group, n):  # a "generator": n of the other people's trials
         pool = everyone.without_people(group).profiles
-        return [pool[i] for i in np.random.default_rng(len(group)).choice(len(pool), n, replace=False)]
+        return [pool[i] for i in np.random.default_rng(len(group)).choice(len(pool), n, replace=n > len(pool))]
 
     fold_n = {k: int(np.isin(everyone.subjects, g).sum()) for k, g in enumerate(people_folds)}
-    cfg = settings(tests=["coverage"], modes=["new_people"], repeats=4, floor_draws=6)
-    spread = {}
-    for label, times in (("one draw", 1), ("subsampled", 2)):
+    spread, short = {}, {}
+    for label, times, how in (("one draw", 1, "overlapping"), ("subsampled", 2, "overlapping"),
+                              ("too few for own rows", 2, "disjoint"), ("own rows", 4, "disjoint")):
+        cfg = settings(tests=["coverage"], modes=["new_people"], repeats=4, floor_draws=6, synthetic_draws=how,
+                       streams="shared")  # shared: every label read on the same draws
         result = B.evaluate_battery({"c": train}, {"c": test}, {label: {"c": others(people_folds[0], times * fold_n[0])}},
                                     FS, cfg, seed=0, people=people_folds,
                                     crossfit={label: {k: {"c": others(people_folds[k], times * fold_n[k])}
                                                       for k in (1, 2, 3)}})
         assert result["sizes"]["c"]["folds"] == {str(k): n for k, n in fold_n.items()}
         spread[label] = np.ptp(result["generators"][label]["scores"]["c"]["new_people"]["coverage"]["draws"])
-    assert spread["one draw"] == 0.0 and spread["subsampled"] > 0.0, spread
+        short[label] = result["generators"][label]["overlapping"]
+    assert spread["one draw"] == 0.0 and spread["subsampled"] > 0.0 and spread["own rows"] > 0.0, spread
+    # disjoint where the set holds repeats x n; a smaller set falls back and is named as such
+    assert short == {"one draw": ["new_people"], "subsampled": ["new_people"], "too few for own rows": ["new_people"],
+                     "own rows": []}, short
+    assert spread["too few for own rows"] == spread["subsampled"]  # the fallback is the first design's draws
+    with pytest.raises(KinegenError, match="synthetic_draws"):
+        B.evaluate_battery({"c": train}, {"c": test}, {"g": {"c": others(people_folds[0], fold_n[0])}}, FS,
+                           settings(tests=["coverage"], modes=["new_people"], synthetic_draws="fresh"), seed=0,
+                           people=people_folds)
+
+
+def test_disjoint_draws_read_each_row_of_the_synthetic_set_once_and_the_board_says_when_they_cannot():
+    """`synthetic_draws: disjoint`: the repeats' rows are chunks of one permutation (each row read
+    by one repeat, every repeat n rows), so the draws differ by the generator's own sampling, not
+    only by which of one set's rows were read (round 21: one set of 150 a fold held fpca's duration
+    spread 2.3 of its own sampling SDs off); too small a set, or `overlapping`, gives None (each
+    repeat subsamples the set), and the report names the generators read so."""
+    from kinegen.evaluation.battery_report import draws_note
+
+    x = B.Sample.synthetic([np.full(3, float(i)) for i in range(23)])
+    chunks = B.own_rows(x, 5, 4, "disjoint", np.random.default_rng(0))
+    rows = [float(p[0]) for c in chunks for p in c.profiles]
+    assert [len(c) for c in chunks] == [5] * 4 and len(set(rows)) == 20 and set(rows) <= set(range(23))
+    assert B.own_rows(x, 6, 4, "disjoint", np.random.default_rng(0)) is None  # 24 rows needed
+    assert B.own_rows(x, 5, 4, "overlapping", np.random.default_rng(0)) is None
+    assert B.sets_read(settings(repeats=5)) == 5 and B.sets_read(settings(repeats=5, synthetic_draws="overlapping")) == 1
+    result = {"synthetic_draws": "disjoint", "generators": {"a": {"overlapping": []}, "b": {"overlapping": ["fitted"]}}}
+    assert "b: subsamples of one set" in draws_note(result, "fitted", ["a", "b"])
+    assert "subsamples" not in draws_note(result, "new_people", ["a", "b"])
+    assert "blind" in draws_note({"synthetic_draws": "overlapping", "generators": {}}, "fitted", ["a"])
 
 
 def test_the_forest_tests_tell_a_changed_population_apart_that_the_same_people_pass(population):

@@ -188,3 +188,57 @@ def test_people_folds_do_not_move_with_the_project_folder(tmp_path, compose_cfg)
         parts = load_parts(cfg.data, cfg.evaluation)
         folds.append(parts.people_folds(3))
     assert folds[0] == folds[1] and len(folds[0]) == 3
+
+
+def test_the_battery_reads_the_trained_sets_topped_up_by_their_saved_model_for_disjoint_draws(tmp_path, caplog,
+                                                                                              monkeypatch):
+    """`synthetic_draws: disjoint`: the training-people way reads repeats x n rows (n: half a class's
+    training trials, at most max_per_side), more than a trained set holds; the saved model draws the
+    rest, the trained rows first; overlapping draws read the trained sets as they are, and a model
+    that does not load leaves its sets as they are, with a warning naming it."""
+    import numpy as np
+    from omegaconf import OmegaConf
+
+    from kinegen.errors import KinegenError
+    from kinegen.stages.benchmark import battery_sets
+
+    class Trained:
+        def __init__(self, n):
+            self.profiles = [np.full(5, -1.0) for _ in range(n)]
+
+    class Model:
+        def sample(self, n, condition, rng):
+            return [np.full(5, float(i)) for i in range(n)]
+
+    class Layout:
+        def __init__(self, loads):
+            self.loads, self.asked = loads, []
+
+        def joint_dir(self, g):
+            return tmp_path / g
+
+        def load_generator(self, g, c):
+            self.asked.append((g, c))
+            if not self.loads:
+                raise KinegenError(f"no model of {g} for {c}")
+            return Model()
+
+    class Training:
+        def of_class(self, c):
+            return [None] * {"A": 40, "B": 400}[c]
+
+    scheme = OmegaConf.create({"classes": ["A", "B"], "name": "two"})
+    cfg = OmegaConf.create({"seed": 0, "evaluation": {"battery": {"repeats": 5, "synthetic_draws": "disjoint",
+                                                                  "max_per_side": 150}}})
+    synthetic = {"g": {"A": Trained(40), "B": Trained(400)}}
+    import kinegen.stages.benchmark as stage
+    monkeypatch.setattr(stage.Condition, "of_class", staticmethod(lambda scheme, c: c))  # the stub reads none
+    out = battery_sets(cfg, Layout(True), synthetic, Training(), scheme)
+    assert [len(out["g"][c]) for c in "AB"] == [5 * 20, 5 * 150]
+    assert all(p[0] == -1.0 for p in out["g"]["A"][:40]) and out["g"]["A"][40][0] == 0.0  # trained rows first
+    plain = battery_sets(OmegaConf.merge(cfg, {"evaluation": {"battery": {"synthetic_draws": "overlapping"}}}),
+                         Layout(True), synthetic, Training(), scheme)
+    assert [len(plain["g"][c]) for c in "AB"] == [40, 400]
+    with caplog.at_level("WARNING"):
+        failed = battery_sets(cfg, Layout(False), synthetic, Training(), scheme)
+    assert [len(failed["g"][c]) for c in "AB"] == [40, 400] and "g's saved model did not load" in caplog.text

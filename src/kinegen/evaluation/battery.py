@@ -535,30 +535,85 @@ def copying_floor(train: Sample, rng: np.random.Generator, draws: int, fresh: Fr
     return floor_interval(values)
 
 
+SYNTHETIC_DRAWS = ("disjoint", "overlapping")  # evaluation.battery.synthetic_draws
+
+
+def synthetic_draws(cfg) -> str:
+    """How a generator's repeats read its synthetic set (`evaluation.battery.synthetic_draws`).
+    disjoint: each repeat its own rows of the set (chunks of one permutation), where the set holds
+    `repeats` times what a repeat reads, so the interval holds the generator's sampling spread;
+    overlapping (the first design): every repeat subsamples the whole set, so the repeats share one
+    realisation of it and the interval only which of its rows were read (round 21: fpca's W2-NC
+    duration spread read 0.26 [0.23, 0.29] against a floor of 0.16 from one set of 150 a fold,
+    whose SD lay 2.3 of its own sampling SDs off; fresh sets of the same fits read 0.167, the other
+    people 0.167)."""
+    how = str(cfg.get("synthetic_draws", "disjoint"))
+    _known([how], SYNTHETIC_DRAWS, "synthetic draws", "evaluation.battery.synthetic_draws")
+    return how
+
+
+def sets_read(cfg) -> int:
+    """How many draws' worth of rows a synthetic set must hold (`synthetic_draws`: disjoint, one per
+    repeat; overlapping, one): what the stages that draw sets for the battery multiply by."""
+    return int(cfg.repeats) if synthetic_draws(cfg) == "disjoint" else 1
+
+
+def own_rows(x: Sample, n: int, repeats: int, how: str, rng: np.random.Generator) -> list[Sample] | None:
+    """Each repeat's n rows of one synthetic set, disjoint (`synthetic_draws`); None where the draws
+    overlap (by choice, or the set holds fewer than repeats x n rows: then each repeat subsamples it)."""
+    if how != "disjoint" or len(x) < repeats * n:
+        return None
+    order = rng.permutation(len(x))
+    return [x.take(np.sort(order[d * n:(d + 1) * n])) for d in range(repeats)]
+
+
+def _handed(sets: dict[int, Sample], repeats: int, how: str, used: dict[int, bool]) -> Side:
+    """The new-people way's synthetic side: per people fold, its repeats' own rows (`own_rows`),
+    one chunk per call; `used[k]` records whether fold k's draws were disjoint."""
+    chunks: dict[int, list[Sample] | None] = {}
+
+    def side(k: int, f: Fold, n: int, rng: np.random.Generator) -> Sample:
+        if k not in chunks:
+            chunks[k] = own_rows(sets[k], n, repeats, how, rng)
+            used[k] = chunks[k] is not None
+        return sets[k] if chunks[k] is None else chunks[k].pop(0)
+    return side
+
+
 def score(synthetic: dict[int, Sample], train: Sample, folds: dict[int, Fold], size: Sizes, fs: float, cfg,
           seed: int, name: str, generator: str, progress: bool = False, modes: tuple[str, ...] = MODES) -> dict[str, dict]:
     """Per way and test: a generator's mean over `cfg.repeats` draws with its bootstrap interval.
     synthetic: people fold -> its profiles (fold 0: fitted on the training part, the set every
-    training-people way reads)."""
+    training-people way reads). `disjoint`: per way, whether every repeat read rows of its own
+    (`synthetic_draws`)."""
     out: dict[str, dict] = {}
     repeats = int(cfg.repeats)
     stream = stream_of(cfg, generator)
+    how = synthetic_draws(cfg)
+    disjoint: dict[str, bool] = {}
     for mode in modes:
         if mode == "new_people":
             mine = {k: f for k, f in folds.items() if k in synthetic}
+            used: dict[int, bool] = {}
             per_fold = _fold_draws(mine, size, fs, cfg, seed, repeats, (name, mode, stream),
-                                   lambda k, f, n, rng: synthetic[k])
+                                   _handed(synthetic, repeats, how, used))
             out[mode] = _collect(pooled(per_fold, size.folds, per_fold), lambda v: mean_interval(v, seed))
             out["folds"] = sorted(per_fold)
+            disjoint[mode] = bool(used) and all(used.values())
             continue
         rng = rng_for(seed, name, mode, stream)
+        chunks = own_rows(synthetic[0], size.fitted, repeats, how, rng)
+        disjoint[mode] = chunks is not None
         draws = []
         for k in bar(range(repeats), desc=f"{generator} {name} {mode}", leave=False, disable=not progress):
-            a, b = _subsample(synthetic[0], size.fitted, rng), _subsample(train, size.fitted, rng)
-            draws.append(run_tests(a, b, fs, cfg, seed + k, GROUPED[mode]))
+            a = chunks[k] if chunks else _subsample(synthetic[0], size.fitted, rng)
+            draws.append(run_tests(a, _subsample(train, size.fitted, rng), fs, cfg, seed + k, GROUPED[mode]))
         out[mode] = _collect(draws, lambda v: mean_interval(v, seed))
     rng = rng_for(seed, name, "copying", stream)
-    out["copying"] = mean_interval([copying_ratio(synthetic[0], train, size.fitted, rng) for _ in range(repeats)], seed)
+    chunks = own_rows(synthetic[0], size.fitted, repeats, how, rng)
+    out["copying"] = mean_interval([copying_ratio(chunks[d] if chunks else synthetic[0], train, size.fitted, rng)
+                                    for d in range(repeats)], seed)
+    out["disjoint"] = disjoint
     return out
 
 
@@ -793,6 +848,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
     tests = check_tests(cfg.tests)
     rule = Rule.of(cfg)  # a misspelt rule fails before any test runs
     stream_of(cfg, "")  # and a misspelt stream
+    draws_how = synthetic_draws(cfg)  # and a misspelt way of reading the synthetic sets
     floor_kind = new_people_floor(cfg)
     classes = list(train)
     cap = int(cfg.max_per_side)
@@ -829,7 +885,8 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
             mine[c] = {m: floor_for(floor[c], m, scores[c].get("folds", []), size[c]) for m in modes}
             mine[c]["copying"] = floor[c]["copying"]
         gens[g] = {"scores": scores, "floor": mine,
-                   "folds": sorted({k for c in classes for k in scores[c].get("folds", [])})}
+                   "folds": sorted({k for c in classes for k in scores[c].get("folds", [])}),
+                   "overlapping": sorted({m for c in classes for m, d in scores[c].get("disjoint", {}).items() if not d})}
     shared = {c: {k: v for k, v in f.items() if k != "new_people_folds"} for c, f in floor.items()}
     return rejudged({"tests": {t: TESTS[t][1] for t in tests}, "modes": list(modes),
                      "sizes": {c: s.as_dict() for c, s in size.items()}, "floor": shared, "power": power,
@@ -837,7 +894,7 @@ def evaluate_battery(train: dict[str, Sample], test: dict[str, Sample], syntheti
                                       [sorted({str(x) for c in classes for x in test[c].subjects})] if held_out else []),
                      "generators": gens, "repeats": int(cfg.repeats), "floor_draws": int(cfg.floor_draws),
                      "fitted_floor": "fresh" if fresh else "halves", "new_people_floor": floor_kind,
-                     "streams": str(cfg.get("streams", "generator"))}, rule)
+                     "streams": str(cfg.get("streams", "generator")), "synthetic_draws": draws_how}, rule)
 
 
 def rejudged(result: dict, rule: Rule | None = None) -> dict:

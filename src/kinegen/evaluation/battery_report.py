@@ -118,13 +118,26 @@ def battery_tables(result: dict, order: list[str] | tuple = ()) -> list[Table]:
         folds = len(result.get("people_folds", []))
         how = (f" ({folds} people folds, every person held out once)" if mode == "new_people" and folds > 1 else
                " (the held-out split only)" if mode == "new_people" else "")
-        out.append((f"Battery {MODE_LABEL[mode]}{how}: mean [bootstrap 95 % interval] over {result['repeats']} draws, "
+        out.append((f"Battery {MODE_LABEL[mode]}{how}: mean [bootstrap 95 % interval] over {result['repeats']} draws"
+                    f"{draws_note(result, mode, gens)}, "
                     f"worst class per test, beside the floor ({floor_label(result, mode)}: mean [{range_label(result, mode)} of "
                     f"{result['floor_draws']} draws]). ✗: interval wholly above the floor's range. "
                     + ("▽: a classifier's interval wholly below it (nearer the fitted trials than a real half is: "
                        "near-copies in its features). " if mode == "fitted" else "")
                     + "★ best, only where its interval separates from every other generator's", header, rows))
     return out
+
+
+def draws_note(result: dict, mode: str, gens: list[str]) -> str:
+    """How the repeats read the synthetic sets in `mode` (`evaluation.battery.synthetic_draws`),
+    naming the generators whose set was too small for rows of their own (their interval is one
+    set's: blind to their sampling spread)."""
+    if result.get("synthetic_draws", "overlapping") != "disjoint":
+        return " (subsamples of one synthetic set: the interval is blind to the generator's sampling spread)"
+    short = [g for g in gens if mode in result["generators"][g].get("overlapping", [])]
+    return (" (each its own synthetic rows" + (f"; {', '.join(short)}: subsamples of one set, too few rows for "
+                                               "disjoint draws, the interval blind to its sampling spread" if short else "")
+            + ")")
 
 
 def power_line(power: dict) -> str:

@@ -52,15 +52,18 @@ def best_generator(battery: dict) -> str | None:
 
 def score_dataset(training: ProfileSet, test: ProfileSet, synthetic: dict[str, dict[str, ProfileSet]],
                   scheme: Scheme, ev_cfg, seed: int, progress: bool = False, crossfit: dict | None = None,
-                  people: list[list[str]] | None = None, jobs: int = 1, fresh: dict | None = None) -> dict:
+                  people: list[list[str]] | None = None, jobs: int = 1, fresh: dict | None = None,
+                  battery_sets: dict[str, dict[str, list]] | None = None) -> dict:
     """The battery (its new-people way cross-fitted where `crossfit` has a generator's folds; its
-    training-people floor from `fresh` trials where given) and the details rows of every generator
+    training-people floor from `fresh` trials where given; `battery_sets`: generator -> class ->
+    the profiles it reads, the trained sets where not given) and the details rows of every generator
     and of the floor on one dataset."""
     train_p, test_p = per_class(training, scheme), per_class(test, scheme)
     subjects = {n: test.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
     train_subjects = {n: training.of_class(n).meta["subject"].astype(str) for n in scheme.classes}
     battery = evaluate_battery(samples(train_p, train_subjects), samples(test_p, subjects),
-                               {g: {n: sets[n].profiles for n in scheme.classes} for g, sets in synthetic.items()},
+                               battery_sets or {g: {n: sets[n].profiles for n in scheme.classes}
+                                                for g, sets in synthetic.items()},
                                test.fs, ev_cfg.battery, seed, progress, crossfit=crossfit, people=people, jobs=jobs,
                                fresh=fresh)
     floor = fidelity_floor(train_p, test_p, test.fs, ev_cfg.two_sample, seed, True, subjects)

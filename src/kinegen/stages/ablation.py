@@ -6,7 +6,8 @@ by the two-sample battery both ways against one set of floors.
 
 Each row fits its model on the dataset's training people (seed `seed`; rows that differ only in
 settings that change sampling, a generator's `sampling_settings`, sample one fit), draws
-`ablation.n` profiles per class, and is scored beside the same floors and on the same draws
+`ablation.n` profiles per class for each of the battery's repeats (`synthetic_draws: disjoint`:
+every repeat reads rows of its own; once where they overlap), and is scored beside the same floors and on the same draws
 (kinegen.evaluation.battery, `streams: shared`: a paired comparison of the rows). Writes
 outputs/ablation/<ablation name>/<data>/scores.json and rebuilds report.md and metrics.json there from
 every dataset done so far. MLflow: one `ablation-<data>-<row>` run per row with its battery metrics.
@@ -28,7 +29,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from kinegen.errors import located
 from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation.ablation import write_ablation
-from kinegen.evaluation.battery import Rule, class_samples, evaluate_battery, rejudged, tracked
+from kinegen.evaluation.battery import Rule, class_samples, evaluate_battery, rejudged, sets_read, tracked
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
 from kinegen.stages.crossfit import fold_samples
@@ -132,7 +133,8 @@ def crossfitted(cfg: DictConfig, parts, nodes: dict[str, DictConfig],
     for r, node in bar(nodes.items(), desc="ablation: cross-fitting", unit="row"):
         for s in seeds:
             out[seeded_row(r, s, seeds)] = {k: drawn for k, drawn, _ in
-                                            fold_samples(node, parts, people, s, cap, str(cfg.data.outliers))}
+                                            fold_samples(node, parts, people, s, cap, str(cfg.data.outliers),
+                                                         sets_read(cfg.evaluation.battery))}
     return out, people
 
 
@@ -143,6 +145,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
     built = {r: build_generator(node) for r, node in nodes.items()}  # every row's settings checked before any fit
     seeds = training_seeds(cfg)
+    drawn_n = int(cfg.ablation.n) * sets_read(cfg.evaluation.battery)  # each battery repeat its own rows
     synthetic, cost = {}, {}
     fitted: dict[tuple[str, int], tuple] = {}  # (fit key, seed) -> (models, fit seconds, the row that fitted them)
     for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
@@ -159,8 +162,8 @@ def ablation_stage(cfg: DictConfig) -> dict:
                 fit_s = time.perf_counter() - t0
                 fitted[fit] = (models, fit_s, key)
             t0 = time.perf_counter()
-            synthetic[key] = draw(models, scheme, int(cfg.ablation.n), s)
-            per_profile = (time.perf_counter() - t0) / (int(cfg.ablation.n) * len(scheme.classes))
+            synthetic[key] = draw(models, scheme, drawn_n, s)
+            per_profile = (time.perf_counter() - t0) / (drawn_n * len(scheme.classes))
             cost[key] = {"fit_s": fit_s, "sample_1000_ms": 1e6 * per_profile, "chosen": chosen_by(models),
                          "fit_of": shared}
             log.info("ablation %s: %s %s", name, key, f"samples the fit of {shared}" if shared else f"fitted in {fit_s:.0f} s")

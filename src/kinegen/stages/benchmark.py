@@ -13,7 +13,10 @@ from __future__ import annotations
 import json
 import logging
 import time
+import zlib
 from pathlib import Path
+
+import numpy as np
 
 from filelock import FileLock
 from hydra.utils import instantiate
@@ -22,12 +25,13 @@ from omegaconf import DictConfig
 from kinegen.errors import KinegenError
 from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation import figures
-from kinegen.evaluation.battery import Rule, rejudged, tracked
+from kinegen.evaluation.battery import Rule, rejudged, sets_read, tracked
 from kinegen.data.prepare import class_profiles
 from kinegen.evaluation.effects import property_effects
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
 from kinegen.files import atomic_write, relative_to_root
+from kinegen.generators.base import Condition
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
@@ -36,6 +40,40 @@ from kinegen.tracking.tracker import numeric_metrics
 
 log = logging.getLogger(__name__)
 SCORES = "scores.json"
+
+
+def battery_sets(cfg: DictConfig, layout: Layout, synthetic: dict, training, scheme) -> dict[str, dict[str, list]]:
+    """What the battery reads of each generator's trained sets. With `synthetic_draws: disjoint` its
+    training-people way reads repeats x n rows (n: half the class's training trials, at most
+    max_per_side), more than a trained set holds (as many as the class's trials): the saved model
+    draws the rest on a stream of its own, the trained rows first (a model sampled twice is the
+    same model). Where the model cannot be loaded the set stays as it is, and the battery reads it
+    by overlapping subsamples and the board says so. The other rows of the board read the trained
+    sets only."""
+    out = {g: {c: list(sets[c].profiles) for c in scheme.classes} for g, sets in synthetic.items()}
+    reads = sets_read(cfg.evaluation.battery)
+    if reads == 1:
+        return out
+    cap = int(cfg.evaluation.battery.max_per_side)
+    for g, sets in out.items():
+        need = {c: reads * min(len(training.of_class(c)) // 2, cap) for c in scheme.classes}
+        short = {c: need[c] - len(sets[c]) for c in scheme.classes if len(sets[c]) < need[c]}
+        if not short:
+            continue
+        try:
+            joint = (layout.joint_dir(g) / "fit.json").is_file()
+            model = layout.load_joint(g) if joint else None
+            for c, extra in short.items():
+                m = model if joint else layout.load_generator(g, c)
+                rng = np.random.default_rng([int(cfg.seed), zlib.crc32(g.encode()), zlib.crc32(c.encode()), 21])
+                sets[c] += [p for p in m.sample(extra, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+        except (KinegenError, OSError, ValueError) as err:
+            log.warning("benchmark: %s's saved model did not load (%s): its training-people draws overlap", g, err)
+            out[g] = {c: list(synthetic[g][c].profiles) for c in scheme.classes}
+            continue
+        log.info("benchmark: %s topped up for disjoint battery draws: %s", g,
+                 ", ".join(f"{c} +{k}" for c, k in short.items()))
+    return out
 
 
 def benchmark_stage(cfg: DictConfig) -> dict:
@@ -57,7 +95,8 @@ def benchmark_stage(cfg: DictConfig) -> dict:
              ", ".join(crossfit) or "none (stage=crossfit)")
     scores = score_dataset(training, test, synthetic, scheme, cfg.evaluation, int(cfg.seed), crossfit=crossfit,
                            people=people, jobs=battery_workers(cfg),
-                           fresh=fresh_trials(cfg, training, scheme.classes))
+                           fresh=fresh_trials(cfg, training, scheme.classes),
+                           battery_sets=battery_sets(cfg, layout, synthetic, training, scheme))
     dataset = parts.dataset
     root = Path(cfg.paths.benchmark)
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,

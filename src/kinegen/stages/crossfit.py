@@ -7,10 +7,9 @@ people it never saw. The held-out split alone gives that for a few people (2 han
 few to judge; cross-fitting gives it for everyone: the people are split into
 `evaluation.people_folds` folds (`Parts.people_folds`: fold 0 is the held-out split, whose
 generator is the trained one), and for each fold k >= 1 the generator is fitted on every other
-person's trials and sampled for each class fold k has trials of (`set_size`: at least
-`evaluation.battery.max_per_side`, and twice what the battery reads of it), so that the battery's
-repeats subsample a fold's set as they subsample fold 0's (the trained set) and a generator's
-interval holds its own draws' spread. Writes outputs/.../crossfit/<profile>/<generator>/seed<k>/
+person's trials and sampled for each class fold k has trials of (`set_size`: as many as the
+battery's repeats read, each its own rows, `evaluation.battery.synthetic_draws`), so that a
+generator's interval holds its own sampling spread. Writes outputs/.../crossfit/<profile>/<generator>/seed<k>/
 fold<k>.npz and crossfit.json (the folds, the training key, fit seconds); a rerun with the same key
 and folds reuses them. Fits take seconds for the baselines and about a minute for the flow and the
 diffusion model; TimeGAN takes many minutes a fold, so `make benchmark` leaves it
@@ -29,6 +28,7 @@ from omegaconf import DictConfig
 
 from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
+from kinegen.evaluation.battery import sets_read
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, build_generator
 from kinegen.layout import Layout
@@ -47,8 +47,9 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     layout = Layout.of(cfg)
     folder = layout.crossfit_dir(generator)
     cap = int(cfg.evaluation.battery.max_per_side)
-    key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance(),
-                       "drawn": {"set_size": "max(cap, 2n)", "cap": cap}})
+    reads = sets_read(cfg.evaluation.battery)
+    drawn = {"set_size": "max(cap, 2n)", "cap": cap} if reads == 1 else {"set_size": "1.02 repeats n", "cap": cap, "repeats": reads}
+    key = config_hash({"train": training_config(cfg), "people": people, "data": parts.provenance(), "drawn": drawn})
     stamp = folder / "crossfit.json"
     if stamp.is_file() and not cfg.force:
         stored = json.loads(stamp.read_text())
@@ -58,7 +59,7 @@ def crossfit_stage(cfg: DictConfig) -> dict:
             return stored
     fit_s: dict[str, float] = {}
     with atomic_folder(folder) as out:
-        folds = fold_samples(cfg.generator.model, parts, people, seed, cap, str(cfg.data.outliers))
+        folds = fold_samples(cfg.generator.model, parts, people, seed, cap, str(cfg.data.outliers), reads)
         for k, drawn, seconds in bar(folds, total=len(people) - 1, desc=f"crossfit {generator}", unit="fold",
                                      disable=not cfg.trainer.enable_progress_bar):
             fit_s[str(k)] = seconds
@@ -75,19 +76,23 @@ def crossfit_stage(cfg: DictConfig) -> dict:
     return entry
 
 
-def set_size(trials: int, cap: int) -> int:
+def set_size(trials: int, cap: int, repeats: int = 1) -> int:
     """Profiles to draw for a people fold's class of `trials` real trials (0: none). The battery
-    reads n = min(trials, cap) a side (`battery.sizes`) and subsamples each repeat's n from the set,
-    as it does from fold 0's (the trained set, as many as the class's training trials); a set of
-    exactly n is read as one draw by every repeat, its interval blind to the spread of its draws
-    (fpca's uncovered share of the surrogate's W2-NC: 0.10 [0.10, 0.11] in one draw, 0.07 +- 0.025
-    over 20; docs/evaluation.md round 16). So at least `cap`, and twice n: each repeat reads at most
-    half of the set, also where a fold has `cap` trials or more (handovers' ~190 a fold)."""
-    return 0 if trials <= 0 else max(cap, 2 * min(trials, cap))
+    reads n = min(trials, cap) a side (`battery.sizes`) in each of its `repeats` draws. With
+    `synthetic_draws: disjoint` (repeats > 1 here) every draw reads rows of its own, so the set
+    holds repeats x n (and 2 % more, for the few profiles a generator may drop): one set read five
+    ways left fpca's duration spread one realisation's (round 21). With repeats 1 (overlapping, the
+    first design): at least `cap`, and twice n, each repeat reading at most half of the set (a set
+    of exactly n was read as one draw by every repeat: fpca's uncovered share of the surrogate's
+    W2-NC 0.10 [0.10, 0.11] in one draw, 0.07 +- 0.025 over 20; docs/evaluation.md round 16)."""
+    if trials <= 0:
+        return 0
+    n = min(trials, cap)
+    return int(np.ceil(1.02 * repeats * n)) if repeats > 1 else max(cap, 2 * n)
 
 
 def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, cap: int,
-                 outliers: str) -> Iterator[tuple[int, dict[str, list[np.ndarray]], float]]:
+                 outliers: str, repeats: int = 1) -> Iterator[tuple[int, dict[str, list[np.ndarray]], float]]:
     """Per people fold k >= 1: the generator `node` fitted on every other person's trials (once, or
     per class) and sampled `set_size` profiles for each class fold k has trials of, with (k,
     {class: profiles}, seconds). The crossfit stage stores them; the ablation stage
@@ -105,7 +110,7 @@ def fold_samples(node: DictConfig, parts, people: list[list[str]], seed: int, ca
             model = build_generator(node).fit(class_profiles(others, None, outliers, 1), scheme, seed=seed,
                                               context=FitContext())
         for c in scheme.classes:
-            n = set_size(int(np.sum(own.meta["class_name"].astype(str) == c)), cap)
+            n = set_size(int(np.sum(own.meta["class_name"].astype(str) == c)), cap, repeats)
             if n == 0:
                 continue
             if not joint:
