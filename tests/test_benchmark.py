@@ -231,8 +231,8 @@ def test_the_battery_reads_the_trained_sets_topped_up_by_their_saved_model_for_d
     cfg = OmegaConf.create({"seed": 0, "evaluation": {"battery": {"repeats": 5, "synthetic_draws": "disjoint",
                                                                   "max_per_side": 150}}})
     synthetic = {"g": {"A": Trained(40), "B": Trained(400)}}
-    import kinegen.stages.benchmark as stage
-    monkeypatch.setattr(stage.Condition, "of_class", staticmethod(lambda scheme, c: c))  # the stub reads none
+    from kinegen.generators.base import Condition
+    monkeypatch.setattr(Condition, "of_class", staticmethod(lambda scheme, c: c))  # the stub model reads none
     out = battery_sets(cfg, Layout(True), synthetic, Training(), scheme)
     assert [len(out["g"][c]) for c in "AB"] == [5 * 20, 5 * 150]
     assert all(p[0] == -1.0 for p in out["g"]["A"][:40]) and out["g"]["A"][40][0] == 0.0  # trained rows first

@@ -25,6 +25,9 @@ def test_forests_find_a_stretch_and_not_other_trials_of_the_same_people():
         floor = got[feats]["floor"]
         assert got[feats]["stretched"]["min"] > floor["max"], got[feats]
         assert got[feats]["same"]["mean"] < floor["max"] + 0.1, got[feats]
+    assert got["shape"]["same"]["disjoint"] is False  # 3 draws of 60 need 180 rows: subsamples of the 120
+    two = I.forests(train, {"same": other}, FS, draws=2, cap=60)  # 2 x 60 rows: each draw its own
+    assert two["shape"]["same"]["disjoint"] is True
 
 
 def test_strict_copying_reads_about_one_for_new_trials_and_low_for_copies(monkeypatch):

@@ -22,6 +22,7 @@ from kinegen.evaluation.two_sample import (dct_features, energy_statistic, nativ
 
 FOREST_SPACES = ("shape", "dct")  # the forests' feature sets
 ENERGY_SPACES = ("shape", "dct", "native")  # the energy test's feature sets (each column in the training trials' SDs)
+FOREST_CAP = 150  # rows a side at most in a forest draw (min(half the training trials, this))
 
 
 def feature_sets(fs: float, names: tuple[str, ...]) -> dict:
@@ -51,9 +52,11 @@ def spread(values) -> dict:
 
 
 def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs: float, draws: int = 5,
-            cap: int = 150, seed: int = 0) -> dict:
+            cap: int = FOREST_CAP, seed: int = 0) -> dict:
     """Per feature set: the floor (two random halves of the training trials) and each generator's
-    AUC against the training trials, matched sizes (min(half the trials, cap)), `draws` draws."""
+    AUC against the training trials, matched sizes (min(half the trials, cap)), `draws` draws; each
+    draw its own rows of a generator's set where the set holds draws x n (as the battery's
+    `synthetic_draws: disjoint`: the spread then holds the generator's sampling), else a subsample."""
     n = min(len(train) // 2, cap)
     rng = np.random.default_rng(seed)
     out = {}
@@ -66,9 +69,12 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
         out[name] = {"n": n, "floor": spread(floor)}
         for g, profiles in synthetic.items():
             fake = feats(profiles)
-            out[name][g] = spread([random_fold_forest_auc(fake[rng.choice(len(fake), min(n, len(fake)), replace=False)],
-                                                          real[rng.choice(len(real), n, replace=False)], seed + d)
-                                   for d in range(draws)])
+            own = rng.permutation(len(fake)) if len(fake) >= draws * n else None
+            rows = [own[d * n:(d + 1) * n] if own is not None else rng.choice(len(fake), min(n, len(fake)), replace=False)
+                    for d in range(draws)]
+            out[name][g] = spread([random_fold_forest_auc(fake[rows[d]], real[rng.choice(len(real), n, replace=False)],
+                                                          seed + d) for d in range(draws)])
+            out[name][g]["disjoint"] = own is not None
     return out
 
 

@@ -13,10 +13,7 @@ from __future__ import annotations
 import json
 import logging
 import time
-import zlib
 from pathlib import Path
-
-import numpy as np
 
 from filelock import FileLock
 from hydra.utils import instantiate
@@ -31,11 +28,11 @@ from kinegen.evaluation.effects import property_effects
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.benchmark import per_class, score_dataset, write_board
 from kinegen.files import atomic_write, relative_to_root
-from kinegen.generators.base import Condition
 from kinegen.layout import Layout
 from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
-from kinegen.stages.common import atomic_folder, battery_workers, crossfit_sets, data_kind, scored_sets, sweep_parent
+from kinegen.stages.common import (atomic_folder, battery_workers, crossfit_sets, data_kind, scored_sets, sweep_parent,
+                                   topped_up)
 from kinegen.tracking.tracker import numeric_metrics
 
 log = logging.getLogger(__name__)
@@ -43,37 +40,12 @@ SCORES = "scores.json"
 
 
 def battery_sets(cfg: DictConfig, layout: Layout, synthetic: dict, training, scheme) -> dict[str, dict[str, list]]:
-    """What the battery reads of each generator's trained sets. With `synthetic_draws: disjoint` its
-    training-people way reads repeats x n rows (n: half the class's training trials, at most
-    max_per_side), more than a trained set holds (as many as the class's trials): the saved model
-    draws the rest on a stream of its own, the trained rows first (a model sampled twice is the
-    same model). Where the model cannot be loaded the set stays as it is, and the battery reads it
-    by overlapping subsamples and the board says so. The other rows of the board read the trained
-    sets only."""
-    out = {g: {c: list(sets[c].profiles) for c in scheme.classes} for g, sets in synthetic.items()}
-    reads = sets_read(cfg.evaluation.battery)
-    if reads == 1:
-        return out
-    cap = int(cfg.evaluation.battery.max_per_side)
-    for g, sets in out.items():
-        need = {c: reads * min(len(training.of_class(c)) // 2, cap) for c in scheme.classes}
-        short = {c: need[c] - len(sets[c]) for c in scheme.classes if len(sets[c]) < need[c]}
-        if not short:
-            continue
-        try:
-            joint = (layout.joint_dir(g) / "fit.json").is_file()
-            model = layout.load_joint(g) if joint else None
-            for c, extra in short.items():
-                m = model if joint else layout.load_generator(g, c)
-                rng = np.random.default_rng([int(cfg.seed), zlib.crc32(g.encode()), zlib.crc32(c.encode()), 21])
-                sets[c] += [p for p in m.sample(extra, Condition.of_class(scheme, c), rng) if len(p) >= 2]
-        except (KinegenError, OSError, ValueError) as err:
-            log.warning("benchmark: %s's saved model did not load (%s): its training-people draws overlap", g, err)
-            out[g] = {c: list(synthetic[g][c].profiles) for c in scheme.classes}
-            continue
-        log.info("benchmark: %s topped up for disjoint battery draws: %s", g,
-                 ", ".join(f"{c} +{k}" for c, k in short.items()))
-    return out
+    """What the battery reads of each generator's trained sets: with `synthetic_draws: disjoint`
+    (each repeat its own rows) the training-people way reads repeats x n rows (n: half the class's
+    training trials, at most max_per_side), more than a trained set holds, so the saved model
+    draws the rest (`topped_up`). The other rows of the board read the trained sets only."""
+    return topped_up(layout, synthetic, training, scheme, sets_read(cfg.evaluation.battery),
+                     int(cfg.evaluation.battery.max_per_side), int(cfg.seed))
 
 
 def benchmark_stage(cfg: DictConfig) -> dict:

@@ -1,8 +1,9 @@
 """What every stage needs: a writable output folder, the run's MLflow parent, atomic folders, the
-battery's workers."""
+battery's workers, the synthetic sets its draws read."""
 
 from __future__ import annotations
 
+import logging
 import shutil
 import tempfile
 from contextlib import contextmanager
@@ -17,6 +18,8 @@ from omegaconf import DictConfig
 
 from kinegen.errors import located
 from kinegen.tracking.sweep import parent_run_id
+
+log = logging.getLogger(__name__)
 
 # Known, harmless warnings of the training stages: the phase and bank batch iterables define
 # __len__ on purpose (single-process loading); Lightning's own deprecation and advert lines.
@@ -117,3 +120,40 @@ def battery_workers(cfg: DictConfig) -> int:
     from kinegen.evaluation.battery import battery_jobs
 
     return battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads"))
+
+
+def topped_up(layout, synthetic: dict, training, scheme, reads: int, cap: int, seed: int) -> dict[str, dict[str, list]]:
+    """Each generator's trained sets (generator -> class -> ProfileSet), as lists of profiles holding
+    at least `reads` x n rows a class (n: half the class's training trials, at most `cap`), so that
+    `reads` draws of n each read rows of their own: the saved model draws what the trained set
+    lacks on a stream of its own, the trained rows first (a model sampled twice is the same model;
+    a trained set holds as many as the class's trials, two draws' worth). Where the model does not
+    load, its sets stay as they are, with a warning: the draws then overlap (and say so)."""
+    import zlib
+
+    import numpy as np
+
+    from kinegen.errors import KinegenError
+    from kinegen.generators.base import Condition
+
+    out = {g: {c: list(sets[c].profiles) for c in scheme.classes} for g, sets in synthetic.items()}
+    if reads <= 1:
+        return out
+    for g, sets in out.items():
+        need = {c: reads * min(len(training.of_class(c)) // 2, cap) for c in scheme.classes}
+        short = {c: need[c] - len(sets[c]) for c in scheme.classes if len(sets[c]) < need[c]}
+        if not short:
+            continue
+        try:
+            joint = (layout.joint_dir(g) / "fit.json").is_file()
+            model = layout.load_joint(g) if joint else None
+            for c, extra in short.items():
+                m = model if joint else layout.load_generator(g, c)
+                rng = np.random.default_rng([int(seed), zlib.crc32(g.encode()), zlib.crc32(c.encode()), 21])
+                sets[c] += [p for p in m.sample(extra, Condition.of_class(scheme, c), rng) if len(p) >= 2]
+        except (KinegenError, OSError, ValueError) as err:
+            log.warning("%s's saved model did not load (%s): its draws overlap", g, err)
+            out[g] = {c: list(synthetic[g][c].profiles) for c in scheme.classes}
+            continue
+        log.info("%s topped up for draws of their own: %s", g, ", ".join(f"{c} +{k}" for c, k in short.items()))
+    return out

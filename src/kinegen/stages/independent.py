@@ -23,15 +23,15 @@ from omegaconf import DictConfig, OmegaConf
 
 from kinegen.data.fresh import fresh_trials
 from kinegen.data.profiles import ProfileSet
-from kinegen.evaluation.battery import class_samples, evaluate_battery
+from kinegen.evaluation.battery import class_samples, evaluate_battery, sets_read
 from kinegen.evaluation.battery_report import battery_lines
 from kinegen.evaluation.benchmark import way_cell
-from kinegen.evaluation.independent import energy_tests, forests, strict_copying
+from kinegen.evaluation.independent import FOREST_CAP, energy_tests, forests, strict_copying
 from kinegen.files import atomic_write
 from kinegen.layout import Layout
 from kinegen.progress import bar
 from kinegen.stages.benchmark import SCORES, rebuild_board
-from kinegen.stages.common import battery_workers, crossfit_sets, scored_sets
+from kinegen.stages.common import battery_workers, crossfit_sets, scored_sets, topped_up
 
 log = logging.getLogger(__name__)
 
@@ -41,9 +41,10 @@ def independent_stage(cfg: DictConfig) -> dict:
     layout = Layout.of(cfg)
     generators = [str(g) for g in cfg.independent.generators]
     # as the benchmark reads them: every set named before any work, one trained on other data refused
-    synthetic = {g: {c: p.profiles for c, p in layout.load_synthetic(g, parts.scheme, 2, parts.provenance(),
-                                                                      cfg.evaluation.stale).items()}
-                 for g in generators}
+    trained = {g: layout.load_synthetic(g, parts.scheme, 2, parts.provenance(), cfg.evaluation.stale) for g in generators}
+    # topped up from the saved models so that every forest draw (and battery repeat) reads rows of its own
+    reads = max(int(cfg.independent.draws) if cfg.independent.trial_tests else 1, sets_read(cfg.evaluation.battery))
+    synthetic = topped_up(layout, trained, training, parts.scheme, reads, FOREST_CAP, int(cfg.seed))
     out = {}
     classes = parts.scheme.classes if cfg.independent.trial_tests else []
     for c in bar(classes, desc="independent trial-level tests", unit="class", disable=not cfg.trainer.enable_progress_bar):
