@@ -87,6 +87,8 @@ def test_smoke_study_writes_a_complete_report(smoke_study):
     assert md.index("## Dataset:") < md.index("## Details")  # what the data was, before any score
     assert "Point estimates" not in md and "★ lowest" not in md  # one verdict: the battery's
     assert page.index("The battery against") < page.index("<table")  # the battery's pictures before the tables
+    # the trained sets topped up from the saved models: every battery repeat read rows of its own
+    assert "(each its own synthetic rows)" in md and "subsamples of one set" not in md
     metrics = json.loads((report / "metrics.json").read_text())
     assert list(metrics["leaderboard"]["rows"]) == ["floor", "timegan"]
     m = metrics["generators"]["timegan"]

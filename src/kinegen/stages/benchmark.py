@@ -44,7 +44,8 @@ def battery_sets(cfg: DictConfig, layout: Layout, synthetic: dict, training, sch
     (each repeat its own rows) the training-people way reads repeats x n rows (n: half the class's
     training trials, at most max_per_side), more than a trained set holds, so the saved model
     draws the rest (`topped_up`). The other rows of the board read the trained sets only."""
-    return topped_up(layout, synthetic, training, scheme, sets_read(cfg.evaluation.battery),
+    trials = {c: len(training.of_class(c)) for c in scheme.classes}
+    return topped_up(layout, synthetic, trials, scheme, sets_read(cfg.evaluation.battery),
                      int(cfg.evaluation.battery.max_per_side), int(cfg.seed))
 
 

@@ -122,10 +122,11 @@ def battery_workers(cfg: DictConfig) -> int:
     return battery_jobs(cfg.evaluation.battery.get("jobs"), cfg.get("threads"))
 
 
-def topped_up(layout, synthetic: dict, training, scheme, reads: int, cap: int, seed: int) -> dict[str, dict[str, list]]:
+def topped_up(layout, synthetic: dict, trials: dict[str, int], scheme, reads: int, cap: int, seed: int) -> dict[str, dict[str, list]]:
     """Each generator's trained sets (generator -> class -> ProfileSet), as lists of profiles holding
-    at least `reads` x n rows a class (n: half the class's training trials, at most `cap`), so that
-    `reads` draws of n each read rows of their own: the saved model draws what the trained set
+    at least `reads` x n rows a class (n: half the class's training trials `trials[c]`, at most
+    `cap`: what the training-people ways read, and more than fold 0's held-out people hold under the
+    default split), so that `reads` draws of n each read rows of their own: the saved model draws what the trained set
     lacks on a stream of its own, the trained rows first (a model sampled twice is the same model;
     a trained set holds as many as the class's trials, two draws' worth). Where the model does not
     load, its sets stay as they are, with a warning: the draws then overlap (and say so)."""
@@ -140,7 +141,7 @@ def topped_up(layout, synthetic: dict, training, scheme, reads: int, cap: int, s
     if reads <= 1:
         return out
     for g, sets in out.items():
-        need = {c: reads * min(len(training.of_class(c)) // 2, cap) for c in scheme.classes}
+        need = {c: reads * min(int(trials[c]) // 2, cap) for c in scheme.classes}
         short = {c: need[c] - len(sets[c]) for c in scheme.classes if len(sets[c]) < need[c]}
         if not short:
             continue

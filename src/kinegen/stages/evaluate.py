@@ -24,7 +24,7 @@ from kinegen.data.prepare import class_profiles, config_hash
 from kinegen.data.profiles import ProfileSet
 from kinegen.evaluation import distribution, figures, leaderboard
 from kinegen.data.fresh import fresh_trials
-from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples, tracked
+from kinegen.evaluation.battery import MODE_LABEL, SHORT_LABEL, evaluate_battery, samples, sets_read, tracked
 from kinegen.evaluation.forest import forest_plot
 from kinegen.evaluation.discrimination import discriminating_power
 from kinegen.evaluation.features import compare_features, feature_arrays
@@ -40,7 +40,8 @@ from kinegen.nn.allocator import retain_freed_memory
 from kinegen.plots import save_figure
 from kinegen.scheme import Scheme, scheme_of
 from kinegen.files import atomic_write, relative_to_root
-from kinegen.stages.common import apply_threads, atomic_folder, battery_workers, crossfit_sets, ensure_writable, sweep_parent
+from kinegen.stages.common import (apply_threads, atomic_folder, battery_workers, crossfit_sets, ensure_writable, sweep_parent,
+                                   topped_up)
 from kinegen.layout import Layout
 from kinegen.tracking.tracker import flatten, numeric_metrics
 
@@ -256,8 +257,10 @@ def evaluate(cfg: DictConfig) -> dict:
             floor_scores = timegan_scores(test_p, train_p if holdout.enabled else test_p, ev.scores, cfg.seed,
                                           cfg.trainer.enable_progress_bar)
             log.info("two-sample battery: floors from real people, the power check, every generator, both ways")
-            battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects),
-                                       {g: {n: synthetic[g][n].profiles for n in scheme.classes} for g in generators},
+            # each repeat on rows of its own (synthetic_draws: disjoint): the trained sets topped up from the models
+            reads = topped_up(layout, synthetic, {n: len(train_p[n]) for n in scheme.classes}, scheme,
+                              sets_read(ev.battery), int(ev.battery.max_per_side), int(cfg.seed))
+            battery = evaluate_battery(samples(train_p, train_p.subjects), samples(test_p, test_p.subjects), reads,
                                        fs, ev.battery, cfg.seed, cfg.trainer.enable_progress_bar, holdout.enabled,
                                        crossfit, people, battery_workers(cfg),
                                        fresh_trials(cfg, training_part, scheme.classes))

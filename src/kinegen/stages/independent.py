@@ -44,7 +44,8 @@ def independent_stage(cfg: DictConfig) -> dict:
     trained = {g: layout.load_synthetic(g, parts.scheme, 2, parts.provenance(), cfg.evaluation.stale) for g in generators}
     # topped up from the saved models so that every forest draw (and battery repeat) reads rows of its own
     reads = max(int(cfg.independent.draws) if cfg.independent.trial_tests else 1, sets_read(cfg.evaluation.battery))
-    synthetic = topped_up(layout, trained, training, parts.scheme, reads, FOREST_CAP, int(cfg.seed))
+    trials = {c: len(training.of_class(c)) for c in parts.scheme.classes}
+    synthetic = topped_up(layout, trained, trials, parts.scheme, reads, FOREST_CAP, int(cfg.seed))
     out = {}
     classes = parts.scheme.classes if cfg.independent.trial_tests else []
     for c in bar(classes, desc="independent trial-level tests", unit="class", disable=not cfg.trainer.enable_progress_bar):
