@@ -6,6 +6,12 @@
 # afterwards moves whole profiles, not the 32-point shape. A script's forests (seed 0, W1-C) read
 # novelty 1.5 at 0.51 in shape against a floor of 0.51 (shipped 0.42). Cross-fitted over the people
 # folds, three training seeds, rows read on shared draws, every repeat on rows of its own.
+# Round 21 (worst margin in floor SDs over seeds, new / training people): surrogate novelty 1.25
+# within both ways in 3 of 3 (+1.4 ± 0.2 / +1.2 ± 0.4; shipped +1.6 ± 0.2 / +0.4 ± 0.1), 1.5 told
+# apart from new people in 2 of 3; reach_size both told apart from the training people in 1 of 3
+# (+2.8 ± 3.3, one seed +6.7: its classes already smooth at the cap, h = 3, novelty not reached).
+# Not shipped: 1 stays (docs/evaluation.md round 21). The second test's forests were not run on
+# these rows.
 #   python run.py -m stage=ablation ablation=fpca_novelty_shape data=surrogate,reach_size profile=quick logger=none hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 name: fpca_novelty_shape   # outputs go to outputs/ablation/fpca_novelty_shape/ (paths.ablation)
 defaults:
