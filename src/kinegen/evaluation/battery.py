@@ -558,13 +558,20 @@ def sets_read(cfg) -> int:
     return int(cfg.repeats) if synthetic_draws(cfg) == "disjoint" else 1
 
 
-def own_rows(x: Sample, n: int, repeats: int, how: str, rng: np.random.Generator) -> list[Sample] | None:
-    """Each repeat's n rows of one synthetic set, disjoint (`synthetic_draws`); None where the draws
-    overlap (by choice, or the set holds fewer than repeats x n rows: then each repeat subsamples it)."""
-    if how != "disjoint" or len(x) < repeats * n:
+def own_indices(size: int, n: int, repeats: int, how: str, rng: np.random.Generator) -> list[np.ndarray] | None:
+    """Each repeat's n row indices of a set of `size` rows, disjoint chunks of one permutation
+    (`synthetic_draws`); None where the draws overlap (by choice, or the set holds fewer than
+    repeats x n rows: then each repeat subsamples it). Also what stage=independent's forests read."""
+    if how != "disjoint" or size < repeats * n:
         return None
-    order = rng.permutation(len(x))
-    return [x.take(np.sort(order[d * n:(d + 1) * n])) for d in range(repeats)]
+    order = rng.permutation(size)
+    return [order[d * n:(d + 1) * n] for d in range(repeats)]
+
+
+def own_rows(x: Sample, n: int, repeats: int, how: str, rng: np.random.Generator) -> list[Sample] | None:
+    """`own_indices` of one synthetic set, as its rows."""
+    chunks = own_indices(len(x), n, repeats, how, rng)
+    return None if chunks is None else [x.take(np.sort(c)) for c in chunks]
 
 
 def _handed(sets: dict[int, Sample], repeats: int, how: str, used: dict[int, bool]) -> Side:

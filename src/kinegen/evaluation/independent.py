@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinegen.evaluation.battery import own_indices
 from kinegen.evaluation.two_sample import (dct_features, energy_statistic, native_features, nearest_distances,
                                            random_forest, shape_features)
 
@@ -69,11 +70,10 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
         out[name] = {"n": n, "floor": spread(floor)}
         for g, profiles in synthetic.items():
             fake = feats(profiles)
-            own = rng.permutation(len(fake)) if len(fake) >= draws * n else None
-            rows = [own[d * n:(d + 1) * n] if own is not None else rng.choice(len(fake), min(n, len(fake)), replace=False)
-                    for d in range(draws)]
-            out[name][g] = spread([random_fold_forest_auc(fake[rows[d]], real[rng.choice(len(real), n, replace=False)],
-                                                          seed + d) for d in range(draws)])
+            own = own_indices(len(fake), n, draws, "disjoint", rng)
+            out[name][g] = spread([random_fold_forest_auc(
+                fake[own[d] if own else rng.choice(len(fake), min(n, len(fake)), replace=False)],
+                real[rng.choice(len(real), n, replace=False)], seed + d) for d in range(draws)])
             out[name][g]["disjoint"] = own is not None
     return out
 
