@@ -54,17 +54,22 @@ def test_every_row_with_several_training_seeds_and_their_spread(tmp_path, compos
     from kinegen.errors import KinegenError
 
     cfg = compose_cfg(*subsets(tmp_path)["reach_size"], *SMALL, "stage=ablation", "ablation=fpca", "ablation.n=30",
-                      "ablation.seeds=[0,1]")
+                      "ablation.seeds=[0,1]", "+ablation.forest_draws=2")
     with open_dict(cfg):
         cfg.ablation.rows = OmegaConf.create({"local": {"model": "fpca", "settings": {}},
                                               "mixture": {"model": "fpca", "settings": {"density": "mixture"}}})
     entry = _stage(cfg)
+    # the second test's forests on every row and seed, each class, beside their floor, in the report
+    classes = list(entry["forests"])
+    assert classes and set(entry["forests"][classes[0]]["shape"]) == {"n", "floor", *entry["battery"]["generators"]}
+    assert all(v["disjoint"] for c in classes for k, v in entry["forests"][c]["dct"].items() if k not in ("n", "floor"))
     assert entry["seeds"] == [0, 1]
     assert set(entry["battery"]["generators"]) == {f"{r} · seed {s}" for r in ("local", "mixture") for s in (0, 1)}
     a, b = (entry["battery"]["generators"][f"local · seed {s}"]["scores"] for s in (0, 1))
     assert a != b  # the seeds fitted different models (the inner split and the draws)
     report = (tmp_path / "outputs/ablation/fpca/report.md").read_text()
     assert "across 2 training seeds" in report and "| local (seed 1) |" in report and "told apart in" in report
+    assert "the second test, random forests" in report and f"shape {classes[0]}" in report
     from kinegen.stages.ablation import training_seeds
 
     for bad in ([0, 0], [], ["a"]):
@@ -173,3 +178,30 @@ def test_the_seed_spread_counts_the_seeds_flagged_as_copies_and_as_nearer():
     assert seed_spread(b, keys, "fitted") == ("+2.0 ± 0.8 [+1.0, +3.0] sd · told apart in 1 of 4 · copies in 1, "
                                               "nearer in 2 · within in 1")
     assert seed_spread(b, keys, "new_people") == "+2.0 ± 0.8 [+1.0, +3.0] sd · told apart in 1 of 4"
+
+
+def test_the_forest_table_reads_each_row_over_its_seeds_beside_the_floor():
+    """`forest_table`: a row's cell is the mean over its seeds of their draw means, with [min, max];
+    the floor's cell its own mean [min, max]; no forests, no table."""
+    from kinegen.evaluation.ablation import forest_table
+
+    floor = {"mean": 0.5, "min": 0.45, "max": 0.55}
+    space = {"n": 40, "floor": floor, "a · seed 0": {"mean": 0.40}, "a · seed 1": {"mean": 0.44}}
+    d = {"seeds": [0, 1], "rows": {"a": {}}, "forests": {"W1": {"shape": space, "dct": space}}}
+    title, cols, rows = forest_table("toy", d)
+    assert cols == ["setting", "shape W1", "dct W1"] and "40 a side" in title
+    assert rows[0][1] == "0.500 [0.450, 0.550]" and rows[1] == ["a", "0.420 [0.400, 0.440]", "0.420 [0.400, 0.440]"]
+    assert forest_table("toy", {"rows": {"a": {}}}) is None
+
+
+def test_a_bad_forest_draws_is_a_located_error(compose_cfg):
+    from kinegen.errors import KinegenError
+    from kinegen.stages.ablation import forest_draws
+
+    cfg = compose_cfg("stage=ablation")
+    assert forest_draws(cfg) == 0
+    for bad in (-1, True, "5"):
+        with open_dict(cfg):
+            cfg.ablation.forest_draws = bad
+        with pytest.raises(KinegenError, match="ablation.forest_draws"):
+            forest_draws(cfg)

@@ -142,3 +142,30 @@ def test_sampling_in_chunks_integrates_each_row_as_one_batch_does(teacher_and_st
     assert chunked.shape == whole.shape
     assert torch.allclose(chunked, whole, atol=1e-5)
     assert not torch.allclose(chunked[:20], chunked[20:], atol=1e-3)  # the two conditions' rows differ
+
+
+@pytest.mark.parametrize("method, order", [("euler", 1), ("heun", 2), ("ab2", 2)])
+def test_each_integration_method_converges_at_its_order(method, order):
+    """dx/dt = x from x0 at t = 0 has x(1) = x0 e: doubling the steps halves
+    Euler's error and quarters the second-order methods' (Heun's two passes a step, Adams-Bashforth's
+    one, its first step Euler's)."""
+    from kinegen.generators.flow.module import FlowMatching
+
+    class Field:
+        training = False
+
+        def eval(self):
+            return self
+
+        def train(self, mode):
+            return self
+
+        def guided(self, x, t, cond, mask, guidance):
+            return x
+
+    x0 = torch.ones(3, 1, 4, dtype=torch.float64)
+    exact = float(np.e)
+    errors = [abs(float(list(FlowMatching.states(Field(), x0, None, None, n, method=method))[-1][0, 0, 0]) - exact)
+              for n in (16, 32, 64)]
+    ratios = [errors[i] / errors[i + 1] for i in range(2)]
+    assert all(2 ** order * 0.8 < r < 2 ** order * 1.25 for r in ratios), (method, errors, ratios)

@@ -537,3 +537,26 @@ def test_matched_amplitudes_come_from_the_trials_nearest_in_duration_and_peak():
     assert np.allclose(np.sqrt(np.mean(out ** 2, axis=1)), [0.1, 0.2, 0.3, 0.4])
     with pytest.raises(Exception, match="one per curve"):
         new_detail(detail, rng, by="matched", amplitudes=np.array([0.1]))
+
+
+def test_drawn_novelty_space_chooses_the_smoothing_again_only_where_detail_is_drawn_anew(tmp_path):
+    """`drawn_novelty_space`: a class whose detail is drawn anew has its density's smoothing chosen
+    among that space's rows (as `novelty_space` there would choose it); a class that keeps its own
+    detail is untouched, sample for sample. The choice survives save and load."""
+    scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
+    real = clustered_people(n_people=4, per_person=15)
+    condition = Condition.of_class(scheme, scheme.classes[0])
+    drawn = FPCA(detail_signs=True, drawn_novelty_space="shape_features").fit(real, scheme, seed=0)
+    there = FPCA(detail_signs=True, novelty_space="shape_features").fit(real, scheme, seed=0)
+    among_profiles = FPCA(detail_signs=True).fit(real, scheme, seed=0)
+    assert drawn.novelty_in == "shape_features" and "novelty among shape_features" in drawn.chosen
+    assert (drawn.density.k, drawn.density.h, drawn.density.ratios) == (there.density.k, there.density.h, there.density.ratios)
+    assert drawn.density.ratios != among_profiles.density.ratios  # chosen again, elsewhere
+    own = [FPCA(detail_signs=False, drawn_novelty_space=s).fit(real, scheme, seed=0) for s in ("shape_features", "same")]
+    a, b = (m.sample(20, condition, np.random.default_rng(3)) for m in own)
+    assert own[0].novelty_in == "profiles" and all(np.array_equal(x, y) for x, y in zip(a, b))
+    drawn.save(tmp_path)
+    loaded = FPCA.load(tmp_path)
+    assert loaded.novelty_in == "shape_features" and loaded.chosen == drawn.chosen
+    with pytest.raises(Exception, match="drawn_novelty_space"):
+        FPCA(drawn_novelty_space="shapes")

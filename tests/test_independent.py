@@ -30,6 +30,16 @@ def test_forests_find_a_stretch_and_not_other_trials_of_the_same_people():
     assert two["shape"]["same"]["disjoint"] is True
 
 
+def test_forests_read_every_generator_against_the_same_real_rows():
+    """Paired: a set read under two names, beside another generator or alone, reads the same AUCs
+    wherever its name's stream picks the same rows (draw d meets the same real rows for all)."""
+    real = clustered_people(n_people=6, per_person=20, seed=3)
+    train, other = real.profiles[:80], real.profiles[80:]
+    both = I.forests(train, {"b": [stretched(p, 1.2) for p in other], "a": other}, FS, draws=2, cap=20)  # b read first
+    alone = I.forests(train, {"a": other}, FS, draws=2, cap=20)
+    assert both["shape"]["a"] == alone["shape"]["a"] and both["dct"]["a"] == alone["dct"]["a"]
+
+
 def test_strict_copying_reads_about_one_for_new_trials_and_low_for_copies(monkeypatch):
     scheme = Scheme.from_config(OmegaConf.load("conf/scheme/none.yaml"))
     real = clustered_people(n_people=6, per_person=30, seed=2)

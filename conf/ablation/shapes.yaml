@@ -10,6 +10,7 @@ defaults:
 
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: null         # training seeds of every row (null: [seed]; a list: the spread across them in the report)
+forest_draws: 0     # > 0: the second test's random forests (kinegen.evaluation.independent) on every row and seed, this many draws per class, in the report
 crossfit: false     # true: every row and seed also fitted without each people fold, the new-people way over every person (as the board; fpca-fast generators)
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
   "first flow (grid, kde, no EMA)": {model: flow, settings: {lengths: grid, durations: kde, ema: 0.0}}

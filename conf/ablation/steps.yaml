@@ -13,3 +13,5 @@ rows:               # name -> a model of `models` and its settings (generator.mo
   "flow, 8 Euler steps (first design)": {model: flow, settings: {sample_steps: 8}}
   "flow, 16 Euler steps": {model: flow, settings: {sample_steps: 16}}
   "flow, 32 Euler steps (shipped)": {model: flow, settings: {sample_steps: 32}}
+  "flow, 16 Adams-Bashforth steps": {model: flow, settings: {sample_steps: 16, sampler: ab2}}
+  "flow, 20 Adams-Bashforth steps": {model: flow, settings: {sample_steps: 20, sampler: ab2}}

@@ -12,7 +12,7 @@ model:
   batch_size: 64
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance
-  sampler: euler      # euler | heun (same quality here: benchmarks/RESULTS.md)
+  sampler: euler      # euler | heun (two network passes a step; same quality here: benchmarks/RESULTS.md) | ab2 (Adams-Bashforth, second order at one pass a step: ablation=steps)
   sample_steps: 32    # Euler steps, or auto (choices below); 8 (the first design, 4x cheaper) averages away the small reversals within a movement: told apart from its training people in 3 of 3 seeds on handovers and reach_size, 32 in 0 and 1 of 3 (ablation=steps, docs/evaluation.md round 6)
   guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties; or auto (choices below)
   lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)

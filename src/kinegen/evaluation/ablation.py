@@ -86,6 +86,33 @@ def ablation_tables(datasets: dict[str, dict]) -> list[Table]:
     return out
 
 
+def forest_table(name: str, d: dict) -> Table | None:
+    """`ablation.forest_draws`: per row, class and feature set, the second test's forest AUC against
+    the training trials (the mean of its draws; with several seeds, their mean and [min, max])
+    beside the floor's mean [min, max] over its draws. None where the forests did not run."""
+    per_class = d.get("forests")
+    if not per_class:
+        return None
+    classes = list(per_class)
+    spaces = list(next(iter(per_class.values())))
+    cols = [f"{s} {c}" for c in classes for s in spaces]
+
+    def cell(values: list[float]) -> str:
+        v = np.asarray(values, float)
+        return f"{v.mean():.3f}" + (f" [{v.min():.3f}, {v.max():.3f}]" if len(v) > 1 else "")
+
+    rows = [["floor (two real halves)", *[f"{per_class[c][s]['floor']['mean']:.3f} [{per_class[c][s]['floor']['min']:.3f}, "
+                                          f"{per_class[c][s]['floor']['max']:.3f}]" for c in classes for s in spaces]]]
+    for row in d["rows"]:
+        keys = [k for _, k in seeded(d, row)]
+        rows.append([row, *[cell([per_class[c][s][k]["mean"] for k in keys]) for c in classes for s in spaces]])
+    n = next(iter(next(iter(per_class.values())).values()))["n"]
+    return (f"{name}: the second test, random forests with random folds against the training trials ({n} a side, "
+            "each draw its own synthetic rows; mean of the draws, over seeds [min, max]; floor: over its draws). "
+            "Below the floor: nearer the trials fitted than new trials; above: told apart",
+            ["setting", *cols], rows)
+
+
 ABLATION_TITLE = "kinegen ablation: settings switched one at a time, every row beside the same floors"
 
 
@@ -94,6 +121,9 @@ def write_ablation(datasets: dict[str, dict], folder: Path, title: str = ABLATIO
     md = [f"# {title}", ""]
     for table in ablation_tables(datasets):
         md += markdown_table(*table) + [""]
+    for name, d in datasets.items():
+        if (table := forest_table(name, d)) is not None:
+            md += markdown_table(*table) + [""]
     for name, d in datasets.items():
         md += [f"## {name}: the battery in full", ""] + [f"- {t}" for t in battery_lines(d["battery"])] + [""]
         for table in battery_tables(d["battery"], list(d["rows"])):

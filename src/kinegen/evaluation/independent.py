@@ -15,6 +15,8 @@ sources lie in the other half, which hides near-copies.
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 
 from kinegen.evaluation.battery import own_indices
@@ -57,7 +59,9 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
     """Per feature set: the floor (two random halves of the training trials) and each generator's
     AUC against the training trials, matched sizes (min(half the trials, cap)), `draws` draws; each
     draw its own rows of a generator's set where the set holds draws x n (as the battery's
-    `synthetic_draws: disjoint`: the spread then holds the generator's sampling), else a subsample."""
+    `synthetic_draws: disjoint`: the spread then holds the generator's sampling), else a subsample.
+    Draw d reads the same real rows for every generator (paired: generators differ by their
+    samples, not by the real rows they met)."""
     n = min(len(train) // 2, cap)
     rng = np.random.default_rng(seed)
     out = {}
@@ -68,12 +72,14 @@ def forests(train: list[np.ndarray], synthetic: dict[str, list[np.ndarray]], fs:
             order = rng.permutation(len(real))
             floor.append(random_fold_forest_auc(real[order[:n]], real[order[n:2 * n]], seed + d))
         out[name] = {"n": n, "floor": spread(floor)}
+        met = [rng.choice(len(real), n, replace=False) for _ in range(draws)]  # draw d's real rows, every generator's
         for g, profiles in synthetic.items():
             fake = feats(profiles)
-            own = own_indices(len(fake), n, draws, "disjoint", rng)
+            mine = np.random.default_rng([seed, zlib.crc32(g.encode())])  # its own rows: a stream of its name
+            own = own_indices(len(fake), n, draws, "disjoint", mine)
             out[name][g] = spread([random_fold_forest_auc(
-                fake[own[d] if own else rng.choice(len(fake), min(n, len(fake)), replace=False)],
-                real[rng.choice(len(real), n, replace=False)], seed + d) for d in range(draws)])
+                fake[own[d] if own else mine.choice(len(fake), min(n, len(fake)), replace=False)],
+                real[met[d]], seed + d) for d in range(draws)])
             out[name][g]["disjoint"] = own is not None
     return out
 

@@ -30,6 +30,7 @@ from kinegen.errors import located
 from kinegen.data.fresh import fresh_trials
 from kinegen.evaluation.ablation import write_ablation
 from kinegen.evaluation.battery import Rule, class_samples, evaluate_battery, rejudged, sets_read, tracked
+from kinegen.evaluation.independent import forests
 from kinegen.files import atomic_write
 from kinegen.generators.base import Condition, FitContext, Generator, build_generator
 from kinegen.stages.crossfit import fold_samples
@@ -138,6 +139,30 @@ def crossfitted(cfg: DictConfig, parts, nodes: dict[str, DictConfig],
     return out, people
 
 
+def forest_draws(cfg: DictConfig) -> int:
+    """`ablation.forest_draws`: draws of the second test's forests per row and seed (0: none)."""
+    draws = cfg.ablation.get("forest_draws", 0)
+    if isinstance(draws, bool) or not isinstance(draws, int) or draws < 0:
+        raise located(f"got {draws!r}; allowed: an integer >= 0 (0: no forests)", field="ablation.forest_draws")
+    return int(draws)
+
+
+def row_forests(cfg: DictConfig, training, scheme, synthetic: dict[str, dict]) -> dict:
+    """`ablation.forest_draws > 0`: per class, the second test's random forests (random folds, shape
+    and DCT features; kinegen.evaluation.independent.forests) on every row and seed's samples
+    against the training trials, beside two real halves, each draw on rows of its own and every
+    row against the same real rows: a paired reading of what the battery's gradient boosting may
+    miss (round 21: the surrogate's shapes 0.06 below the floor). {} where off."""
+    draws = forest_draws(cfg)
+    if not draws:
+        return {}
+    out = {}
+    for c in bar(scheme.classes, desc="ablation: forests", unit="class"):
+        train = training.of_class(c)
+        out[c] = forests(train.profiles, {k: s[c] for k, s in synthetic.items()}, train.fs, draws, seed=int(cfg.seed))
+    return out
+
+
 def ablation_stage(cfg: DictConfig) -> dict:
     started = time.perf_counter()
     parts, training, test = scored_sets(cfg)
@@ -145,7 +170,8 @@ def ablation_stage(cfg: DictConfig) -> dict:
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
     built = {r: build_generator(node) for r, node in nodes.items()}  # every row's settings checked before any fit
     seeds = training_seeds(cfg)
-    drawn_n = int(cfg.ablation.n) * sets_read(cfg.evaluation.battery)  # each battery repeat its own rows
+    # each battery repeat (and forest draw) its own rows
+    drawn_n = int(cfg.ablation.n) * max(sets_read(cfg.evaluation.battery), forest_draws(cfg))
     synthetic, cost = {}, {}
     fitted: dict[tuple[str, int], tuple] = {}  # (fit key, seed) -> (models, fit seconds, the row that fitted them)
     for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
@@ -172,12 +198,13 @@ def ablation_stage(cfg: DictConfig) -> dict:
                                paired(cfg.evaluation.battery), seed, progress=True, held_out=parts.holdout.enabled,
                                crossfit=crossfit, people=people,
                                jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, scheme.classes))
+    forest = row_forests(cfg, training, scheme, synthetic)
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,
              "seed": seed, "seeds": seeds, "n": int(cfg.ablation.n), "crossfit": crossfit is not None, "n_train": len(training), "n_test": len(test),
              "held_subjects": list(parts.holdout.held_subjects), "rows": describe, "cost": cost,
-             "battery": battery, "wall_s": time.perf_counter() - started}
+             "battery": battery, **({"forests": forest} if forest else {}), "wall_s": time.perf_counter() - started}
     root = Path(cfg.paths.ablation)
     atomic_write(root / name / SCORES, json.dumps(entry, indent=1, default=float))
     _track(cfg, name, entry)

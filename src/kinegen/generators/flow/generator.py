@@ -27,6 +27,9 @@ def check_halving(steps: int, target: int) -> None:
                       "power of 2", field="generator.model.distil_sample_steps")
 
 
+SAMPLERS = ("euler", "heun", "ab2")  # the ODE's integration methods (FlowMatching.states)
+
+
 class FlowGenerator(ShapeGenerator):
     module_class = FlowMatching
     inner_overrides = {"distil": "none"}  # the sampler candidates are the teacher's
@@ -35,8 +38,8 @@ class FlowGenerator(ShapeGenerator):
                  distil_pairs: int = 8, distil_steps: int = 1000, distil_sample_steps: int = 8,
                  distil_lr: float | None = None, **kwargs) -> None:
         f = "generator.model."
-        if sampler not in ("euler", "heun"):
-            raise located(f"must be 'euler' or 'heun', got {sampler!r}", field=f + "sampler")
+        if sampler not in SAMPLERS:
+            raise located(f"must be one of {', '.join(SAMPLERS)}, got {sampler!r}", field=f + "sampler")
         if coupling not in COUPLINGS:
             raise located(f"must be one of {', '.join(COUPLINGS)}, got {coupling!r}", field=f + "coupling")
         require(distil in DISTILS, f + "distil", distil, "none (sample the fitted flow) | reflow | progressive "

@@ -74,17 +74,24 @@ class FlowMatching(ShapeModule):
     def states(self, x: torch.Tensor, cond: torch.Tensor, mask: torch.Tensor, steps: int = 8,
                guidance: float = 1.0, method: str = "euler") -> Iterator[torch.Tensor]:
         """The ODE's states from the noise x at t = 0, one per step (t = 1/steps, ..., 1), yielded so
-        that sampling keeps only the last and progressive distillation every one."""
+        that sampling keeps only the last and progressive distillation every one. `method`: euler
+        (one network pass a step, first order), heun (two, second order), ab2 (Adams-Bashforth: one
+        pass a step, second order from the step before's velocity; the first step Euler's)."""
         was_training = self.training
         self.eval()
         dt = 1.0 / steps
+        before = None
         try:
             for i in range(steps):
                 t = torch.full((len(x),), i * dt, device=x.device)
                 v = self.guided(x, t, cond, mask, guidance)
+                step = v
                 if method == "heun" and i < steps - 1:
-                    v = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
-                x = x + dt * v
+                    step = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
+                elif method == "ab2" and before is not None:
+                    step = 1.5 * v - 0.5 * before
+                before = v
+                x = x + dt * step
                 yield x
         finally:
             self.train(was_training)

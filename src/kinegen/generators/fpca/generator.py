@@ -141,7 +141,8 @@ class FPCA(Generator):
                  detail_mix: float = 0.0, detail_signs: bool | str = "auto", signs_from: float = 0.0,
                  sources: str = "bootstrap", new_detail_by: str = "cosine", sign_window: float = 1.0,
                  detail_judged_on: str = "fitted", detail_splits: int = 1, detail_rule: str = "nearest",
-                 noise_from_hz: float = 2.0, coarse_choices: Sequence[float] = COARSE_CHOICES) -> None:
+                 noise_from_hz: float = 2.0, coarse_choices: Sequence[float] = COARSE_CHOICES,
+                 drawn_novelty_space: str = "same") -> None:
         f = "generator.model."
         require(grid == "auto" or (isinstance(grid, int) and grid >= 8), f + "grid", grid,
                 "auto (the longest training trial's samples) or an integer >= 8")
@@ -167,6 +168,8 @@ class FPCA(Generator):
         require(isinstance(source_duration, bool), f + "source_duration", source_duration, "true | false")
         require(isinstance(match_radius, bool), f + "match_radius", match_radius, "true | false")
         require(novelty_space in NOVELTY_SPACES, f + "novelty_space", novelty_space, " | ".join(NOVELTY_SPACES))
+        require(drawn_novelty_space in ("same", *NOVELTY_SPACES), f + "drawn_novelty_space", drawn_novelty_space,
+                "same (as novelty_space) | " + " | ".join(NOVELTY_SPACES) + " (where a class's detail is drawn anew)")
         require(isinstance(detail_mix, (int, float)) and 0 <= detail_mix <= 1, f + "detail_mix", detail_mix,
                 "a share in [0, 1] (0: a sample's fine detail is its source trial's own)")
         require(isinstance(detail_signs, bool) or detail_signs == "auto", f + "detail_signs", detail_signs,
@@ -201,7 +204,8 @@ class FPCA(Generator):
                              new_detail_by=new_detail_by, sign_window=float(sign_window),
                              detail_judged_on=detail_judged_on, detail_splits=int(detail_splits),
                              detail_rule=detail_rule, noise_from_hz=float(noise_from_hz),
-                             coarse_choices=[float(c) for c in coarse_choices])
+                             coarse_choices=[float(c) for c in coarse_choices],
+                             drawn_novelty_space=drawn_novelty_space)
         self.fs = 0.0
         self.basis: Basis | None = None
         self.z_mean = self.z_std = np.zeros(0)
@@ -215,6 +219,7 @@ class FPCA(Generator):
         self.detail_by = "cosine" if new_detail_by == "auto" else new_detail_by  # `new_detail_by`, resolved
         self.coarse_scores: dict = {}  # coarse auto: share -> its inner score (`choose_coarse`)
         self.coarse_chosen: float | None = None  # coarse auto: the share kept
+        self.novelty_in = novelty_space  # where the density's smoothing was chosen (`drawn_novelty_space`, resolved)
 
     def _new_density(self) -> Density:
         return DENSITIES[self.settings["density"]].from_settings(self.settings)
@@ -240,11 +245,9 @@ class FPCA(Generator):
         # the peak is never detail; the duration is where the fine detail should keep the sample
         # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
         detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
-        space = self.settings["novelty_space"]
-        render = {"profiles": self._standardised_profiles, "vectors": None,
-                  "coarse": lambda v: list(v[:, ~detail]),
-                  "shape_features": self._shape_rows(real) if space == "shape_features" else None}[space]
-        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail, render)
+        x = (z - self.z_mean) / self.z_std
+        self.novelty_in = self.settings["novelty_space"]
+        self.density = self._new_density().fit(x, persons, seed, detail, self._novelty_rows(self.novelty_in, real, detail))
         self.fine = detail[:k].tolist()
         # what the ways of new detail read, fitted whatever `new_detail_by` is (cheap): a fit whose
         # detail is fixed is resampled under another way (`sampling_settings`, the ablation's rows)
@@ -256,7 +259,22 @@ class FPCA(Generator):
             self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
         if self.settings["detail_signs"] == "auto":
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
+        drawn = self.settings["drawn_novelty_space"]
+        if self.signs and drawn not in ("same", self.novelty_in):
+            # detail drawn anew: the smoothing chosen again where the new detail cannot stand in
+            # for the coarse part's distance from its source (round 22)
+            self.novelty_in = drawn
+            self.density = self._new_density().fit(x, persons, seed, detail, self._novelty_rows(drawn, real, detail))
         return self
+
+    def _novelty_rows(self, space: str, real: ProfileSet, detail: np.ndarray):
+        """Standardised vectors -> the rows among which the density measures its samples' novelty
+        (`novelty_space`); None: the vectors themselves."""
+        if space == "profiles":
+            return self._standardised_profiles
+        if space == "coarse":
+            return lambda v: list(v[:, ~detail])
+        return self._shape_rows(real) if space == "shape_features" else None
 
     def choose_coarse(self, real: ProfileSet, scheme: Scheme, seed: int) -> "FPCA":
         """`coarse: auto`: a model fitted per share in `coarse_choices` (each choosing its own detail),
@@ -378,6 +396,8 @@ class FPCA(Generator):
             listed = ", ".join(f"{k} {v:.3f}" for k, v in self.signs_scores.items())
             how = ("drawn anew" if self.settings["new_detail_by"] != "auto" else f"by {DRAWN_LABEL[self.detail_by]}")
             line += f"; detail {how if self.signs else 'own'} ({listed})"
+        if self.novelty_in != self.settings["novelty_space"]:
+            line += f"; novelty among {self.novelty_in}"
         return line
 
     def sampling_settings(self) -> frozenset[str]:
@@ -450,7 +470,7 @@ class FPCA(Generator):
                  "fine": self.fine, "signs": self.signs, "signs_scores": self.signs_scores, "detail_by": self.detail_by,
                  "amplitudes": self.amplitudes, "amplitude_keys": self.amplitude_keys,
                  "noise": self.noise.state() if self.noise else None, "coarse_scores": self.coarse_scores,
-                 "coarse_chosen": self.coarse_chosen}
+                 "coarse_chosen": self.coarse_chosen, "novelty_in": self.novelty_in}
         (Path(folder) / "model.json").write_text(json.dumps({**state, **save_scheme(self)}))
 
     @classmethod
@@ -470,4 +490,5 @@ class FPCA(Generator):
         gen.coarse_chosen = None if stored.get("coarse_chosen") is None else float(stored["coarse_chosen"])
         gen.signs, gen.signs_scores = bool(stored.get("signs", False)), dict(stored.get("signs_scores", {}))
         gen.detail_by = str(stored.get("detail_by", "cosine"))
+        gen.novelty_in = str(stored.get("novelty_in", gen.settings["novelty_space"]))
         return gen
