@@ -13,7 +13,7 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides); measured with 8 sampler steps, the default then
-  "flow, properties only (the first design)": {model: flow, settings: {sample_steps: 8, persons: none}}
-  "flow, person embedding": {model: flow, settings: {sample_steps: 8, persons: embedding}}
+  "flow, properties only (the first design)": {model: flow, settings: {sample_steps: 8, persons: none, sampler: euler}}
+  "flow, person embedding": {model: flow, settings: {sample_steps: 8, persons: embedding, sampler: euler}}
   "fpca (the classical bar)": {model: fpca, settings: {}}
   "promp (baseline)": {model: promp, settings: {}}

@@ -10,5 +10,5 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "flow, reflow from 32 to 4 steps": {model: flow, settings: {sample_steps: 32, distil: reflow, distil_sample_steps: 4}}
-  "flow, reflow from 32 to 8 steps": {model: flow, settings: {sample_steps: 32, distil: reflow, distil_sample_steps: 8}}
+  "flow, reflow from 32 to 4 steps": {model: flow, settings: {sample_steps: 32, distil: reflow, distil_sample_steps: 4, sampler: euler}}
+  "flow, reflow from 32 to 8 steps": {model: flow, settings: {sample_steps: 32, distil: reflow, distil_sample_steps: 8, sampler: euler}}

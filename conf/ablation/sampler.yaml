@@ -12,11 +12,11 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: null         # training seeds of every row (null: [seed])
 rows:               # name -> a model of `models` and its settings (generator.model overrides); measured with 8 sampler steps, the default then
-  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8}}
-  "flow, 4 steps": {model: flow, settings: {sample_steps: 4}}
-  "flow, OT coupling, 8 steps": {model: flow, settings: {sample_steps: 8, coupling: ot}}
-  "flow, OT coupling, 4 steps": {model: flow, settings: {coupling: ot, sample_steps: 4}}
-  "flow, steps and guidance chosen on an inner split": {model: flow, settings: {sample_steps: auto, guidance: auto}}
-  "flow, OT coupling, chosen on an inner split": {model: flow, settings: {coupling: ot, sample_steps: auto, guidance: auto}}
+  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8, sampler: euler}}
+  "flow, 4 steps": {model: flow, settings: {sample_steps: 4, sampler: euler}}
+  "flow, OT coupling, 8 steps": {model: flow, settings: {sample_steps: 8, coupling: ot, sampler: euler}}
+  "flow, OT coupling, 4 steps": {model: flow, settings: {coupling: ot, sample_steps: 4, sampler: euler}}
+  "flow, steps and guidance chosen on an inner split": {model: flow, settings: {sample_steps: auto, guidance: auto, sampler: euler}}
+  "flow, OT coupling, chosen on an inner split": {model: flow, settings: {coupling: ot, sample_steps: auto, guidance: auto, sampler: euler}}
   "fpca (the classical bar)": {model: fpca, settings: {}}
   "promp (baseline)": {model: promp, settings: {}}

@@ -11,7 +11,7 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides); measured with 8 sampler steps, the default then
-  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8}}
-  "flow, OT coupling, 4 steps": {model: flow, settings: {coupling: ot, sample_steps: 4}}
+  "flow, 8 Euler steps (shipped)": {model: flow, settings: {sample_steps: 8, sampler: euler}}
+  "flow, OT coupling, 4 steps": {model: flow, settings: {coupling: ot, sample_steps: 4, sampler: euler}}
   "fpca (the classical bar)": {model: fpca, settings: {}}
   "promp (baseline)": {model: promp, settings: {}}

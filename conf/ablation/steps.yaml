@@ -10,8 +10,8 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "flow, 8 Euler steps (first design)": {model: flow, settings: {sample_steps: 8}}
-  "flow, 16 Euler steps": {model: flow, settings: {sample_steps: 16}}
-  "flow, 32 Euler steps (shipped)": {model: flow, settings: {sample_steps: 32}}
-  "flow, 16 Adams-Bashforth steps": {model: flow, settings: {sample_steps: 16, sampler: ab2}}
+  "flow, 8 Euler steps (first design)": {model: flow, settings: {sample_steps: 8, sampler: euler}}
+  "flow, 16 Euler steps": {model: flow, settings: {sample_steps: 16, sampler: euler}}
+  "flow, 32 Euler steps (rounds 6-21)": {model: flow, settings: {sample_steps: 32, sampler: euler}}
+  "flow, 16 Adams-Bashforth steps (shipped)": {model: flow, settings: {sample_steps: 16, sampler: ab2}}
   "flow, 20 Adams-Bashforth steps": {model: flow, settings: {sample_steps: 20, sampler: ab2}}

@@ -12,6 +12,6 @@ defaults:
 n: 150              # profiles drawn per class (the battery's max_per_side)
 seeds: [0, 1, 2]    # training seeds of every row
 rows:               # name -> a model of `models` and its settings (generator.model overrides)
-  "flow, 24 channels (shipped)": {model: flow, settings: {channels: 24}}
-  "flow, 16 channels": {model: flow, settings: {channels: 16}}
-  "flow, 16 channels, progressive to 16 steps": {model: flow, settings: {channels: 16, distil: progressive, distil_sample_steps: 16, distil_lr: 5.0e-4}}
+  "flow, 24 channels (round 14's shipped)": {model: flow, settings: {channels: 24, sampler: euler, sample_steps: 32}}
+  "flow, 16 channels": {model: flow, settings: {channels: 16, sampler: euler, sample_steps: 32}}
+  "flow, 16 channels, progressive to 16 steps": {model: flow, settings: {channels: 16, sample_steps: 32, distil: progressive, distil_sample_steps: 16, distil_lr: 5.0e-4}}

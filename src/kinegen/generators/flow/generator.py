@@ -56,7 +56,8 @@ class FlowGenerator(ShapeGenerator):
             check_halving(self.settings["sample_steps"], distil_sample_steps)
 
     def sampler_options(self) -> dict:
-        return {"method": self.settings["sampler"]}
+        """A progressive student learnt two of its teacher's Euler steps in one: it is sampled by Euler."""
+        return {"method": "euler" if self.settings["distil"] == "progressive" else self.settings["sampler"]}
 
     def module_options(self) -> dict:
         return {"coupling": self.settings["coupling"]}
