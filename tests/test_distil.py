@@ -144,11 +144,11 @@ def test_sampling_in_chunks_integrates_each_row_as_one_batch_does(teacher_and_st
     assert not torch.allclose(chunked[:20], chunked[20:], atol=1e-3)  # the two conditions' rows differ
 
 
-@pytest.mark.parametrize("method, order", [("euler", 1), ("heun", 2), ("ab2", 2)])
+@pytest.mark.parametrize("method, order", [("euler", 1), ("heun", 2), ("ab2", 2), ("ab3", 3)])
 def test_each_integration_method_converges_at_its_order(method, order):
     """dx/dt = x from x0 at t = 0 has x(1) = x0 e: doubling the steps halves
-    Euler's error and quarters the second-order methods' (Heun's two passes a step, Adams-Bashforth's
-    one, its first step Euler's)."""
+    Euler's error, quarters the second-order methods' (Heun's two passes a step, Adams-Bashforth's
+    one, its first step Euler's) and divides the third-order Adams-Bashforth's by eight."""
     from kinegen.generators.flow.module import FlowMatching
 
     class Field:
@@ -169,3 +169,14 @@ def test_each_integration_method_converges_at_its_order(method, order):
               for n in (16, 32, 64)]
     ratios = [errors[i] / errors[i + 1] for i in range(2)]
     assert all(2 ** order * 0.8 < r < 2 ** order * 1.25 for r in ratios), (method, errors, ratios)
+
+
+def test_a_progressive_student_is_sampled_by_euler_whatever_the_sampler():
+    """It learnt two of its teacher's Euler steps in one; a reflow student or an undistilled flow
+    takes the sampler set."""
+    progressive = FlowGenerator(sampler="ab2", sample_steps=32, distil="progressive", distil_sample_steps=8)
+    assert progressive.sampler_options() == {"method": "euler"}
+    for distil in ("none", "reflow"):
+        assert FlowGenerator(sampler="ab2", distil=distil).sampler_options() == {"method": "ab2"}
+    with pytest.raises(KinegenError, match="generator.model.sampler"):
+        FlowGenerator(sampler="rk4")

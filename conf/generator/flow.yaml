@@ -12,7 +12,7 @@ model:
   batch_size: 64
   lr: 2.0e-3
   p_uncond: 0.1       # condition dropped for classifier-free guidance
-  sampler: ab2        # ab2 (Adams-Bashforth: second order at one network pass a step, round 22: 16 steps level with 32 Euler steps over 5 seeds, at half the sampling cost; ablation=steps_ab2) | euler (rounds 1-21) | heun (two network passes a step; same quality as Euler here: benchmarks/RESULTS.md); a progressive student (distil) is sampled by Euler, as it learnt
+  sampler: ab2        # ab2 (Adams-Bashforth: second order at one network pass a step; ab3: third order, a Heun first step, round 22: 16 steps level with 32 Euler steps over 5 seeds, at half the sampling cost; ablation=steps_ab2) | euler (rounds 1-21) | heun (two network passes a step; same quality as Euler here: benchmarks/RESULTS.md); a progressive student (distil) is sampled by Euler, as it learnt
   sample_steps: 16    # steps of the sampler, or auto (choices below): 16 Adams-Bashforth steps (round 22; 1000 profiles about 0.7 s at 58 GFLOP/s); with Euler, 8 (the first design, 4x cheaper than 32) averages away the small reversals within a movement: told apart from its training people in 3 of 3 seeds on handovers and reach_size, 16 in 2 and 3 of 3, 32 (rounds 6-21) in 0 and 1 of 3 (ablation=steps, docs/evaluation.md rounds 6 and 22)
   guidance: 1.0       # 1 = conditional field only; > 1 pushes towards the properties; or auto (choices below)
   lengths: grid       # grid: a 64-point phase grid resampled to each drawn length | own: each trial at its own samples, masked (measured worse: docs/evaluation.md)

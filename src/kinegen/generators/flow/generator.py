@@ -27,7 +27,7 @@ def check_halving(steps: int, target: int) -> None:
                       "power of 2", field="generator.model.distil_sample_steps")
 
 
-SAMPLERS = ("euler", "heun", "ab2")  # the ODE's integration methods (FlowMatching.states)
+SAMPLERS = ("euler", "heun", "ab2", "ab3")  # the ODE's integration methods (FlowMatching.states)
 
 
 class FlowGenerator(ShapeGenerator):

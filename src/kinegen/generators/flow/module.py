@@ -29,6 +29,7 @@ COUPLINGS = ("independent", "ot", "ot_within")
 # rows integrated together when sampling: on two CPU cores, 1000 rows in chunks of 250 sampled about
 # a quarter faster than in one batch (their activations fit the cache; benchmarks/RESULTS.md)
 SAMPLE_CHUNK = 250
+ADAMS_BASHFORTH = {1: (1.0,), 2: (1.5, -0.5), 3: (23 / 12, -16 / 12, 5 / 12)}  # weights of the latest velocities, newest first
 
 
 def ot_paired(x0: torch.Tensor, x1: torch.Tensor, mask: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
@@ -75,22 +76,23 @@ class FlowMatching(ShapeModule):
                guidance: float = 1.0, method: str = "euler") -> Iterator[torch.Tensor]:
         """The ODE's states from the noise x at t = 0, one per step (t = 1/steps, ..., 1), yielded so
         that sampling keeps only the last and progressive distillation every one. `method`: euler
-        (one network pass a step, first order), heun (two, second order), ab2 (Adams-Bashforth: one
-        pass a step, second order from the step before's velocity; the first step Euler's)."""
+        (one network pass a step, first order), heun (two, second order), ab2 / ab3 (Adams-Bashforth:
+        one pass a step, second / third order from the steps before's velocities; ab2's first step
+        Euler's, ab3's first Heun's and its second ab2's: ab3 takes one pass more)."""
         was_training = self.training
         self.eval()
         dt = 1.0 / steps
-        before = None
+        order = {"ab2": 2, "ab3": 3}.get(method, 1)
+        before: list[torch.Tensor] = []  # the latest velocities, newest first
         try:
             for i in range(steps):
                 t = torch.full((len(x),), i * dt, device=x.device)
                 v = self.guided(x, t, cond, mask, guidance)
-                step = v
-                if method == "heun" and i < steps - 1:
+                before = [v, *before][:order]
+                step = sum(c * u for c, u in zip(ADAMS_BASHFORTH[len(before)], before))
+                if (method == "heun" and i < steps - 1) or (method == "ab3" and i == 0 and steps > 1):
+                    # ab3's first step Heun's: an Euler start's error would leave it second order
                     step = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
-                elif method == "ab2" and before is not None:
-                    step = 1.5 * v - 0.5 * before
-                before = v
                 x = x + dt * step
                 yield x
         finally:
