@@ -7,6 +7,11 @@
 # which the new detail then replaces. Cross-fitted over the people folds, three training seeds,
 # rows read on shared draws, every repeat on rows of its own, and the second test's forests on every
 # row and seed (forest_draws).
+# Round 22 (worst margin in floor SDs over seeds, new / training people; forests: mean gap to the
+# floor over 24 class x feature x seed readings): same +1.6 ± 0.2 / +0.4 ± 0.1, within 3 of 3,
+# forests -0.061; shape_features +1.6 ± 0.3 / +1.4 ± 0.3, within 2 of 3 (a class that kept its own
+# detail read nearer on other draws), -0.016; coarse +2.0 ± 0.2 / +1.4 ± 0.2, within 3 of 3, -0.021:
+# shipped. The careful classes' DCT forests stay below their floors (0.41-0.47 against 0.50-0.55).
 #   python run.py stage=ablation ablation=fpca_drawn_novelty data=surrogate profile=quick logger=none threads=1
 name: fpca_drawn_novelty   # outputs go to outputs/ablation/fpca_drawn_novelty/ (paths.ablation)
 defaults:
