@@ -1,5 +1,5 @@
 """The `flow` generator: conditional flow matching on profile shapes, one model for every class
-(the shared fit / sample / save of kinegen.generators.shapes.generator), Euler or Heun sampler,
+(the shared fit / sample / save of kinegen.generators.shapes.generator), an Adams-Bashforth, Euler or Heun sampler,
 noise paired with the data independently (the first design) or by minibatch optimal transport;
 optionally distilled into a few-step sampler by reflow or progressive distillation
 (kinegen.generators.flow.distil)."""
