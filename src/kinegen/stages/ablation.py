@@ -147,13 +147,12 @@ def forest_draws(cfg: DictConfig) -> int:
     return int(draws)
 
 
-def row_forests(cfg: DictConfig, training, scheme, synthetic: dict[str, dict]) -> dict:
+def row_forests(cfg: DictConfig, training, scheme, synthetic: dict[str, dict], draws: int) -> dict:
     """`ablation.forest_draws > 0`: per class, the second test's random forests (random folds, shape
     and DCT features; kinegen.evaluation.independent.forests) on every row and seed's samples
     against the training trials, beside two real halves, each draw on rows of its own and every
     row against the same real rows: a paired reading of what the battery's gradient boosting may
-    miss (round 21: the surrogate's shapes 0.06 below the floor). {} where off."""
-    draws = forest_draws(cfg)
+    miss (round 21: the surrogate's shapes 0.06 below the floor). {} where off (`draws` 0)."""
     if not draws:
         return {}
     out = {}
@@ -170,8 +169,8 @@ def ablation_stage(cfg: DictConfig) -> dict:
     nodes = {r: row_model(cfg, r) for r in cfg.ablation.rows}
     built = {r: build_generator(node) for r, node in nodes.items()}  # every row's settings checked before any fit
     seeds = training_seeds(cfg)
-    # each battery repeat (and forest draw) its own rows
-    drawn_n = int(cfg.ablation.n) * max(sets_read(cfg.evaluation.battery), forest_draws(cfg))
+    draws = forest_draws(cfg)
+    drawn_n = int(cfg.ablation.n) * max(sets_read(cfg.evaluation.battery), draws)  # each repeat and forest draw its own rows
     synthetic, cost = {}, {}
     fitted: dict[tuple[str, int], tuple] = {}  # (fit key, seed) -> (models, fit seconds, the row that fitted them)
     for r, node in bar(nodes.items(), desc=f"ablation {name}: fitting", unit="row"):
@@ -198,7 +197,7 @@ def ablation_stage(cfg: DictConfig) -> dict:
                                paired(cfg.evaluation.battery), seed, progress=True, held_out=parts.holdout.enabled,
                                crossfit=crossfit, people=people,
                                jobs=battery_workers(cfg), fresh=fresh_trials(cfg, training, scheme.classes))
-    forest = row_forests(cfg, training, scheme, synthetic)
+    forest = row_forests(cfg, training, scheme, synthetic, draws)
     describe = {r: {"describe": ", ".join(f"{k}={v}" for k, v in (cfg.ablation.rows[r].get("settings") or {}).items())
                     + f" ({cfg.ablation.rows[r].model})"} for r in nodes}
     entry = {"kind": data_kind(cfg), "profile": cfg.profile_name,

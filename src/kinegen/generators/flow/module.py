@@ -89,10 +89,13 @@ class FlowMatching(ShapeModule):
                 t = torch.full((len(x),), i * dt, device=x.device)
                 v = self.guided(x, t, cond, mask, guidance)
                 before = [v, *before][:order]
-                step = sum(c * u for c, u in zip(ADAMS_BASHFORTH[len(before)], before))
                 if (method == "heun" and i < steps - 1) or (method == "ab3" and i == 0 and steps > 1):
                     # ab3's first step Heun's: an Euler start's error would leave it second order
                     step = 0.5 * (v + self.guided(x + dt * v, t + dt, cond, mask, guidance))
+                elif len(before) == 1:  # Euler (and the multistep methods' first step)
+                    step = v
+                else:
+                    step = sum(c * u for c, u in zip(ADAMS_BASHFORTH[len(before)], before))
                 x = x + dt * step
                 yield x
         finally:

@@ -245,9 +245,6 @@ class FPCA(Generator):
         # the peak is never detail; the duration is where the fine detail should keep the sample
         # spacing it was recorded at (rendered at another length, a trial's detail is stretched)
         detail = np.r_[np.arange(k) >= coarse, self.settings["source_duration"], False]
-        x = (z - self.z_mean) / self.z_std
-        self.novelty_in = self.settings["novelty_space"]
-        self.density = self._new_density().fit(x, persons, seed, detail, self._novelty_rows(self.novelty_in, real, detail))
         self.fine = detail[:k].tolist()
         # what the ways of new detail read, fitted whatever `new_detail_by` is (cheap): a fit whose
         # detail is fixed is resampled under another way (`sampling_settings`, the ablation's rows)
@@ -257,14 +254,14 @@ class FPCA(Generator):
             self.amplitude_keys = z[:, k:k + 2].tolist()  # each trial's (log duration, log peak), for `matched`
             smooth = render_many(np.clip(self._coarse_part(z[:, :k]), 0, None), real.lengths, peaks)
             self.noise = NativeNoise.fit(real.profiles, smooth, self.fs, self.settings["noise_from_hz"])
-        if self.settings["detail_signs"] == "auto":
+        if self.settings["detail_signs"] == "auto":  # its inner split fits models of its own, not this density
             self.signs, self.detail_by, self.signs_scores = self.choose_signs(real, scheme, seed)
+        # detail drawn anew: the smoothing chosen where the new detail cannot stand in for the coarse
+        # part's distance from its source (`drawn_novelty_space`, round 22); the density fitted once
         drawn = self.settings["drawn_novelty_space"]
-        if self.signs and drawn not in ("same", self.novelty_in):
-            # detail drawn anew: the smoothing chosen again where the new detail cannot stand in
-            # for the coarse part's distance from its source (round 22)
-            self.novelty_in = drawn
-            self.density = self._new_density().fit(x, persons, seed, detail, self._novelty_rows(drawn, real, detail))
+        self.novelty_in = drawn if self.signs and drawn != "same" else self.settings["novelty_space"]
+        self.density = self._new_density().fit((z - self.z_mean) / self.z_std, persons, seed, detail,
+                                               self._novelty_rows(self.novelty_in, real, detail))
         return self
 
     def _novelty_rows(self, space: str, real: ProfileSet, detail: np.ndarray):
